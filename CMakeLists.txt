@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.22)
+# C is needed by PCL's VTK dependency (it looks for MPI::MPI_C).
+project(dul VERSION 0.1.0 DESCRIPTION "DiffusionUavLoc: cross-view UAV localization" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DUL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(DUL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# g++'s precompiled header costs every source ~13 s to load (it re-processes LibTorch's
+# template instantiations), more than it saves; clang's loads lazily (~2 s) and pays off.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(_dul_pch_default ON)
+else()
+  set(_dul_pch_default OFF)
+endif()
+option(DUL_USE_PCH "Precompile the heavy LibTorch headers" ${_dul_pch_default})
+set(DUL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+
+include(cmake/compiler.cmake)
+include(cmake/dependencies.cmake)
+include(cmake/dul_library.cmake)
+
+# One object library per folder; all of them are linked into the shared libdul so that the
+# plugins' self-registration (static initializers) always survives linking.
+dul_add_folder(core)
+file(GLOB_RECURSE DUL_CONFIG_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/embedded_configs.cc
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_configs.cmake
+  DEPENDS ${DUL_CONFIG_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_configs.cmake
+  COMMENT "Embedding configs/")
+target_sources(dul_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc)
+dul_add_folder(apps EXCLUDE main.cc)
+dul_finish_library()
+
+add_executable(dul apps/main.cc)
+target_link_libraries(dul PRIVATE libdul)
+set_target_properties(dul PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
+
+if(DUL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DUL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,36 @@
+// The subcommand table's types. Each subcommand lives in its own apps/cmd_<name>.cc and exposes
+// a setup function that declares its options on a CLI11 subcommand and returns the function
+// that runs it (an exit code: 0 ok, 1 failure, 2 usage or not implemented).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace dul::apps {
+
+using Runner = std::function<int()>;
+using Setup = Runner (*)(CLI::App& sub);
+
+struct Command {
+  const char* name;
+  const char* summary;
+  Setup setup;
+};
+
+// The table, in help order (apps/commands.cc).
+const std::vector<Command>& commands();
+
+// Declared by each apps/cmd_*.cc.
+Runner setup_plugins(CLI::App& sub);
+Runner setup_config(CLI::App& sub);
+Runner setup_weights(CLI::App& sub);
+Runner setup_demo(CLI::App& sub);
+// Subcommands whose implementation has not landed yet: they say so and exit 2.
+Runner setup_not_implemented(CLI::App& sub);
+
+}  // namespace dul::apps

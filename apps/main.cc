@@ -1,0 +1,44 @@
+// dul: one executable, a table of subcommands (apps/commands.cc), one file per subcommand.
+#include <CLI/CLI.hpp>
+
+#include "apps/command.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/registry.h"
+#include "core/runtime.h"
+
+int main(int argc, char** argv) {
+  using namespace dul;
+  CLI::App app{"dul: cross-view UAV localization with a visually prompted, text-free diffusion model"};
+  app.require_subcommand(1, 1);
+  app.fallthrough();
+  int threads = 0;
+  std::string log_level = "info";
+  app.add_option("--threads", threads, "CPU threads (0: every core)")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+
+  std::vector<std::pair<CLI::App*, apps::Runner>> runners;
+  for (const auto& c : apps::commands()) {
+    CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    runners.emplace_back(sub, c.setup(*sub));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    init_logging(log_level);
+    verify_registries();
+    configure_threads(threads);
+    for (auto& [sub, run] : runners)
+      if (sub->parsed()) return run();
+  } catch (const Error& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,36 @@
+# Every dependency comes from Debian 12's packages (scripts/install-deps.sh) or from a user's
+# own LibTorch (set Torch_DIR or CMAKE_PREFIX_PATH to it).
+
+find_package(Torch REQUIRED)
+# TORCH_CXX_FLAGS carries the C++ ABI flag that LibTorch was built with.
+set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${TORCH_CXX_FLAGS}")
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+# FAISS's config needs OpenMP's targets to exist first.
+find_package(OpenMP REQUIRED)
+find_package(faiss QUIET)
+if(DUL_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(DUL_BUILD_BENCH)
+  find_package(benchmark QUIET)
+endif()
+
+# c10d's Gloo backend: its headers include gloo's, and are guarded by USE_C10D_GLOO.
+find_path(DUL_GLOO_INCLUDE gloo/algorithm.h)
+if(DUL_GLOO_INCLUDE)
+  set(DUL_HAVE_GLOO ON)
+else()
+  set(DUL_HAVE_GLOO OFF)
+  message(STATUS "gloo headers not found: distributed training will be unavailable")
+endif()
+
+# PCL (RANSAC ground plane). Its config drags in VTK and Boost; only geometry/ uses it.
+find_package(PCL 1.12 REQUIRED COMPONENTS common sample_consensus segmentation)

@@ -1,0 +1,1 @@
+// Builds the precompiled header (cmake/pch.h) that the other targets reuse.

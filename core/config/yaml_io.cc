@@ -1,0 +1,123 @@
+#include "core/config/yaml_io.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/config/embedded.h"
+#include "core/error.h"
+
+namespace dul {
+namespace {
+
+SourceLoc loc_of(const YAML::Mark& mark, const std::string& source) {
+  if (mark.line < 0) return SourceLoc{source, 0, 0};
+  return SourceLoc{source, mark.line + 1, mark.column + 1};
+}
+
+ConfigNode convert(const YAML::Node& node, const std::string& source) {
+  SourceLoc loc = loc_of(node.Mark(), source);
+  switch (node.Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null:
+      return ConfigNode::null(loc);
+    case YAML::NodeType::Scalar: {
+      // yaml-cpp tags plain scalars "?" and quoted ones "!"; an explicit !!str is a string too.
+      const std::string& tag = node.Tag();
+      bool quoted = !(tag.empty() || tag == "?");
+      return ConfigNode::scalar(node.Scalar(), quoted, loc);
+    }
+    case YAML::NodeType::Sequence: {
+      ConfigNode seq = ConfigNode::sequence(loc);
+      for (const auto& item : node) seq.push_back(convert(item, source));
+      return seq;
+    }
+    case YAML::NodeType::Map: {
+      ConfigNode map = ConfigNode::map(loc);
+      std::set<std::string> seen;
+      for (const auto& kv : node) {
+        SourceLoc key_loc = loc_of(kv.first.Mark(), source);
+        if (!kv.first.IsScalar())
+          throw ConfigError(key_loc.str() + ": mapping keys must be plain scalars");
+        const std::string key = kv.first.Scalar();
+        if (!seen.insert(key).second)
+          throw ConfigError(key_loc.str() + ": duplicate key '" + key + "'");
+        map.entries().push_back(ConfigNode::Entry{key, key_loc, convert(kv.second, source)});
+      }
+      return map;
+    }
+  }
+  return ConfigNode::null(loc);
+}
+
+bool all_scalars(const ConfigNode& seq) {
+  for (const auto& item : seq.items())
+    if (!item.is_scalar() && !item.is_null()) return false;
+  return true;
+}
+
+void emit(YAML::Emitter& out, const ConfigNode& node) {
+  switch (node.kind()) {
+    case ConfigNode::Kind::Null:
+      out << YAML::Null;
+      break;
+    case ConfigNode::Kind::Scalar:
+      if (node.quoted() || node.text().empty())
+        out << YAML::DoubleQuoted << node.text();
+      else
+        out << node.text();
+      break;
+    case ConfigNode::Kind::Sequence:
+      if (node.items().empty() || all_scalars(node)) out << YAML::Flow;
+      out << YAML::BeginSeq;
+      for (const auto& item : node.items()) emit(out, item);
+      out << YAML::EndSeq;
+      break;
+    case ConfigNode::Kind::Map:
+      if (node.entries().empty()) out << YAML::Flow;
+      out << YAML::BeginMap;
+      for (const auto& e : node.entries()) {
+        out << YAML::Key << e.key << YAML::Value;
+        emit(out, e.value);
+      }
+      out << YAML::EndMap;
+      break;
+  }
+}
+
+}  // namespace
+
+ConfigNode parse_yaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(loc_of(e.mark, source).str() + ": YAML syntax error: " + e.msg);
+  }
+  ConfigNode node = convert(root, source);
+  if (node.is_null()) node = ConfigNode::map(SourceLoc{source, 0, 0});
+  return node;
+}
+
+ConfigNode load_yaml_file(const std::string& path) {
+  if (const char* text = find_embedded(path)) return parse_yaml(text, path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(path + ": read error");
+  return parse_yaml(ss.str(), path);
+}
+
+std::string emit_yaml(const ConfigNode& node) {
+  YAML::Emitter out;
+  out.SetIndent(2);
+  emit(out, node);
+  std::string s = out.c_str();
+  if (!s.empty() && s.back() != '\n') s += '\n';
+  return s;
+}
+
+}  // namespace dul

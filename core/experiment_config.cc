@@ -1,0 +1,28 @@
+#include "core/experiment_config.h"
+
+#include "core/config/loader.h"
+
+namespace dul {
+
+void RunOptions::validate() const {
+  require(!name.empty(), "name", "must not be empty");
+  require(threads >= 0, "threads", "must be >= 0, got {}", threads);
+  require(device == "auto" || device == "cpu" || device.rfind("cuda", 0) == 0, "device",
+          "must be auto, cpu, cuda or cuda:N, got '{}'", device);
+  require(dtype == "float32" || dtype == "float64", "dtype", "must be float32 or float64, got '{}'", dtype);
+  static const char* levels[] = {"trace", "debug", "info", "warn", "error", "off"};
+  require(std::find(std::begin(levels), std::end(levels), log_level) != std::end(levels), "log_level",
+          "must be one of trace, debug, info, warn, error, off; got '{}'", log_level);
+}
+
+ConfigNode ResolvedConfig::resolved() const { return write_options(config); }
+
+ResolvedConfig resolve_experiment(const std::string& path, const std::vector<std::string>& overrides) {
+  ResolvedConfig out;
+  out.tree = load_config(path);
+  apply_overrides(out.tree, overrides);
+  read_options(out.tree, out.config, "");
+  return out;
+}
+
+}  // namespace dul

@@ -1,0 +1,58 @@
+// The root schema of an experiment config (configs/base.yaml and everything that inherits it).
+// Each section is an options struct or a component; components validate their own keys
+// against their plugin's schema, so a resolved config is fully checked before a run starts.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/config/component.h"
+#include "core/config/fields.h"
+
+namespace dul {
+
+struct RunOptions {
+  std::string name = "default";   // run folder: <output_dir>/<name>/<timestamp>/
+  std::string output_dir = "runs";
+  int64_t seed = 0;
+  int threads = 0;                // 0: every core (LibTorch would start with one)
+  std::string device = "auto";    // auto | cpu | cuda | cuda:N
+  std::string dtype = "float32";  // parameter dtype: float32 | float64
+  std::string log_level = "info";
+
+  template <class V>
+  void visit(V& v) {
+    v("name", name, "run name; the run folder is <output_dir>/<name>/<timestamp>");
+    v("output_dir", output_dir, "folder that holds the run folders");
+    v("seed", seed, "seed of every random generator of the run");
+    v("threads", threads, "CPU threads for LibTorch and OpenCV; 0 uses every core");
+    v("device", device, "auto, cpu, cuda or cuda:N");
+    v("dtype", dtype, "parameter dtype: float32 or float64");
+    v("log_level", log_level, "trace, debug, info, warn, error or off");
+  }
+  void validate() const;
+};
+
+struct ExperimentConfig {
+  RunOptions run;
+  ComponentConfig optim{"optimizer", "adamw"};
+  ComponentConfig sched{"scheduler", "cosine"};
+
+  template <class V>
+  void visit(V& v) {
+    v("run", run, "run identity, seed and runtime");
+    v("optim", optim, "optimizer of the trainable parameters");
+    v("sched", sched, "learning-rate schedule");
+  }
+};
+
+struct ResolvedConfig {
+  ConfigNode tree;          // merged file tree with overrides (locations kept)
+  ExperimentConfig config;  // validated
+  ConfigNode resolved() const;  // every key, defaults filled in
+};
+
+// Loads, merges `_base_`s, applies overrides and validates. Throws ConfigError.
+ResolvedConfig resolve_experiment(const std::string& path, const std::vector<std::string>& overrides);
+
+}  // namespace dul

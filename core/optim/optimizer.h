@@ -1,0 +1,29 @@
+// The optimizer family. A factory receives the parameter groups the trainer assembled (one per
+// trainable component, each with its learning-rate scale) in the build context under
+// "param_groups", and returns a torch optimizer with one param group per entry.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <torch/optim/optimizer.h>
+
+#include "core/registry.h"
+
+namespace dul {
+
+struct OptimizerFamily {
+  using Product = torch::optim::Optimizer;
+  static constexpr const char* name = "optimizer";
+};
+
+struct ParamGroupSpec {
+  std::string name;                   // e.g. "projector"
+  std::vector<torch::Tensor> params;  // trainable tensors
+  double lr_scale = 1.0;              // multiplies the optimizer's lr
+  bool weight_decay = true;           // false for norms and biases when configured so
+};
+
+using ParamGroups = std::vector<ParamGroupSpec>;
+
+}  // namespace dul

@@ -1,0 +1,107 @@
+// constant, cosine and step schedules, each after an optional linear warmup. The total step
+// count comes from the trainer (build context "total_steps"), not from YAML.
+#include <cmath>
+
+#include "core/optim/scheduler.h"
+
+namespace dul {
+
+void LrSchedule::attach(torch::optim::Optimizer& opt) {
+  base_lrs_.clear();
+  for (auto& g : opt.param_groups()) base_lrs_.push_back(g.options().get_lr());
+}
+
+void LrSchedule::apply(torch::optim::Optimizer& opt, int64_t step) const {
+  const double f = factor(step);
+  auto& groups = opt.param_groups();
+  for (size_t i = 0; i < groups.size() && i < base_lrs_.size(); ++i) groups[i].options().set_lr(base_lrs_[i] * f);
+}
+
+double WarmupOptions::factor(int64_t step) const {
+  if (warmup_steps <= 0 || step >= warmup_steps) return 1.0;
+  return warmup_start + (1.0 - warmup_start) * static_cast<double>(step) / static_cast<double>(warmup_steps);
+}
+
+namespace {
+
+struct ConstantOptions : WarmupOptions {};
+
+struct CosineOptions : WarmupOptions {
+  double min_factor = 0.0;
+  template <class V>
+  void visit(V& v) {
+    WarmupOptions::visit(v);
+    v("min_factor", min_factor, "lr factor reached at the last step");
+  }
+  void validate() const {
+    WarmupOptions::validate();
+    require(min_factor >= 0 && min_factor <= 1, "min_factor", "must lie in [0, 1]");
+  }
+};
+
+struct StepOptions : WarmupOptions {
+  int64_t step_size = 1000;
+  double gamma = 0.1;
+  template <class V>
+  void visit(V& v) {
+    WarmupOptions::visit(v);
+    v("step_size", step_size, "steps between two decays");
+    v("gamma", gamma, "multiplicative decay at every step_size steps");
+  }
+  void validate() const {
+    WarmupOptions::validate();
+    require(step_size > 0, "step_size", "must be > 0, got {}", step_size);
+    require(gamma > 0, "gamma", "must be > 0, got {}", gamma);
+  }
+};
+
+class Constant final : public LrSchedule {
+ public:
+  explicit Constant(ConstantOptions o) : o_(o) {}
+  double factor(int64_t step) const override { return o_.factor(step); }
+
+ private:
+  ConstantOptions o_;
+};
+
+class Cosine final : public LrSchedule {
+ public:
+  Cosine(CosineOptions o, int64_t total) : o_(o), total_(std::max<int64_t>(total, 1)) {}
+  double factor(int64_t step) const override {
+    if (step < o_.warmup_steps) return o_.factor(step);
+    const double span = std::max<int64_t>(1, total_ - o_.warmup_steps);
+    const double t = std::min(1.0, static_cast<double>(step - o_.warmup_steps) / span);
+    return o_.min_factor + (1.0 - o_.min_factor) * 0.5 * (1.0 + std::cos(M_PI * t));
+  }
+
+ private:
+  CosineOptions o_;
+  int64_t total_;
+};
+
+class Step final : public LrSchedule {
+ public:
+  explicit Step(StepOptions o) : o_(o) {}
+  double factor(int64_t step) const override {
+    if (step < o_.warmup_steps) return o_.factor(step);
+    return std::pow(o_.gamma, static_cast<double>((step - o_.warmup_steps) / o_.step_size));
+  }
+
+ private:
+  StepOptions o_;
+};
+
+const Registration<SchedulerFamily, ConstantOptions> kConstant(
+    "constant", "constant learning rate after the warmup",
+    [](const ConstantOptions& o, BuildContext&) { return std::make_shared<Constant>(o); });
+const Registration<SchedulerFamily, CosineOptions> kCosine(
+    "cosine", "cosine decay to min_factor over the run after the warmup",
+    [](const CosineOptions& o, BuildContext& ctx) {
+      return std::make_shared<Cosine>(o, ctx.get_int("total_steps", 1));
+    });
+const Registration<SchedulerFamily, StepOptions> kStep(
+    "step", "multiply by gamma every step_size steps after the warmup",
+    [](const StepOptions& o, BuildContext&) { return std::make_shared<Step>(o); });
+
+}  // namespace
+}  // namespace dul

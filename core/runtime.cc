@@ -1,0 +1,60 @@
+#include "core/runtime.h"
+
+#include <cstdlib>
+#include <thread>
+
+#include <ATen/Parallel.h>
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <torch/cuda.h>
+#include <torch/version.h>
+
+#include "core/error.h"
+
+namespace dul {
+
+int configure_threads(int requested) {
+  int n = requested;
+  if (n <= 0) {
+    if (const char* env = std::getenv("DUL_THREADS"); env && std::atoi(env) > 0) n = std::atoi(env);
+  }
+  if (n <= 0) n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  at::set_num_threads(n);
+  cv::setNumThreads(n);
+  return n;
+}
+
+c10::Device resolve_device(const std::string& spec) {
+  if (spec == "auto") return torch::cuda::is_available() ? c10::Device(c10::kCUDA, 0) : c10::Device(c10::kCPU);
+  if (spec == "cpu") return c10::Device(c10::kCPU);
+  if (spec.rfind("cuda", 0) == 0) {
+    if (!torch::cuda::is_available())
+      throw Error("device '" + spec + "' requested but this LibTorch has no CUDA or no GPU is visible");
+    int index = 0;
+    if (spec.size() > 4) {
+      if (spec[4] != ':' || spec.size() == 5) throw Error("bad device '" + spec + "' (cuda or cuda:N)");
+      index = std::atoi(spec.c_str() + 5);
+    }
+    if (index >= static_cast<int>(torch::cuda::device_count()))
+      throw Error("device '" + spec + "' requested but only " + std::to_string(torch::cuda::device_count()) +
+                  " GPUs are visible");
+    return c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(index));
+  }
+  throw Error("unknown device '" + spec + "' (auto, cpu, cuda, cuda:N)");
+}
+
+c10::ScalarType parse_float_dtype(const std::string& name) {
+  if (name == "float32") return c10::kFloat;
+  if (name == "float16") return c10::kHalf;
+  if (name == "bfloat16") return c10::kBFloat16;
+  if (name == "float64") return c10::kDouble;
+  throw Error("unknown dtype '" + name + "' (float32, float16, bfloat16, float64)");
+}
+
+std::string runtime_summary() {
+  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}", TORCH_VERSION, at::get_num_threads(),
+                     torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
+                                                 : std::string("no"));
+}
+
+}  // namespace dul

@@ -1,0 +1,15 @@
+include(GoogleTest)
+
+# One test executable per source folder (tests/<folder>/*_test.cc), sharing tests/test_util.
+function(dul_folder_tests folder)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "LABELS" ${ARGN})
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  if(_srcs)
+    dul_add_test(${folder}_tests SOURCES ${_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cc
+                 LABELS ${folder} ${ARG_LABELS} TIMEOUT ${ARG_TIMEOUT})
+    add_dependencies(${folder}_tests dul)
+  endif()
+endfunction()
+
+dul_folder_tests(core)
+dul_folder_tests(apps)

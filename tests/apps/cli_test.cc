@@ -1,0 +1,124 @@
+// Smoke tests of the dul executable itself: what a user types, what they read.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include "core/tensor_io.h"
+#include "tests/test_util.h"
+
+namespace dul {
+namespace {
+
+using test::run_dul;
+using test::TempDir;
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+TEST(Cli, HelpListsEverySubcommand) {
+  auto r = run_dul({"--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* c : {"train", "eval", "eval-descriptors", "descriptors", "export", "render", "render-dataset", "priors",
+                        "synth", "data", "sweep", "select-t", "demo", "plugins", "config", "weights"})
+    EXPECT_TRUE(contains(r.out, c)) << c;
+  EXPECT_EQ(run_dul({"config", "--help"}).exit_code, 0);
+}
+
+TEST(Cli, UnknownSubcommandIsAUsageError) { EXPECT_NE(run_dul({"frobnicate"}).exit_code, 0); }
+
+// Every plugin the build must contain: registration has to survive linking.
+TEST(Cli, PluginsListsTheExpectedNames) {
+  const std::map<std::string, std::vector<std::string>> expected = {
+      {"optimizer", {"adam", "adamw", "sgd"}},
+      {"scheduler", {"constant", "cosine", "step"}},
+  };
+  for (const auto& [family, names] : expected) {
+    auto r = run_dul({"plugins", "--family", family, "--names"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::string want;
+    for (const auto& n : names) want += n + "\n";
+    EXPECT_EQ(r.out, want) << family;
+  }
+  auto all = run_dul({"plugins"});
+  EXPECT_EQ(all.exit_code, 0);
+  for (const char* fam : {"module", "loss", "dataset", "renderer", "prior", "optimizer", "scheduler", "hook", "metric"})
+    EXPECT_TRUE(contains(all.out, std::string(fam) + " (")) << fam;
+  EXPECT_TRUE(contains(all.out, "AdamW: Adam with decoupled weight decay"));
+  auto bad = run_dul({"plugins", "--family", "optimiser"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_TRUE(contains(bad.err, "unknown plugin family 'optimiser'"));
+}
+
+TEST(Cli, ConfigPrintsTheResolvedConfig) {
+  auto r = run_dul({"config", test::source_path("configs/base.yaml"), "optim.lr=3e-4", "run.seed=7"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "lr: 0.0003"));
+  EXPECT_TRUE(contains(r.out, "seed: 7"));
+  EXPECT_TRUE(contains(r.out, "betas: [0.9, 0.999]"));
+}
+
+TEST(Cli, ConfigWithAMisspelledKeyFailsNamingFileLineAndKey) {
+  TempDir d;
+  std::string text = test::read_text(test::source_path("configs/base.yaml"));
+  auto pos = text.find("  warmup_steps:");
+  text.replace(pos, 15, "  warmup_stpes:");
+  test::write_text(d.file("base.yaml"), text);
+  int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
+  auto r = run_dul({"config", d.file("base.yaml")});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, d.file("base.yaml") + ":" + std::to_string(line) + ":3: unknown key 'sched.warmup_stpes'"))
+      << r.err;
+  EXPECT_TRUE(contains(r.err, "did you mean 'warmup_steps'?")) << r.err;
+}
+
+TEST(Cli, ConfigOverrideOfAMissingKeyFails) {
+  auto r = run_dul({"config", test::source_path("configs/base.yaml"), "no.such.key=1"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "command line (no.such.key=1): unknown key 'no'")) << r.err;
+  auto t = run_dul({"config", test::source_path("configs/base.yaml"), "run.threads=many"});
+  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_TRUE(contains(t.err, "run.threads: expected an integer, found 'many'")) << t.err;
+}
+
+TEST(Cli, ConfigSchemaDocumentsEachKey) {
+  auto r = run_dul({"config", "--schema", "optimizer/adamw"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "weight_decay"));
+  EXPECT_TRUE(contains(r.out, "0.01"));
+  EXPECT_TRUE(contains(r.out, "decoupled"));
+  auto root = run_dul({"config", "--schema", "root"});
+  EXPECT_TRUE(contains(root.out, "run.seed"));
+  EXPECT_TRUE(contains(root.out, "optim.lr"));
+  EXPECT_EQ(run_dul({"config", "--schema", "optimizer/nadam"}).exit_code, 1);
+}
+
+TEST(Cli, WeightsInspectAndDiff) {
+  TempDir d;
+  save_safetensors(d.file("a.safetensors"), {{"enc.weight", torch::zeros({4, 3, 3, 3})}, {"enc.bias", torch::zeros({4})}});
+  save_safetensors(d.file("b.safetensors"),
+                   {{"enc.weight", torch::zeros({4, 3, 1, 1})}, {"head.bias", torch::zeros({2}, torch::kFloat16)}});
+  auto r = run_dul({"weights", "inspect", d.file("a.safetensors")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "enc.weight"));
+  EXPECT_TRUE(contains(r.out, "[4, 3, 3, 3]"));
+  EXPECT_TRUE(contains(r.out, "2 tensors, 112 parameters"));
+  auto df = run_dul({"weights", "diff", d.file("a.safetensors"), d.file("b.safetensors")});
+  EXPECT_EQ(df.exit_code, 1);
+  EXPECT_TRUE(contains(df.out, "only in A: enc.bias"));
+  EXPECT_TRUE(contains(df.out, "only in B: head.bias"));
+  EXPECT_TRUE(contains(df.out, "mismatch:  enc.weight"));
+  EXPECT_EQ(run_dul({"weights", "diff", d.file("a.safetensors"), d.file("a.safetensors")}).exit_code, 0);
+
+  test::write_bytes(d.file("bad.safetensors"), std::string("\x10\0\0\0\0\0\0\0{\"a\":", 13));
+  auto bad = run_dul({"weights", "inspect", d.file("bad.safetensors")});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_TRUE(contains(bad.err, d.file("bad.safetensors") + ": header length 16 runs past the end")) << bad.err;
+}
+
+TEST(Cli, UnimplementedCommandsSaySoAndExit2) {
+  auto r = run_dul({"sweep"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "not implemented yet"));
+}
+
+}  // namespace
+}  // namespace dul

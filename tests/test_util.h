@@ -1,0 +1,41 @@
+// Helpers shared by the test suites: scratch folders, files, and running the dul executable.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dul::test {
+
+// A fresh folder under $DUL_TEST_TMP (or /tmp), removed when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+void write_text(const std::string& path, const std::string& text);
+void write_bytes(const std::string& path, const std::string& bytes);
+std::string read_text(const std::string& path);
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs the built `dul` with the given arguments (each shell-quoted).
+CliResult run_dul(const std::vector<std::string>& args);
+
+// Path of a file in the source tree.
+std::string source_path(const std::string& rel);
+
+// ../shared beside the checkout (real sample data), or "" when absent.
+std::string shared_dir();
+
+}  // namespace dul::test
