@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   # toolchain (a minimal Debian 12 may lack these). The presets build with clang: its
   # precompiled LibTorch header cuts a torch source's compile from ~22 s (g++) to ~4 s.
-  g++ clang cmake ninja-build git ccache pkg-config ca-certificates
+  g++ clang libomp-dev cmake ninja-build git ccache pkg-config ca-certificates
   # libraries the build links against
   libtorch-dev libopencv-dev libeigen3-dev libpcl-dev libyaml-cpp-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libfaiss-dev libgtest-dev libgmock-dev
