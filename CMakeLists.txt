@@ -38,6 +38,8 @@ add_custom_command(
   DEPENDS ${DUL_CONFIG_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_configs.cmake
   COMMENT "Embedding configs/")
 target_sources(dul_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc)
+dul_add_folder(datasets)
+dul_add_folder(experiments)
 dul_add_folder(apps EXCLUDE main.cc)
 dul_finish_library()
 

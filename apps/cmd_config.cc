@@ -5,7 +5,7 @@
 
 #include "apps/command.h"
 #include "core/config/yaml_io.h"
-#include "core/experiment_config.h"
+#include "experiments/experiment_config.h"
 #include "core/registry.h"
 
 namespace dul::apps {

@@ -11,7 +11,7 @@
 
 #include "apps/command.h"
 #include "core/config/yaml_io.h"
-#include "core/experiment_config.h"
+#include "experiments/experiment_config.h"
 #include "core/log.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"

@@ -30,6 +30,8 @@ Runner setup_plugins(CLI::App& sub);
 Runner setup_config(CLI::App& sub);
 Runner setup_weights(CLI::App& sub);
 Runner setup_demo(CLI::App& sub);
+Runner setup_synth(CLI::App& sub);
+Runner setup_data(CLI::App& sub);
 // Subcommands whose implementation has not landed yet: they say so and exit 2.
 Runner setup_not_implemented(CLI::App& sub);
 

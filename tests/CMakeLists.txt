@@ -12,4 +12,6 @@ function(dul_folder_tests folder)
 endfunction()
 
 dul_folder_tests(core)
+dul_folder_tests(datasets)
+dul_folder_tests(experiments)
 dul_folder_tests(apps)

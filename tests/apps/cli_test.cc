@@ -3,6 +3,8 @@
 
 #include <torch/torch.h>
 
+#include <filesystem>
+
 #include "core/tensor_io.h"
 #include "tests/test_util.h"
 
@@ -118,6 +120,46 @@ TEST(Cli, UnimplementedCommandsSaySoAndExit2) {
   auto r = run_dul({"sweep"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_TRUE(contains(r.err, "not implemented yet"));
+}
+
+}  // namespace
+}  // namespace dul
+
+namespace dul {
+namespace {
+
+TEST(Cli, SynthThenDataCheckBothFormats) {
+  for (const std::string format : {"university1652", "sues200"}) {
+    test::TempDir d;
+    auto s = run_dul({"synth", "--preset", "tiny", "--format", format, "--out", d.path()});
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+    EXPECT_TRUE(contains(s.out, "wrote")) << s.out;
+    auto c = run_dul({"data", "check", "--root", d.path(), "--format", format});
+    ASSERT_EQ(c.exit_code, 0) << c.out << c.err;
+    EXPECT_TRUE(contains(c.out, "0 bad")) << c.out;
+    if (format == "university1652") {
+      EXPECT_TRUE(contains(c.out, "train    drone                     -       24        4")) << c.out;
+      EXPECT_TRUE(contains(c.out, "test     gallery_satellite         -        5        5")) << c.out;
+    } else {
+      EXPECT_TRUE(contains(c.out, "test     gallery_satellite       300        6        6")) << c.out;
+    }
+  }
+}
+
+TEST(Cli, DataCheckNamesACorruptFile) {
+  test::TempDir d;
+  ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--out", d.path()}).exit_code, 0);
+  std::string victim;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(d.path() + "/test/query_drone"))
+    if (e.is_regular_file()) victim = e.path().string();
+  ASSERT_FALSE(victim.empty());
+  // Truncate in place (the synthetic tree hard-links query and gallery copies).
+  std::string bytes = test::read_text(victim);
+  std::filesystem::remove(victim);
+  test::write_bytes(victim, bytes.substr(0, bytes.size() / 3));
+  auto c = run_dul({"data", "check", "--root", d.path()});
+  EXPECT_EQ(c.exit_code, 1);
+  EXPECT_TRUE(contains(c.out, "bad: " + victim + ": truncated JPEG")) << c.out;
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "core/experiment_config.h"
+#include "experiments/experiment_config.h"
 
 #include "core/config/loader.h"
 

@@ -35,12 +35,14 @@ struct RunOptions {
 
 struct ExperimentConfig {
   RunOptions run;
+  ComponentConfig data{"dataset", "none", /*can_be_none=*/true};
   ComponentConfig optim{"optimizer", "adamw"};
   ComponentConfig sched{"scheduler", "cosine"};
 
   template <class V>
   void visit(V& v) {
     v("run", run, "run identity, seed and runtime");
+    v("data", data, "the benchmark (or synthetic world) to train and evaluate on");
     v("optim", optim, "optimizer of the trainable parameters");
     v("sched", sched, "learning-rate schedule");
   }

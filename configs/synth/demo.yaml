@@ -1,0 +1,23 @@
+# `dul synth --preset demo`: the demo's world (about a minute on 2 cores).
+train_places: 40
+test_places: 24
+distractor_places: 12
+scenes: 40           # SUES-200 layout
+drone_size: 96
+satellite_size: 96
+altitudes_m: [110, 90, 70]
+pitches_deg: [58, 50, 42]
+azimuth_steps: 4
+supersample: 2
+satellite_extent_m: 100
+scene:
+  extent_m: 150
+  cell_m: 0.3
+write_cloud: false
+appearance:
+  season: 0.3
+  blur_px: 0.6
+  noise: 2.0
+satellite_light:
+  azimuth_deg: 160
+  elevation_deg: 58

@@ -1,0 +1,124 @@
+#include "datasets/cross_view_dataset.h"
+
+#include <filesystem>
+#include <map>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "datasets/folder_scan.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+const EnumTable<BadSamplePolicy>& enum_table(BadSamplePolicy) {
+  static const EnumTable<BadSamplePolicy> t = {{"error", BadSamplePolicy::Error}, {"skip", BadSamplePolicy::Skip}};
+  return t;
+}
+
+void BadSampleLog::record(const std::string& message) {
+  ++count_;
+  std::lock_guard<std::mutex> lock(mu_);
+  if (first_.size() < 20) first_.push_back(message);
+}
+
+std::vector<std::string> BadSampleLog::first_messages() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return first_;
+}
+
+void BadSampleLog::report(const std::string& what) const {
+  if (count() == 0) return;
+  spdlog::warn("{}: skipped {} bad samples (on_bad_sample: skip); the first:", what, count());
+  for (const auto& m : first_messages()) spdlog::warn("  {}", m);
+}
+
+const std::vector<DroneItem>& CrossViewDataset::train_drone() {
+  train_pairs();
+  return train_.drone;
+}
+
+const std::vector<SatelliteItem>& CrossViewDataset::train_satellite() {
+  train_pairs();
+  return train_.satellite;
+}
+
+const std::vector<TrainPair>& CrossViewDataset::train_pairs() {
+  std::call_once(train_once_, [&] {
+    train_ = scan_train();
+    pairs_ = pair_by_place(train_.drone, train_.satellite);
+  });
+  return pairs_;
+}
+
+const std::vector<EvalSet>& CrossViewDataset::eval_sets() {
+  std::call_once(eval_once_, [&] { eval_ = scan_eval(); });
+  return eval_;
+}
+
+std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int altitude) const {
+  std::vector<DroneItem> out;
+  for (const ScannedClass& c : scan_class_folders(dir)) {
+    for (const std::string& f : c.files) {
+      DroneItem it;
+      it.image = f;
+      it.rel = fs::relative(f, opts_.root).string();
+      it.place = c.name;
+      it.label = c.label;
+      it.altitude = altitude;
+      it.prompt = prompt_path(c.name, altitude);
+      it.priors = prior_paths(it.rel);
+      out.push_back(std::move(it));
+    }
+  }
+  return out;
+}
+
+std::vector<SatelliteItem> CrossViewDataset::satellite_items(const std::string& dir) const {
+  std::vector<SatelliteItem> out;
+  for (const ScannedClass& c : scan_class_folders(dir))
+    for (const std::string& f : c.files) out.push_back({f, fs::relative(f, opts_.root).string(), c.name, c.label});
+  return out;
+}
+
+std::string CrossViewDataset::prompt_path(const std::string& place, int altitude) const {
+  if (opts_.prompts_root.empty()) return "";
+  fs::path p(opts_.prompts_root);
+  if (altitude > 0) p /= std::to_string(altitude);
+  return (p / (place + ".png")).string();
+}
+
+std::array<std::string, 3> CrossViewDataset::prior_paths(const std::string& rel) const {
+  std::array<std::string, 3> out;
+  if (opts_.priors_root.empty()) return out;
+  const fs::path r(rel);
+  const fs::path base = fs::path(opts_.priors_root) / r.parent_path() / r.stem();
+  for (size_t k = 0; k < 3; ++k) out[k] = base.string() + "." + kPriorNames[k] + ".png";
+  return out;
+}
+
+std::vector<TrainPair> CrossViewDataset::pair_by_place(std::vector<DroneItem>& drone, const std::vector<SatelliteItem>& sat) {
+  std::map<std::string, size_t> by_place;
+  for (size_t s = 0; s < sat.size(); ++s) by_place.emplace(sat[s].place, s);
+  std::vector<TrainPair> pairs;
+  std::vector<DroneItem> kept;
+  std::string last_missing;
+  for (auto& d : drone) {
+    auto it = by_place.find(d.place);
+    if (it == by_place.end()) {
+      const std::string dir = fs::path(d.image).parent_path().string();
+      const std::string msg = dir + ": place " + d.place + " has drone images but no satellite image";
+      if (opts_.on_bad_sample == BadSamplePolicy::Error) throw FormatError(msg);
+      if (dir != last_missing) spdlog::warn("{} (skipped)", msg);
+      last_missing = dir;
+      bad_.record(d.image + ": no satellite image for place " + d.place);
+      continue;
+    }
+    pairs.push_back({kept.size(), it->second});
+    kept.push_back(std::move(d));
+  }
+  drone = std::move(kept);
+  return pairs;
+}
+
+}  // namespace dul

@@ -1,0 +1,148 @@
+#include "datasets/data_check.h"
+
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "core/image_io.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+namespace {
+
+struct FileCheck {
+  std::string path;
+  std::string size_of;  // for priors: the image whose size it must match
+  bool required = true;
+};
+
+template <class Item>
+CountRow count(const std::string& split, const std::string& view, int altitude, const std::vector<Item>& items) {
+  CountRow r{split, view, altitude, static_cast<int64_t>(items.size()), 0, 0};
+  std::set<std::string> places;
+  for (const auto& it : items) places.insert(it.place);
+  r.places = static_cast<int64_t>(places.size());
+  return r;
+}
+
+// Class folders with no image: legal, but worth a count.
+int64_t empty_classes(const std::string& dir) {
+  int64_t n = 0;
+  if (!fs::is_directory(dir)) return 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_directory()) continue;
+    bool any = false;
+    for (const auto& f : fs::directory_iterator(e.path())) any |= f.is_regular_file();
+    n += any ? 0 : 1;
+  }
+  return n;
+}
+
+}  // namespace
+
+DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts) {
+  DataCheckReport rep;
+  std::vector<FileCheck> files;
+  auto add_drone = [&](const std::vector<DroneItem>& items) {
+    for (const auto& d : items) {
+      files.push_back({d.image, "", true});
+      for (const auto& p : d.priors)
+        if (!p.empty()) files.push_back({p, d.image, false});
+      if (!d.prompt.empty()) files.push_back({d.prompt, "", true});
+    }
+  };
+  auto add_sat = [&](const std::vector<SatelliteItem>& items) {
+    for (const auto& s : items) files.push_back({s.image, "", true});
+  };
+  auto parent_of = [](const std::string& rel) { return fs::path(rel).parent_path().parent_path().string(); };
+
+  try {
+    const auto& drone = ds.train_drone();
+    const auto& sat = ds.train_satellite();
+    std::map<int, std::vector<DroneItem>> by_alt;
+    for (const auto& d : drone) by_alt[d.altitude].push_back(d);
+    for (const auto& [h, items] : by_alt) {
+      CountRow r = count("train", "drone", h, items);
+      if (!items.empty()) r.empty_places = empty_classes((fs::path(ds.options().root) / parent_of(items.front().rel)).string());
+      rep.rows.push_back(r);
+    }
+    rep.rows.push_back(count("train", "satellite", 0, sat));
+    add_drone(drone);
+    add_sat(sat);
+  } catch (const FormatError& e) {
+    rep.notes.push_back(std::string("training split unavailable: ") + e.what());
+  }
+  try {
+    for (const EvalSet& s : ds.eval_sets()) {
+      const int h = s.name.empty() ? 0 : std::stoi(s.name);
+      rep.rows.push_back(count("test", "query_drone", h, s.query_drone));
+      rep.rows.push_back(count("test", "gallery_drone", h, s.gallery_drone));
+      rep.rows.push_back(count("test", "query_satellite", h, s.query_satellite));
+      rep.rows.push_back(count("test", "gallery_satellite", h, s.gallery_satellite));
+      add_drone(s.query_drone);
+      add_drone(s.gallery_drone);
+      add_sat(s.query_satellite);
+      add_sat(s.gallery_satellite);
+    }
+  } catch (const FormatError& e) {
+    rep.notes.push_back(std::string("test split unavailable: ") + e.what());
+  }
+
+  // Each file once, whatever split or view lists it.
+  std::set<std::string> seen;
+  std::vector<FileCheck> unique;
+  for (auto& f : files)
+    if (seen.insert(f.path).second) unique.push_back(std::move(f));
+
+  std::mutex mu;
+  Progress progress("data check", static_cast<int64_t>(unique.size()), {10.0, 0.1, 24, "file"});
+  parallel_for(static_cast<int64_t>(unique.size()), opts.jobs, [&](int64_t k) {
+    const FileCheck& f = unique[static_cast<size_t>(k)];
+    try {
+      if (!fs::exists(f.path)) {
+        if (f.required) throw FormatError(f.path + ": missing");
+      } else if (opts.decode || !f.size_of.empty()) {
+        const cv::Mat m = read_image(f.path, cv::IMREAD_UNCHANGED);
+        if (!f.size_of.empty()) {
+          const cv::Mat ref = read_image(f.size_of, cv::IMREAD_UNCHANGED);
+          if (m.size() != ref.size())
+            throw FormatError(f.path + ": prior is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                              " but its image " + f.size_of + " is " + std::to_string(ref.cols) + "x" +
+                              std::to_string(ref.rows));
+        }
+      } else {
+        check_image_file(f.path);
+      }
+    } catch (const FormatError& e) {
+      std::lock_guard<std::mutex> lock(mu);
+      rep.errors.push_back(e.what());
+    }
+    progress.advance();
+  });
+  progress.finish();
+  std::sort(rep.errors.begin(), rep.errors.end());
+  rep.files_checked = static_cast<int64_t>(unique.size());
+  return rep;
+}
+
+std::string format_report(const DataCheckReport& r) {
+  std::string s = fmt::format("{:<8} {:<18} {:>8} {:>8} {:>8} {:>6}\n", "split", "view", "altitude", "images", "places",
+                              "empty");
+  for (const auto& row : r.rows)
+    s += fmt::format("{:<8} {:<18} {:>8} {:>8} {:>8} {:>6}\n", row.split, row.view,
+                     row.altitude ? std::to_string(row.altitude) : "-", row.images, row.places, row.empty_places);
+  for (const auto& n : r.notes) s += "note: " + n + "\n";
+  s += fmt::format("{} files checked, {} bad\n", r.files_checked, r.errors.size());
+  for (const auto& e : r.errors) s += "bad: " + e + "\n";
+  return s;
+}
+
+}  // namespace dul
