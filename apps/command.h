@@ -32,6 +32,8 @@ Runner setup_weights(CLI::App& sub);
 Runner setup_demo(CLI::App& sub);
 Runner setup_synth(CLI::App& sub);
 Runner setup_data(CLI::App& sub);
+Runner setup_render(CLI::App& sub);
+Runner setup_render_dataset(CLI::App& sub);
 // Subcommands whose implementation has not landed yet: they say so and exit 2.
 Runner setup_not_implemented(CLI::App& sub);
 

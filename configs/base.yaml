@@ -20,3 +20,25 @@ sched:
   type: cosine
   warmup_steps: 0
   min_factor: 0.0
+
+# Stage 1: the visual prompt (pseudo-satellite orthophoto) of a place. The paper gives no values
+# for these; each default says how it was chosen. Lengths are metres (COLMAP models are scaled
+# so that the median camera height is assumed_altitude_m).
+render:
+  type: ortho_layered
+  assumed_altitude_m: 150   # University-1652 flies 121.5-256 m; SUES-200 150-300 m
+  raster:
+    roof_band_m: 1.0        # Delta: parapets and gable slopes stay inside; facades fall out
+    tau_m: 0.0              # 0: tau = Delta / 2, as the method prescribes
+    points_per_pixel: 4.0   # rho: 4 ground points per output pixel leave few holes after splatting
+    min_resolution_m: 0.05  # r_min: finer than UAV reconstructions ever resolve
+    max_resolution_m: 4.0   # r_max: coarser loses building outlines
+    max_pixels: 4194304     # P_max = 2048 x 2048: bounds memory (the splat grid is s^2 larger)
+    supersample: 2          # s: splat at twice the resolution, then Lanczos down
+    min_hits: 2             # m_min: a roof pixel from a single point is treated as noise
+    ground_band_m: 0.12     # b (metres); widened to 2 robust sigma for noisy reconstructions
+  finish:
+    inpaint: telea
+    harmonize: mean_std     # towards the training satellites' Lab statistics (render-dataset)
+    crop_fraction: 0.2      # the fixed 20% centre crop: the central 80% of each side is kept
+    output_size: 256

@@ -36,6 +36,7 @@ struct RunOptions {
 struct ExperimentConfig {
   RunOptions run;
   ComponentConfig data{"dataset", "none", /*can_be_none=*/true};
+  ComponentConfig render{"renderer", "ortho_layered"};
   ComponentConfig optim{"optimizer", "adamw"};
   ComponentConfig sched{"scheduler", "cosine"};
 
@@ -43,6 +44,7 @@ struct ExperimentConfig {
   void visit(V& v) {
     v("run", run, "run identity, seed and runtime");
     v("data", data, "the benchmark (or synthetic world) to train and evaluate on");
+    v("render", render, "stage 1: the visual prompt renderer");
     v("optim", optim, "optimizer of the trainable parameters");
     v("sched", sched, "learning-rate schedule");
   }

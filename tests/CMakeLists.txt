@@ -13,5 +13,6 @@ endfunction()
 
 dul_folder_tests(core)
 dul_folder_tests(datasets)
+dul_folder_tests(geometry TIMEOUT 600)
 dul_folder_tests(experiments)
 dul_folder_tests(apps)

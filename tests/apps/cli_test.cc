@@ -164,3 +164,43 @@ TEST(Cli, DataCheckNamesACorruptFile) {
 
 }  // namespace
 }  // namespace dul
+
+namespace dul {
+namespace {
+
+TEST(Cli, RenderOnePlaceWritesTheOrthophotoAndItsSidecar) {
+  test::TempDir d;
+  ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--out", d.file("w")}).exit_code, 0);
+  std::string id;
+  for (const auto& e : std::filesystem::directory_iterator(d.file("w/train/drone"))) id = e.path().filename().string();
+  auto r = run_dul({"render", "--images", d.file("w/train/drone/" + id), "--poses", d.file("w/synthetic/" + id + "/sparse"),
+                    "--depth", d.file("w/synthetic/" + id + "/depth"), "--depth-scale", "0.01", "--out", d.file("p/" + id + ".png")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "path ortho_layered")) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(d.file("p/" + id + ".png")));
+  EXPECT_TRUE(contains(test::read_text(d.file("p/" + id + ".json")), "\"path\": \"ortho_layered\""));
+}
+
+TEST(Cli, RenderDatasetIsResumableAndShardable) {
+  test::TempDir d;
+  ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--out", d.file("w")}).exit_code, 0);
+  auto half = run_dul({"render-dataset", "--dataset", d.file("w"), "--out", d.file("p"), "--shard", "0/2"});
+  ASSERT_EQ(half.exit_code, 0) << half.err;
+  EXPECT_TRUE(contains(half.out, "5 places: 5 rendered, 0 already done, 0 failed")) << half.out;
+  auto all = run_dul({"render-dataset", "--dataset", d.file("w"), "--out", d.file("p"), "--jobs", "2"});
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  EXPECT_TRUE(contains(all.out, "9 places: 4 rendered, 5 already done, 0 failed")) << all.out;
+  EXPECT_TRUE(contains(all.out, "path ortho_layered")) << all.out;
+  auto again = run_dul({"render-dataset", "--dataset", d.file("w"), "--out", d.file("p")});
+  EXPECT_TRUE(contains(again.out, "9 places: 0 rendered, 9 already done")) << again.out;
+  EXPECT_TRUE(std::filesystem::exists(d.file("p/harmonization.json")));
+  // SUES-200: one prompt per place and altitude.
+  ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--format", "sues200", "--out", d.file("s")}).exit_code, 0);
+  auto s = run_dul({"render-dataset", "--dataset", d.file("s"), "--format", "sues200", "--out", d.file("sp"), "--jobs", "2"});
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_TRUE(contains(s.out, "24 places: 24 rendered")) << s.out;
+  EXPECT_TRUE(std::filesystem::exists(d.file("sp/300/0001.png")));
+}
+
+}  // namespace
+}  // namespace dul

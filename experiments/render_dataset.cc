@@ -1,0 +1,179 @@
+#include "experiments/render_dataset.h"
+
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "core/atomic_file.h"
+#include "core/config/yaml_io.h"
+#include "core/error.h"
+#include "core/image_io.h"
+#include "core/log.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "datasets/cross_view_dataset.h"
+#include "geometry/finishing.h"
+#include "geometry/renderer.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+const EnumTable<GeometrySource>& enum_table(GeometrySource) {
+  static const EnumTable<GeometrySource> t = {
+      {"auto", GeometrySource::Auto}, {"colmap", GeometrySource::Colmap}, {"synthetic", GeometrySource::Synthetic}};
+  return t;
+}
+
+namespace {
+
+struct PlaceGroup {
+  std::string place;
+  int altitude = 0;
+  std::vector<const DroneItem*> items;  // distinct images, by file name
+};
+
+std::vector<PlaceGroup> place_groups(CrossViewDataset& ds) {
+  std::map<std::pair<int, std::string>, PlaceGroup> groups;
+  std::map<std::pair<int, std::string>, std::set<std::string>> names;
+  auto add = [&](const DroneItem& d) {
+    const auto key = std::make_pair(d.altitude, d.place);
+    PlaceGroup& g = groups[key];
+    g.place = d.place;
+    g.altitude = d.altitude;
+    if (names[key].insert(fs::path(d.image).filename().string()).second) g.items.push_back(&d);
+  };
+  try {
+    for (const auto& d : ds.train_drone()) add(d);
+  } catch (const FormatError& e) {
+    spdlog::info("render-dataset: no training split ({})", e.what());
+  }
+  try {
+    for (const auto& s : ds.eval_sets())
+      for (const auto& d : s.gallery_drone) add(d);
+  } catch (const FormatError& e) {
+    spdlog::info("render-dataset: no test split ({})", e.what());
+  }
+  std::vector<PlaceGroup> out;
+  for (auto& [k, g] : groups) out.push_back(std::move(g));
+  return out;
+}
+
+std::string satellite_folder(CrossViewDataset& ds) {
+  try {
+    const auto& sat = ds.train_satellite();
+    if (!sat.empty()) return fs::path(sat.front().image).parent_path().parent_path().string();
+  } catch (const FormatError&) {
+  }
+  return "";
+}
+
+}  // namespace
+
+RenderDatasetSummary render_dataset(const ComponentConfig& data, const ComponentConfig& renderer_spec,
+                                    const RenderDatasetOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
+    throw Error(fmt::format("render-dataset: bad shard {}/{}", o.shard, o.shards));
+  BuildContext ctx;
+  auto ds = build_component<DatasetFamily>(data, ctx);
+  const fs::path out(o.out), work = o.work.empty() ? out / ".work" : fs::path(o.work);
+  fs::create_directories(out);
+
+  // The harmonisation reference defaults to the dataset's training satellites, summarised once.
+  ComponentConfig spec = renderer_spec;
+  {
+    ConfigNode* fin = spec.options.find("finish");
+    const ConfigNode* ref = fin ? fin->find("reference") : nullptr;
+    const ConfigNode* how = fin ? fin->find("harmonize") : nullptr;
+    const bool off = how && how->is_scalar() && how->text() == "none";
+    if (!off && (!ref || ref->text().empty())) {
+      const std::string sats = satellite_folder(*ds);
+      if (!sats.empty()) {
+        const std::string stats = (out / "harmonization.json").string();
+        if (!fs::exists(stats)) save_color_stats(stats, load_reference_stats(sats));
+        if (!fin) fin = &spec.options.set("finish", ConfigNode::map());
+        fin->set("reference", ConfigNode::scalar(stats, true));
+      }
+    }
+  }
+  auto renderer = build_component<RendererFamily>(spec, ctx);
+
+  const std::vector<PlaceGroup> all = place_groups(*ds);
+  std::vector<const PlaceGroup*> mine;
+  for (size_t k = 0; k < all.size(); ++k)
+    if (static_cast<int>(k % static_cast<size_t>(o.shards)) == o.shard) mine.push_back(&all[k]);
+
+  RenderDatasetSummary sum;
+  sum.places = static_cast<int>(mine.size());
+  std::mutex mu;
+  Progress progress("render-dataset", static_cast<int64_t>(mine.size()), {10.0, 0.1, 24, "place"});
+  parallel_for(static_cast<int64_t>(mine.size()), o.jobs, [&](int64_t k) {
+    const PlaceGroup& g = *mine[static_cast<size_t>(k)];
+    const fs::path dir = g.altitude ? out / std::to_string(g.altitude) : out;
+    const fs::path png = dir / (g.place + ".png"), side = dir / (g.place + ".json");
+    if (fs::exists(png) && fs::exists(side)) {
+      std::lock_guard<std::mutex> lock(mu);
+      ++sum.skipped;
+      progress.advance();
+      return;
+    }
+    RenderInput in;
+    for (const DroneItem* d : g.items) in.images.push_back(d->image);
+    const fs::path gt = fs::path(ds->options().root) / "synthetic" / g.place / (g.altitude ? std::to_string(g.altitude) : "");
+    const bool synthetic = o.source != GeometrySource::Colmap && fs::exists(gt / "sparse");
+    if (o.source == GeometrySource::Synthetic && !synthetic)
+      throw Error(gt.string() + ": no synthetic ground truth for place " + g.place);
+    if (synthetic) {
+      in.poses_dir = (gt / "sparse").string();
+      for (const auto& img : in.images) in.depth_maps.push_back((gt / "depth" / (fs::path(img).stem().string() + ".png")).string());
+      in.depth_png_scale_m = 0.01;
+    } else {
+      for (const DroneItem* d : g.items) in.depth_maps.push_back(d->priors[kPriorDepth]);
+    }
+    in.work_dir = (work / (g.altitude ? std::to_string(g.altitude) + "_" + g.place : g.place)).string();
+    in.debug = o.debug;
+    std::string path, reason;
+    try {
+      RenderResult r = renderer->render(in);
+      r.sidecar["place"] = g.place;
+      if (g.altitude) r.sidecar["altitude"] = g.altitude;
+      r.sidecar["images"] = in.images.size();
+      write_image(png.string(), r.image);
+      write_file_atomic(side.string(), r.sidecar.dump(2) + "\n");
+      path = r.sidecar.value("path", "?");
+      reason = r.sidecar.value("reason", "");
+    } catch (const Error& e) {
+      path = "failed";
+      reason = e.what();
+      spdlog::error("render-dataset: place {}: {}", g.place, e.what());
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    if (path == "failed") {
+      ++sum.failed;
+    } else {
+      ++sum.rendered;
+      ++sum.paths[path];
+    }
+    if (!reason.empty()) ++sum.reasons[reason.substr(0, 120)];
+    progress.advance();
+  });
+  progress.finish();
+  ds->bad_samples().report("render-dataset");
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return sum;
+}
+
+std::string format_summary(const RenderDatasetSummary& s) {
+  std::string out = fmt::format("{} places: {} rendered, {} already done, {} failed, in {:.1f} s\n", s.places, s.rendered,
+                                s.skipped, s.failed, s.seconds);
+  for (const auto& [p, n] : s.paths) out += fmt::format("  path {:<14} {}\n", p, n);
+  for (const auto& [r, n] : s.reasons) out += fmt::format("  {} x {}\n", n, r);
+  return out;
+}
+
+}  // namespace dul

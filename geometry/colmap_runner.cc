@@ -1,0 +1,147 @@
+#include "geometry/colmap_runner.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <unistd.h>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/subprocess.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+const EnumTable<Matcher>& enum_table(Matcher) {
+  static const EnumTable<Matcher> t = {{"exhaustive", Matcher::Exhaustive}, {"sequential", Matcher::Sequential}};
+  return t;
+}
+
+const EnumTable<DenseMode>& enum_table(DenseMode) {
+  static const EnumTable<DenseMode> t = {{"auto", DenseMode::Auto}, {"off", DenseMode::Off}, {"on", DenseMode::On}};
+  return t;
+}
+
+bool colmap_has_cuda(const std::string& exe) {
+  static std::map<std::string, bool> cache;
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
+  if (cache.count(exe)) return cache[exe];
+  const std::string log = (fs::temp_directory_path() / ("dul-colmap-help-" + std::to_string(::getpid()) + ".txt")).string();
+  bool cuda = false;
+  try {
+    run_subprocess({exe, "-h"}, {{"QT_QPA_PLATFORM", "offscreen"}}, log, 30);
+    std::ifstream in(log);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    cuda = text.find("with CUDA") != std::string::npos && text.find("without CUDA") == std::string::npos;
+  } catch (const Error&) {
+  }
+  fs::remove(log);
+  return cache[exe] = cuda;
+}
+
+ColmapResult run_colmap(const std::vector<std::string>& images, const std::string& work_dir, const ColmapOptions& o) {
+  ColmapResult res;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto done = [&](const std::string& reason) {
+    res.reason = reason;
+    res.ok = reason.empty();
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  };
+  if (find_executable(o.executable).empty()) return done("colmap executable '" + o.executable + "' not found on PATH");
+  if (images.size() < 2) return done("only " + std::to_string(images.size()) + " image(s): nothing to reconstruct from");
+  const fs::path work(work_dir);
+  fs::create_directories(work / "logs");
+  const fs::path image_dir = fs::path(images.front()).parent_path();
+  std::string list;
+  for (const auto& img : images) {
+    if (fs::path(img).parent_path() != image_dir)
+      throw Error("run_colmap: the images of one place must share a folder (" + img + ")");
+    list += fs::path(img).filename().string() + "\n";
+  }
+  write_file_atomic((work / "image_list.txt").string(), list);
+  // A fresh database and model each run: COLMAP would otherwise mix in an earlier attempt.
+  fs::remove(work / "database.db");
+  fs::remove_all(work / "sparse");
+  fs::create_directories(work / "sparse");
+
+  const bool cuda = colmap_has_cuda(o.executable);
+  const std::string gpu = cuda ? "1" : "0";
+  const std::string threads = std::to_string(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+  const std::map<std::string, std::string> env = {{"QT_QPA_PLATFORM", "offscreen"}};
+  auto step = [&](const std::string& name, std::vector<std::string> args) -> std::string {
+    args.insert(args.begin(), {o.executable, name});
+    const std::string log = (work / "logs" / (name + ".log")).string();
+    const SubprocessResult r = run_subprocess(args, env, log, o.timeout_s);
+    spdlog::debug("colmap {}: exit {} in {:.1f} s", name, r.exit_code, r.seconds);
+    if (r.timed_out) return "colmap " + name + " timed out after " + std::to_string(static_cast<int>(o.timeout_s)) + " s (log: " + log + ")";
+    if (r.exit_code != 0) return "colmap " + name + " failed with exit code " + std::to_string(r.exit_code) + " (log: " + log + ")";
+    return "";
+  };
+  const std::string db = (work / "database.db").string();
+  if (auto e = step("feature_extractor", {"--database_path", db, "--image_path", image_dir.string(), "--image_list_path",
+                                          (work / "image_list.txt").string(), "--ImageReader.camera_model", o.camera_model,
+                                          "--ImageReader.single_camera", o.single_camera ? "1" : "0",
+                                          "--SiftExtraction.use_gpu", gpu, "--SiftExtraction.max_image_size",
+                                          std::to_string(o.max_image_size), "--SiftExtraction.max_num_features",
+                                          std::to_string(o.max_num_features), "--SiftExtraction.num_threads", threads});
+      !e.empty())
+    return done(e);
+  const std::string matcher = o.matcher == Matcher::Exhaustive ? "exhaustive_matcher" : "sequential_matcher";
+  if (auto e = step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
+      !e.empty())
+    return done(e);
+  if (auto e = step("mapper", {"--database_path", db, "--image_path", image_dir.string(), "--output_path",
+                               (work / "sparse").string(), "--Mapper.num_threads", threads});
+      !e.empty())
+    return done(e);
+
+  // COLMAP may split the scene into several models: take the one with the most registered views.
+  for (const auto& e : fs::directory_iterator(work / "sparse")) {
+    if (!e.is_directory()) continue;
+    try {
+      colmap::Model m = colmap::read_model(e.path().string());
+      if (static_cast<int>(m.images.size()) > res.registered) {
+        res.registered = static_cast<int>(m.images.size());
+        res.model = std::move(m);
+        res.model_dir = e.path().string();
+      }
+    } catch (const FormatError& err) {
+      spdlog::warn("colmap model {} unreadable: {}", e.path().string(), err.what());
+    }
+  }
+  if (res.registered < o.min_registered)
+    return done("colmap registered " + std::to_string(res.registered) + " of " + std::to_string(images.size()) +
+                " views (need " + std::to_string(o.min_registered) + ")");
+  if (static_cast<int>(res.model.points.size()) < o.min_points)
+    return done("colmap reconstructed " + std::to_string(res.model.points.size()) + " sparse points (need " +
+                std::to_string(o.min_points) + ")");
+
+  const bool dense = o.dense == DenseMode::On || (o.dense == DenseMode::Auto && cuda);
+  if (dense) {
+    const std::string dense_dir = (work / "dense").string();
+    if (auto e = step("image_undistorter", {"--image_path", image_dir.string(), "--input_path", res.model_dir, "--output_path",
+                                            dense_dir, "--output_type", "COLMAP"});
+        !e.empty())
+      spdlog::warn("{}; continuing with the sparse model", e);
+    else if (auto e2 = step("patch_match_stereo", {"--workspace_path", dense_dir, "--PatchMatchStereo.geom_consistency", "true"});
+             !e2.empty())
+      spdlog::warn("{}; continuing with the sparse model", e2);
+    else if (auto e3 = step("stereo_fusion", {"--workspace_path", dense_dir, "--output_path", dense_dir + "/fused.ply"});
+             !e3.empty())
+      spdlog::warn("{}; continuing with the sparse model", e3);
+    else
+      res.fused_ply = dense_dir + "/fused.ply";
+  }
+  return done("");
+}
+
+}  // namespace dul

@@ -1,0 +1,68 @@
+// COLMAP as a subprocess: feature extraction, exhaustive or sequential matching, mapping, and
+// (when the build has CUDA) undistortion, patch-match stereo and stereo fusion. Headless
+// (QT_QPA_PLATFORM=offscreen), CPU flags when COLMAP has no CUDA, a timeout per step, and every
+// step's log kept in the work folder.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/config/fields.h"
+#include "core/formats/colmap_model.h"
+
+namespace dul {
+
+enum class Matcher { Exhaustive, Sequential };
+const EnumTable<Matcher>& enum_table(Matcher);
+enum class DenseMode { Auto, Off, On };
+const EnumTable<DenseMode>& enum_table(DenseMode);
+
+struct ColmapOptions {
+  std::string executable = "colmap";
+  Matcher matcher = Matcher::Exhaustive;
+  DenseMode dense = DenseMode::Auto;  // auto: COLMAP's dense pipeline only when its build has CUDA
+  std::string camera_model = "SIMPLE_RADIAL";
+  bool single_camera = true;          // one camera for all views of a place (one UAV)
+  int max_image_size = 1600;
+  int max_num_features = 8192;
+  double timeout_s = 900;             // per step
+  int threads = 0;                    // 0: every core
+  int min_registered = 3;             // fewer registered views: reconstruction failed
+  int min_points = 50;                // fewer sparse points: reconstruction failed
+
+  template <class V>
+  void visit(V& v) {
+    v("executable", executable, "the colmap program (name on PATH or path)");
+    v("matcher", matcher, "exhaustive (small sets, orbits) or sequential (video-like sequences)");
+    v("dense", dense, "auto: COLMAP's dense stereo when its build has CUDA; on; off");
+    v("camera_model", camera_model, "COLMAP camera model of the images");
+    v("single_camera", single_camera, "share one camera between all views of a place");
+    v("max_image_size", max_image_size, "SIFT extraction downscales larger images");
+    v("max_num_features", max_num_features, "SIFT features per image");
+    v("timeout_s", timeout_s, "time limit of each COLMAP step (s)");
+    v("threads", threads, "threads for COLMAP (0: every core)");
+    v("min_registered", min_registered, "fewer registered views count as a failed reconstruction");
+    v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
+  }
+  void validate() const {
+    require(timeout_s > 0, "timeout_s", "must be > 0");
+    require(min_registered >= 2, "min_registered", "must be >= 2");
+  }
+};
+
+struct ColmapResult {
+  bool ok = false;
+  std::string reason;     // why it failed (or "")
+  std::string model_dir;  // the sparse model with the most registered views
+  colmap::Model model;
+  std::string fused_ply;  // dense cloud, when the dense pipeline ran
+  int registered = 0;
+  double seconds = 0;
+};
+
+// Whether this COLMAP build has CUDA (its help banner says "with CUDA" or "without CUDA").
+bool colmap_has_cuda(const std::string& executable);
+
+ColmapResult run_colmap(const std::vector<std::string>& images, const std::string& work_dir, const ColmapOptions& o);
+
+}  // namespace dul

@@ -1,0 +1,165 @@
+#include "geometry/ground_plane.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include "core/error.h"
+
+namespace dul {
+
+const EnumTable<PlaneAxes>& enum_table(PlaneAxes) {
+  static const EnumTable<PlaneAxes> t = {
+      {"world_x", PlaneAxes::WorldX}, {"first_camera", PlaneAxes::FirstCamera}, {"pca", PlaneAxes::Pca}};
+  return t;
+}
+
+namespace {
+
+Eigen::Vector3d centroid(const PointCloud& c) {
+  Eigen::Vector3d s(0, 0, 0);
+  for (const auto& p : c.xyz) s += Eigen::Vector3d(p[0], p[1], p[2]);
+  return s / std::max<size_t>(1, c.size());
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+// Skewness sign of the projections: > 0 when the long tail lies along +axis.
+double skew(const std::vector<double>& h) {
+  double m = 0;
+  for (double x : h) m += x;
+  m /= std::max<size_t>(1, h.size());
+  double m2 = 0, m3 = 0;
+  for (double x : h) {
+    m2 += (x - m) * (x - m);
+    m3 += (x - m) * (x - m) * (x - m);
+  }
+  return m2 > 0 ? m3 / std::pow(m2, 1.5) : 0;
+}
+
+Eigen::Vector3d project_to_plane(const Eigen::Vector3d& a, const Eigen::Vector3d& n) { return a - a.dot(n) * n; }
+
+}  // namespace
+
+GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, const std::vector<Eigen::Vector3d>& cameras,
+                             const Eigen::Vector3d& first_camera_right) {
+  if (cloud.size() < 3) throw Error("ground plane: the cloud has " + std::to_string(cloud.size()) + " points");
+  const Eigen::Vector3d c0 = centroid(cloud);
+
+  // A first guess of up: towards the cameras, or the cloud's thinnest axis oriented by skew.
+  Eigen::Vector3d up0;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : cloud.xyz) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - c0;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d thin = eig.eigenvectors().col(0);
+  std::vector<double> h0(cloud.size());
+  auto heights = [&](const Eigen::Vector3d& axis, const Eigen::Vector3d& origin, std::vector<double>& out) {
+    for (size_t i = 0; i < cloud.size(); ++i)
+      out[i] = (Eigen::Vector3d(cloud.xyz[i][0], cloud.xyz[i][1], cloud.xyz[i][2]) - origin).dot(axis);
+  };
+  if (!cameras.empty()) {
+    Eigen::Vector3d cm(0, 0, 0);
+    for (const auto& c : cameras) cm += c;
+    cm /= static_cast<double>(cameras.size());
+    up0 = thin.dot(cm - c0) >= 0 ? thin : -thin;
+  } else {
+    heights(thin, c0, h0);
+    up0 = skew(h0) >= 0 ? thin : -thin;
+  }
+
+  // Fit on the lower part of the cloud.
+  heights(up0, c0, h0);
+  const double cut = quantile(h0, o.lower_fraction);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr low(new pcl::PointCloud<pcl::PointXYZ>);
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (h0[i] <= cut) low->push_back(pcl::PointXYZ(cloud.xyz[i][0], cloud.xyz[i][1], cloud.xyz[i][2]));
+  if (low->size() < 3) throw Error("ground plane: too few points in the lower part of the cloud");
+
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(o.distance_threshold_m);
+  seg.setMaxIterations(o.max_iterations);
+  seg.setInputCloud(low);
+  pcl::ModelCoefficients coeff;
+  pcl::PointIndices inliers;
+  seg.segment(inliers, coeff);
+
+  GroundPlane g;
+  g.fitted = low->size();
+  g.inliers = inliers.indices.size();
+  if (coeff.values.size() != 4 || inliers.indices.size() < 3) {
+    g.holds = false;
+    return g;
+  }
+  Eigen::Vector3d n(coeff.values[0], coeff.values[1], coeff.values[2]);
+  n.normalize();
+  Eigen::Vector3d origin(0, 0, 0);
+  for (int idx : inliers.indices) origin += Eigen::Vector3d((*low)[idx].x, (*low)[idx].y, (*low)[idx].z);
+  origin /= static_cast<double>(inliers.indices.size());
+  double se = 0;
+  for (int idx : inliers.indices) {
+    const double d = (Eigen::Vector3d((*low)[idx].x, (*low)[idx].y, (*low)[idx].z) - origin).dot(n);
+    se += d * d;
+  }
+  g.rmse = std::sqrt(se / static_cast<double>(inliers.indices.size()));
+
+  // Upward orientation: cameras lie above the ground; without cameras the cloud's mass does.
+  bool down;
+  if (!cameras.empty()) {
+    double above = 0;
+    for (const auto& c : cameras) above += (c - origin).dot(n);
+    down = above < 0;
+  } else {
+    std::vector<double> h(cloud.size());
+    heights(n, origin, h);
+    down = quantile(h, 0.95) < -quantile(h, 0.05);
+  }
+  if (down) n = -n;
+  g.flipped = down;
+  g.normal = n;
+  g.origin = origin;
+
+  Eigen::Vector3d u;
+  switch (o.axes) {
+    case PlaneAxes::WorldX: u = project_to_plane(Eigen::Vector3d(1, 0, 0), n); break;
+    case PlaneAxes::FirstCamera: u = project_to_plane(first_camera_right, n); break;
+    case PlaneAxes::Pca: {
+      Eigen::Matrix2d c2 = Eigen::Matrix2d::Zero();
+      const Eigen::Vector3d a = project_to_plane(Eigen::Vector3d(1, 0, 0), n).normalized(), b = n.cross(a);
+      for (int idx : inliers.indices) {
+        const Eigen::Vector3d d = Eigen::Vector3d((*low)[idx].x, (*low)[idx].y, (*low)[idx].z) - origin;
+        const Eigen::Vector2d q(d.dot(a), d.dot(b));
+        c2 += q * q.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> e2(c2);
+      const Eigen::Vector2d major = e2.eigenvectors().col(1);
+      u = major[0] * a + major[1] * b;
+      break;
+    }
+  }
+  if (u.norm() < 1e-6) u = project_to_plane(Eigen::Vector3d(0, 1, 0), n);
+  g.u = u.normalized();
+  g.v = n.cross(g.u);
+  g.holds = static_cast<double>(g.inliers) >= o.min_inlier_fraction * static_cast<double>(g.fitted);
+  return g;
+}
+
+}  // namespace dul

@@ -1,0 +1,476 @@
+#include "geometry/ortho_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+
+#include <Eigen/Dense>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/image_io.h"
+#include "core/log.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+const EnumTable<CenterMode>& enum_table(CenterMode) {
+  static const EnumTable<CenterMode> t = {
+      {"auto", CenterMode::Auto}, {"look_at", CenterMode::LookAt}, {"cloud", CenterMode::Cloud}, {"point", CenterMode::Point}};
+  return t;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+// Harmonisation references are loaded once per path (a folder of satellites is costly to scan).
+const ColorStats& reference_stats(const std::string& path) {
+  static std::mutex mu;
+  static std::map<std::string, ColorStats> cache;
+  std::lock_guard<std::mutex> lock(mu);
+  auto it = cache.find(path);
+  if (it == cache.end()) it = cache.emplace(path, load_reference_stats(path)).first;
+  return it->second;
+}
+
+cv::Mat finish(const cv::Mat& raw, const cv::Mat& holes, const FinishOptions& o, nlohmann::json& side) {
+  cv::Mat img = inpaint_holes(raw, holes, o);
+  if (o.harmonize != HarmonizeMethod::None && !o.reference.empty()) {
+    img = harmonize(img, reference_stats(o.reference), o.harmonize, o.strength);
+    side["harmonized"] = true;
+  } else {
+    side["harmonized"] = false;
+  }
+  img = center_crop(img, o.crop_fraction);
+  side["crop_fraction"] = o.crop_fraction;
+  return resize_to(img, o.output_size);
+}
+
+struct Geometry {
+  PointCloud cloud;
+  std::vector<Eigen::Vector3d> centers, forwards;
+  Eigen::Vector3d first_right{1, 0, 0};
+  bool metric = false;
+  std::string source;
+  colmap::Model known;  // known poses (poses_dir): usable by the fallback
+  bool has_known = false;
+};
+
+void add_cameras(const colmap::Model& m, Geometry& g) {
+  bool first = true;
+  for (const auto& [id, im] : m.images) {
+    const auto R = im.rotation();
+    const auto C = im.center();
+    g.centers.emplace_back(C[0], C[1], C[2]);
+    g.forwards.emplace_back(R[6], R[7], R[8]);
+    if (first) g.first_right = Eigen::Vector3d(R[0], R[1], R[2]);
+    first = false;
+  }
+}
+
+// Least-squares meeting point of the cameras' optical axes: where an orbit flight looks.
+Eigen::Vector3d look_at(const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& f) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < c.size(); ++k) {
+    const Eigen::Vector3d d = f[k].normalized();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
+    A += P;
+    b += P * c[k];
+  }
+  return A.colPivHouseholderQr().solve(b);
+}
+
+cv::Mat read_depth(const std::string& path, double scale_m) {
+  const cv::Mat png = read_image(path, cv::IMREAD_UNCHANGED);
+  if (png.channels() != 1) throw FormatError(path + ": a depth map must have one channel");
+  cv::Mat f;
+  png.convertTo(f, CV_32F, scale_m > 0 ? scale_m : (png.depth() == CV_16U ? 1.0 / 65535.0 : 1.0 / 255.0));
+  return f;
+}
+
+// The prior's space from its sidecar (<stem>.json beside <stem>.png), when it says.
+bool sidecar_says_depth(const std::string& depth_png, PriorSpace fallback) {
+  fs::path side = fs::path(depth_png).replace_extension(".json");
+  if (!fs::exists(side)) return fallback == PriorSpace::Depth;
+  std::ifstream in(side);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    return fallback == PriorSpace::Depth;
+  }
+  return j.value("space", fallback == PriorSpace::Depth ? "depth" : "inverse_depth") == "depth";
+}
+
+std::vector<FusionView> fusion_views(const RenderInput& in, const colmap::Model& model, bool metric) {
+  std::map<std::string, const colmap::Image*> by_name;
+  for (const auto& [id, im] : model.images) by_name[fs::path(im.name).filename().string()] = &im;
+  std::vector<FusionView> views;
+  for (size_t k = 0; k < in.images.size(); ++k) {
+    if (k >= in.depth_maps.size() || in.depth_maps[k].empty() || !fs::exists(in.depth_maps[k])) continue;
+    auto it = by_name.find(fs::path(in.images[k]).filename().string());
+    if (it == by_name.end()) continue;  // not registered
+    FusionView v;
+    v.pose = *it->second;
+    v.camera = model.cameras.at(v.pose.camera_id);
+    v.image = read_image(in.images[k], cv::IMREAD_COLOR);
+    if (v.image.cols != static_cast<int>(v.camera.width) || v.image.rows != static_cast<int>(v.camera.height))
+      cv::resize(v.image, v.image, cv::Size(static_cast<int>(v.camera.width), static_cast<int>(v.camera.height)));
+    v.prior = read_depth(in.depth_maps[k], metric ? in.depth_png_scale_m : 0);
+    v.metric = metric;
+    views.push_back(std::move(v));
+  }
+  return views;
+}
+
+PointCloud sparse_cloud(const colmap::Model& m) {
+  PointCloud c;
+  for (const auto& [id, p] : m.points)
+    c.add(static_cast<float>(p.xyz[0]), static_cast<float>(p.xyz[1]), static_cast<float>(p.xyz[2]), p.rgb[0], p.rgb[1], p.rgb[2]);
+  return c;
+}
+
+// No dense stereo and no depth priors: interpolate each view's sparse depths, and let the
+// multi-view consistency check keep what several views agree on.
+PointCloud densified_cloud(const RenderInput& in, const colmap::Model& model, const OrthoOptions& o, FusionReport* rep) {
+  std::vector<FusionView> dense;
+  std::map<std::string, size_t> index;
+  for (size_t k = 0; k < in.images.size(); ++k) index[fs::path(in.images[k]).filename().string()] = k;
+  for (const auto& [id, im] : model.images) {
+    auto it = index.find(fs::path(im.name).filename().string());
+    if (it == index.end()) continue;
+    FusionView v;
+    v.pose = im;
+    v.camera = model.cameras.at(im.camera_id);
+    v.image = read_image(in.images[it->second], cv::IMREAD_COLOR);
+    if (v.image.cols != static_cast<int>(v.camera.width) || v.image.rows != static_cast<int>(v.camera.height))
+      cv::resize(v.image, v.image, cv::Size(static_cast<int>(v.camera.width), static_cast<int>(v.camera.height)));
+    v.prior = densify_sparse_depth(v.camera, v.pose, model, o.densify_max_gap_px);
+    v.metric = true;  // already in the model's units
+    dense.push_back(std::move(v));
+  }
+  DepthFusionOptions fo = o.fusion;
+  if (fo.stride == 0) fo.stride = 2;  // interpolated depth is blocky: every other pixel is plenty
+  return fuse_depths(dense, model, fo, rep);
+}
+
+nlohmann::json fusion_json(const FusionReport& r) {
+  nlohmann::json j;
+  j["views"] = r.views;
+  j["fused_views"] = r.fused_views;
+  j["candidates"] = r.candidates;
+  j["kept"] = r.kept;
+  auto& fits = j["fits"];
+  fits = nlohmann::json::array();
+  for (const auto& f : r.fits) fits.push_back({{"scale", f.scale}, {"shift", f.shift}, {"inliers", f.inliers}, {"samples", f.samples}, {"ok", f.ok}});
+  return j;
+}
+
+}  // namespace
+
+namespace {
+
+// The fallback; `known` poses (when given) supply each view's pitch, altitude and yaw.
+RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, const FinishOptions& fin,
+                              const std::string& reason, const colmap::Model* known) {
+  const auto t0 = Clock::now();
+  if (in.images.empty()) throw Error("render: no images");
+  std::map<std::string, std::pair<const colmap::Camera*, const colmap::Image*>> poses;
+  if (known)
+    for (const auto& [id, im] : known->images)
+      poses[fs::path(im.name).filename().string()] = {&known->cameras.at(im.camera_id), &im};
+  std::vector<ViewMeta> metas;
+  for (const auto& img : in.images) {
+    auto it = poses.find(fs::path(img).filename().string());
+    metas.push_back(it != poses.end() ? meta_from_pose(*it->second.first, *it->second.second, 0.0)
+                                      : meta_from_sidecar(img, fb));
+  }
+  const size_t k = most_nadir(metas);
+  const cv::Mat image = read_image(in.images[k], cv::IMREAD_COLOR);
+  const Orthorectified o = orthorectify(image, metas[k], fb);
+  RenderResult res;
+  auto& s = res.sidecar;
+  s["path"] = "perspective";
+  s["reason"] = reason;
+  s["view"] = in.images[k];
+  s["view_meta"] = {{"pitch_deg", metas[k].pitch_deg}, {"altitude_m", metas[k].altitude_m}, {"fov_deg", metas[k].fov_deg},
+                    {"yaw_deg", metas[k].yaw_deg},     {"has_yaw", metas[k].has_yaw},       {"source", metas[k].source}};
+  s["resolution_m"] = o.gsd_m;
+  s["size"] = {o.image.rows, o.image.cols};
+  s["hole_fraction"] = static_cast<double>(cv::countNonZero(o.holes)) / (o.holes.rows * o.holes.cols);
+  res.image = finish(o.image, o.holes, fin, s);
+  res.debug["rectified"] = o.image;
+  res.debug["holes"] = o.holes;
+  s["timings_s"] = {{"total", since(t0)}};
+  return res;
+}
+
+}  // namespace
+
+RenderResult render_perspective(const RenderInput& in, const FallbackOptions& fb, const FinishOptions& fin,
+                                const std::string& reason) {
+  return perspective_impl(in, fb, fin, reason, nullptr);
+}
+
+RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
+  const auto t_all = Clock::now();
+  nlohmann::json timings;
+  Geometry g;
+  auto fallback = [&](const std::string& reason) {
+    if (!o.use_fallback) throw Error("render: " + reason);
+    spdlog::info("render: {}; taking the perspective fallback", reason);
+    RenderResult r = perspective_impl(in, o.fallback, o.finish, reason, g.has_known ? &g.known : nullptr);
+    r.sidecar["attempted"] = g.source;
+    return r;
+  };
+
+  // 1. Geometry.
+  auto t0 = Clock::now();
+  nlohmann::json fusion_info;
+  if (!in.cloud_path.empty()) {
+    g.cloud = read_ply(in.cloud_path);
+    g.metric = o.cloud_is_metric;
+    g.source = "cloud";
+    if (!in.poses_dir.empty()) add_cameras(colmap::read_model(in.poses_dir), g);
+  } else if (!in.poses_dir.empty()) {
+    g.known = colmap::read_model(in.poses_dir);
+    g.has_known = true;
+    add_cameras(g.known, g);
+    g.metric = in.depth_png_scale_m > 0;
+    auto views = fusion_views(in, g.known, g.metric);
+    if (!views.empty()) {
+      FusionReport rep;
+      DepthFusionOptions fo = o.fusion;
+      if (!g.metric && !in.depth_maps.empty() && !in.depth_maps[0].empty())
+        fo.prior_space = sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
+      g.cloud = fuse_depths(views, g.known, fo, &rep);
+      fusion_info = fusion_json(rep);
+      g.source = "known_poses+depth_fusion";
+    } else {
+      if (o.densify_sparse && !g.known.points.empty()) {
+        FusionReport rep;
+        g.cloud = densified_cloud(in, g.known, o, &rep);
+        fusion_info = fusion_json(rep);
+        g.source = "known_poses+sparse+densified";
+      }
+      if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points)) {
+        g.cloud = sparse_cloud(g.known);
+        g.source = "known_poses+sparse";
+      }
+    }
+  } else {
+    const std::string work = in.work_dir.empty() ? (fs::temp_directory_path() / "dul-render").string() : in.work_dir;
+    const ColmapResult cr = run_colmap(in.images, work + "/colmap", o.colmap);
+    timings["colmap"] = cr.seconds;
+    g.source = "colmap";
+    if (!cr.ok) return fallback("reconstruction failed: " + cr.reason);
+    add_cameras(cr.model, g);
+    if (!cr.fused_ply.empty()) {
+      g.cloud = read_ply(cr.fused_ply);
+      g.source = "colmap_dense";
+    } else {
+      auto views = fusion_views(in, cr.model, false);
+      if (!views.empty()) {
+        FusionReport rep;
+        DepthFusionOptions fo = o.fusion;
+        fo.prior_space = sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
+        g.cloud = fuse_depths(views, cr.model, fo, &rep);
+        fusion_info = fusion_json(rep);
+        g.source = "colmap+depth_fusion";
+      }
+      if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points) && o.densify_sparse) {
+        FusionReport rep;
+        g.cloud = densified_cloud(in, cr.model, o, &rep);
+        fusion_info = fusion_json(rep);
+        g.source = "colmap_sparse+densified";
+      }
+      if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points)) {
+        g.cloud = sparse_cloud(cr.model);
+        g.source = "colmap_sparse";
+      }
+    }
+  }
+  timings["geometry"] = since(t0);
+  if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points))
+    return fallback("the cloud has " + std::to_string(g.cloud.size()) + " points (need " + std::to_string(o.min_cloud_points) + ")");
+
+  // 2. Ground plane and scale. A non-metric cloud is first brought near metres (cameras about
+  // `assumed_altitude_m` from the scene) so that the RANSAC threshold means what it says; the
+  // fitted plane then gives the exact scale from the cameras' median height above it.
+  t0 = Clock::now();
+  double pre = 1.0;
+  if (!g.metric && !g.centers.empty()) {
+    Eigen::Vector3d c0(0, 0, 0);
+    for (const auto& p : g.cloud.xyz) c0 += Eigen::Vector3d(p[0], p[1], p[2]);
+    c0 /= static_cast<double>(g.cloud.size());
+    std::vector<double> d;
+    for (const auto& c : g.centers) d.push_back((c - c0).norm());
+    if (median(d) > 0) pre = o.assumed_altitude_m / median(d);
+  }
+  PointCloud fit_cloud = g.cloud;
+  for (auto& p : fit_cloud.xyz)
+    for (auto& x : p) x = static_cast<float>(x * pre);
+  std::vector<Eigen::Vector3d> fit_centers;
+  for (const auto& c : g.centers) fit_centers.push_back(c * pre);
+  const GroundPlane plane = fit_ground_plane(fit_cloud, o.plane, fit_centers, g.first_right);
+  timings["plane"] = since(t0);
+  if (!plane.holds)
+    return fallback("the ground plane fit does not hold (" + std::to_string(plane.inliers) + " inliers of " +
+                    std::to_string(plane.fitted) + " points)");
+  double post = 1.0;
+  std::vector<double> cam_h;
+  for (const auto& c : fit_centers) cam_h.push_back(plane.to_plane(c)[2]);
+  if (!g.metric && !cam_h.empty()) {
+    const double hm = median(cam_h);
+    if (hm <= 0) return fallback("the cameras lie below the fitted ground plane");
+    post = o.assumed_altitude_m / hm;
+  }
+  const double scale = pre * post;
+  RasterOptions raster = o.raster;
+
+  // 3. Plane coordinates, centre, extent, resolution.
+  t0 = Clock::now();
+  std::vector<Eigen::Vector3f> uvh(g.cloud.size());
+  for (size_t i = 0; i < g.cloud.size(); ++i) {
+    const auto& p = g.cloud.xyz[i];
+    uvh[i] = (plane.to_plane(Eigen::Vector3d(p[0], p[1], p[2]) * pre) * post).cast<float>();
+  }
+  // A noisy reconstruction's ground is thicker than the nominal band: widen the band to two
+  // robust standard deviations (1.4826 MAD) of the heights of the points near the plane.
+  {
+    std::vector<double> near;
+    for (const auto& p : uvh)
+      if (std::abs(p[2]) < 3.0) near.push_back(p[2]);
+    const double med = median(near);
+    for (double& x : near) x = std::abs(x - med);
+    raster.ground_band_m = std::max(o.raster.ground_band_m, 2.0 * 1.4826 * median(near));
+  }
+  const double b = raster.ground_band_m;
+  CenterMode mode = o.center;
+  if (mode == CenterMode::Auto) mode = g.centers.size() >= 2 ? CenterMode::LookAt : CenterMode::Cloud;
+  double cu = 0, cvv = 0;
+  if (mode == CenterMode::LookAt && g.centers.size() >= 2) {
+    const Eigen::Vector3d q = plane.to_plane(look_at(fit_centers, g.forwards)) * post;
+    cu = q[0];
+    cvv = q[1];
+  } else if (mode == CenterMode::Point) {
+    const Eigen::Vector3d q =
+        plane.to_plane(Eigen::Vector3d(o.center_point[0], o.center_point[1], o.center_point[2]) * pre) * post;
+    cu = q[0];
+    cvv = q[1];
+  } else {
+    std::vector<double> us, vs;
+    for (const auto& p : uvh)
+      if (std::abs(p[2]) <= b) {
+        us.push_back(p[0]);
+        vs.push_back(p[1]);
+      }
+    cu = median(us);
+    cvv = median(vs);
+  }
+  double extent = o.extent_m;
+  if (extent <= 0 && g.centers.size() >= 2) {
+    // An orbit sees its inside from every view: span the cameras' median ground distance.
+    std::vector<double> dist;
+    for (const auto& c : fit_centers) {
+      const Eigen::Vector3d q = plane.to_plane(c) * post;
+      dist.push_back(std::hypot(q[0] - cu, q[1] - cvv));
+    }
+    extent = 2 * o.orbit_extent_factor * median(dist);
+  }
+  if (extent <= 0) {
+    std::vector<double> cheb;
+    for (const auto& p : uvh)
+      if (std::abs(p[2]) <= b) cheb.push_back(std::max(std::abs(p[0] - cu), std::abs(p[1] - cvv)));
+    extent = 2 * quantile(cheb, 0.75);
+  }
+  extent = std::max(extent, 10.0);
+  std::vector<Eigen::Vector2f> ground_uv;
+  for (const auto& p : uvh)
+    if (std::abs(p[2]) <= b && std::abs(p[0] - cu) <= extent / 2 && std::abs(p[1] - cvv) <= extent / 2)
+      ground_uv.emplace_back(p[0], p[1]);
+  const ResolutionEstimate res_est = estimate_resolution(ground_uv, extent, extent, raster);
+  const OrthoGrid grid = make_grid(cu, cvv, extent, extent, res_est.r, raster.supersample);
+  // Clipped to r_max, a sparse cloud's points lie farther apart than the splats reach: widen them.
+  if (o.adaptive_splats && res_est.r_formula > res_est.r)
+    raster.splat_radius_px = std::min(16.0, raster.splat_radius_px * res_est.r_formula / res_est.r);
+
+  // 4. Layers.
+  const LayerImages layers = rasterize_layers(uvh, g.cloud.rgb, grid, raster);
+  timings["raster"] = since(t0);
+  if (layers.hole_fraction > o.max_hole_fraction)
+    return fallback("the orthophoto would be " + std::to_string(static_cast<int>(100 * layers.hole_fraction)) + "% holes");
+
+  // 5. Finishing.
+  t0 = Clock::now();
+  RenderResult res;
+  auto& s = res.sidecar;
+  res.image = finish(layers.image, layers.holes, o.finish, s);
+  timings["finish"] = since(t0);
+  timings["total"] = since(t_all);
+
+  s["path"] = "ortho_layered";
+  s["reason"] = "";
+  s["geometry"] = g.source;
+  if (!fusion_info.is_null()) s["fusion"] = fusion_info;
+  s["plane"] = {{"normal", {plane.normal[0], plane.normal[1], plane.normal[2]}},
+                {"origin", {plane.origin[0], plane.origin[1], plane.origin[2]}},
+                {"u", {plane.u[0], plane.u[1], plane.u[2]}},
+                {"inliers", plane.inliers},
+                {"fitted", plane.fitted},
+                {"rmse", plane.rmse},
+                {"flipped", plane.flipped}};
+  s["scale_to_m"] = scale;
+  s["ground_band_m"] = raster.ground_band_m;
+  s["splat_radius_px"] = raster.splat_radius_px;
+  s["metric"] = g.metric;
+  s["center_uv_m"] = {cu, cvv};
+  s["extent_m"] = extent;
+  s["resolution"] = {{"r_m", res_est.r},
+                     {"r_formula_m", res_est.r_formula},
+                     {"ground_area_m2", res_est.area_m2},
+                     {"ground_points", res_est.ground_points},
+                     {"clipped_min", res_est.clipped_min},
+                     {"clipped_max", res_est.clipped_max},
+                     {"clipped_pixels", res_est.clipped_pixels}};
+  s["size"] = {grid.height, grid.width};
+  s["supersample"] = grid.supersample;
+  s["points"] = {{"cloud", g.cloud.size()}, {"roof", layers.roof_points}, {"ground", layers.ground_points}, {"dropped", layers.dropped_points}};
+  s["hole_fraction"] = layers.hole_fraction;
+  const cv::Mat kept_holes = center_crop(layers.holes, o.finish.crop_fraction);
+  s["hole_fraction_cropped"] = static_cast<double>(cv::countNonZero(kept_holes)) / std::max(1, kept_holes.rows * kept_holes.cols);
+  s["timings_s"] = timings;
+
+  res.debug["roof"] = layers.roof;
+  res.debug["ground"] = layers.ground;
+  res.debug["occupancy"] = layers.roof_alpha;
+  res.debug["holes"] = layers.holes;
+  res.debug["raw"] = layers.image;
+  res.cloud = std::move(g.cloud);
+  return res;
+}
+
+}  // namespace dul

@@ -1,0 +1,94 @@
+// COLMAP integration: run for real when the colmap executable is present (skipped otherwise).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/config/loader.h"
+#include "core/image_io.h"
+#include "core/subprocess.h"
+#include "datasets/synthetic/world.h"
+#include "geometry/ortho_pipeline.h"
+#include "tests/test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+namespace {
+
+// Synthetic ground-truth depth turned into what a relative depth model gives: normalised
+// inverse depth, with no scale or shift known.
+void write_relative_prior(const std::string& depth_cm_png, const std::string& out) {
+  const cv::Mat z = read_image(depth_cm_png, cv::IMREAD_UNCHANGED);
+  double lo = 1e9, hi = 0;
+  for (int r = 0; r < z.rows; ++r)
+    for (int c = 0; c < z.cols; ++c)
+      if (const uint16_t v = z.at<uint16_t>(r, c)) {
+        lo = std::min(lo, 1.0 / v);
+        hi = std::max(hi, 1.0 / v);
+      }
+  cv::Mat p(z.size(), CV_16U, cv::Scalar(0));
+  for (int r = 0; r < z.rows; ++r)
+    for (int c = 0; c < z.cols; ++c)
+      if (const uint16_t v = z.at<uint16_t>(r, c)) p.at<uint16_t>(r, c) = static_cast<uint16_t>(1 + (1.0 / v - lo) / (hi - lo) * 65534);
+  write_image(out, p);
+}
+
+TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
+  if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap not installed";
+  test::TempDir d;
+  auto w = parse_options<synth::SynthOptions>(load_config("builtin:configs/synth/tiny.yaml"), "");
+  w.train_places = 1;
+  w.test_places = 1;
+  w.distractor_places = 0;
+  w.drone_size = 256;
+  w.azimuth_steps = 16;
+  w.altitudes_m = {100};
+  w.pitches_deg = {50};
+  w.supersample = 2;
+  w.scene.cell_m = 0.25;
+  w.jpeg_quality = 97;
+  synth::write_world(w, d.path());
+  const std::string id = synth::world_ids(w).train[0];
+  const fs::path r(d.path());
+  RenderInput in;
+  for (int k = 1; k <= 16; ++k) {
+    const std::string name = fmt::format("image-{:02d}", k);
+    in.images.push_back((r / "train/drone" / id / (name + ".jpeg")).string());
+    write_relative_prior((r / "synthetic" / id / "depth" / (name + ".png")).string(), d.file("priors/" + name + ".depth.png"));
+    in.depth_maps.push_back(d.file("priors/" + name + ".depth.png"));
+  }
+  in.work_dir = d.file("work");
+  OrthoOptions o;
+  const RenderResult res = render_ortho(in, o);
+  ASSERT_EQ(res.sidecar["path"], "ortho_layered") << res.sidecar.dump(1);
+  EXPECT_EQ(res.sidecar["geometry"], "colmap+depth_fusion");
+  EXPECT_EQ(res.sidecar["fusion"]["fused_views"].get<int>(), 16);
+  EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.2);
+}
+
+TEST(Colmap, RealSampleImagesRegisterAndTheOrthophotoIsNotMostlyHoles) {
+  if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap not installed";
+  const std::string shared = test::shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/data not present";
+  test::TempDir d;
+  // The sample folder mixes drone views (00..09.jpg) and satellite tiles (s00..): link the views.
+  fs::create_directories(d.file("views"));
+  RenderInput in;
+  for (int k = 0; k < 10; ++k) {
+    const std::string name = fmt::format("{:02d}.jpg", k);
+    fs::create_symlink(fs::path(shared) / "data/university1652-4k-sample/00" / name, d.file("views/" + name));
+    in.images.push_back(d.file("views/" + name));
+  }
+  in.work_dir = d.file("work");
+  OrthoOptions o;
+  const RenderResult res = render_ortho(in, o);
+  ASSERT_EQ(res.sidecar["path"], "ortho_layered") << res.sidecar.dump(1);
+  const colmap::Model m = colmap::read_model(d.file("work/colmap/sparse/0"));
+  EXPECT_GE(m.images.size(), 8u);
+  EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.5) << res.sidecar.dump(1);
+}
+
+}  // namespace
+}  // namespace dul
