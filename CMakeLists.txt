@@ -40,6 +40,7 @@ add_custom_command(
 target_sources(dul_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc)
 dul_add_folder(datasets)
 dul_add_folder(geometry LIBS pcl_common pcl_sample_consensus pcl_segmentation)
+dul_add_folder(priors)
 dul_add_folder(experiments)
 dul_add_folder(apps EXCLUDE main.cc)
 dul_finish_library()

@@ -98,7 +98,7 @@ Runner setup_render_dataset(CLI::App& sub) {
     GeometrySource source = GeometrySource::Auto;
     std::string source_name = "auto";
     int jobs = 1;
-    bool debug = false;
+    bool debug = false, keep_geometry = false;
     std::vector<std::string> overrides;
   };
   auto a = std::make_shared<Args>();
@@ -113,6 +113,7 @@ Runner setup_render_dataset(CLI::App& sub) {
   sub.add_option("--work", a->work, "work folder (default <out>/.work)");
   sub.add_option("--config", a->config, "experiment config; its `render:` section selects the renderer");
   sub.add_flag("--debug", a->debug, "keep debug output in the work folder");
+  sub.add_flag("--keep-geometry", a->keep_geometry, "keep each place's cloud and poses (for the geometry prior)");
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. render.finish.output_size=512");
   return [a] {
     ResolvedConfig rc = config_or_base(a->config, a->overrides);
@@ -127,6 +128,7 @@ Runner setup_render_dataset(CLI::App& sub) {
     o.work = a->work;
     o.jobs = a->jobs;
     o.debug = a->debug;
+    o.keep_geometry = a->keep_geometry;
     Field<GeometrySource>::read(ConfigNode::scalar(a->source_name, false, SourceLoc{"--source", 0, 0}), o.source, "--source");
     if (std::sscanf(a->shard.c_str(), "%d/%d", &o.shard, &o.shards) != 2) throw Error("--shard: expected i/N, got " + a->shard);
     const RenderDatasetSummary s = render_dataset(data, rc.config.render, o);

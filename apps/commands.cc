@@ -14,7 +14,7 @@ const std::vector<Command>& commands() {
       {"export", "write an inference bundle (weights, config, key layout) from a checkpoint", setup_not_implemented},
       {"render", "render the pseudo-satellite orthophoto (visual prompt) of one place", setup_render},
       {"render-dataset", "render the visual prompts of a whole benchmark", setup_render_dataset},
-      {"priors", "compute edge, semantic and depth priors for UAV images", setup_not_implemented},
+      {"priors", "compute edge, semantic and depth priors for UAV images", setup_priors},
       {"synth", "generate the procedural cross-view world in a benchmark's layout", setup_synth},
       {"data", "check a dataset tree: counts per split, view and altitude; bad files", setup_data},
       {"sweep", "run and tabulate a set of experiment variants (ablations)", setup_not_implemented},

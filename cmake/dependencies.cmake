@@ -5,7 +5,7 @@ find_package(Torch REQUIRED)
 # TORCH_CXX_FLAGS carries the C++ ABI flag that LibTorch was built with.
 set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${TORCH_CXX_FLAGS}")
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d ximgproc)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)

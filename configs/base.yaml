@@ -42,3 +42,10 @@ render:
     harmonize: mean_std     # towards the training satellites' Lab statistics (render-dataset)
     crop_fraction: 0.2      # the fixed 20% centre crop: the central 80% of each side is kept
     output_size: 256
+
+# Structural priors (dul priors): one source per prior. The defaults need no model file and are
+# weak; Depth-Anything-v2 and SAM come in as `torchscript` sources (docs/priors.md).
+priors:
+  edge: canny
+  semantic: segment_classical
+  depth: ground_plane

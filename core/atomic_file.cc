@@ -19,6 +19,8 @@ std::string errno_text() { return std::strerror(errno); }
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   std::filesystem::path p(path_);
   std::string dir = p.parent_path().empty() ? "." : p.parent_path().string();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);  // a missing folder is created, as for images
   std::string tmpl = dir + "/." + p.filename().string() + ".tmp-XXXXXX";
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');

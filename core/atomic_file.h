@@ -10,7 +10,7 @@ namespace dul {
 
 class AtomicFile {
  public:
-  explicit AtomicFile(std::string path);  // creates the temporary file; throws Error on failure
+  explicit AtomicFile(std::string path);  // creates missing folders and the temporary file; throws Error on failure
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   ~AtomicFile();  // removes the temporary file unless commit() succeeded

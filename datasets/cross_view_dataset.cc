@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/paths.h"
 #include "datasets/folder_scan.h"
 
 namespace fs = std::filesystem;
@@ -62,7 +63,7 @@ std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int
     for (const std::string& f : c.files) {
       DroneItem it;
       it.image = f;
-      it.rel = fs::relative(f, opts_.root).string();
+      it.rel = relative_below(f, opts_.root);
       it.place = c.name;
       it.label = c.label;
       it.altitude = altitude;
@@ -77,7 +78,7 @@ std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int
 std::vector<SatelliteItem> CrossViewDataset::satellite_items(const std::string& dir) const {
   std::vector<SatelliteItem> out;
   for (const ScannedClass& c : scan_class_folders(dir))
-    for (const std::string& f : c.files) out.push_back({f, fs::relative(f, opts_.root).string(), c.name, c.label});
+    for (const std::string& f : c.files) out.push_back({f, relative_below(f, opts_.root), c.name, c.label});
   return out;
 }
 

@@ -7,11 +7,9 @@
 #include <string>
 #include <vector>
 
-namespace dul {
+#include "core/prior_kinds.h"
 
-// The three structural priors, in channel order.
-enum PriorKind { kPriorEdge = 0, kPriorSemantic = 1, kPriorDepth = 2 };
-constexpr std::array<const char*, 3> kPriorNames = {"edge", "semantic", "depth"};
+namespace dul {
 
 struct DroneItem {
   std::string image;                  // absolute or root-relative path as scanned

@@ -8,6 +8,7 @@
 
 #include "core/config/component.h"
 #include "core/config/fields.h"
+#include "experiments/priors_run.h"
 
 namespace dul {
 
@@ -37,6 +38,7 @@ struct ExperimentConfig {
   RunOptions run;
   ComponentConfig data{"dataset", "none", /*can_be_none=*/true};
   ComponentConfig render{"renderer", "ortho_layered"};
+  PriorsConfig priors;
   ComponentConfig optim{"optimizer", "adamw"};
   ComponentConfig sched{"scheduler", "cosine"};
 
@@ -45,6 +47,7 @@ struct ExperimentConfig {
     v("run", run, "run identity, seed and runtime");
     v("data", data, "the benchmark (or synthetic world) to train and evaluate on");
     v("render", render, "stage 1: the visual prompt renderer");
+    v("priors", priors, "the structural priors' sources");
     v("optim", optim, "optimizer of the trainable parameters");
     v("sched", sched, "learning-rate schedule");
   }

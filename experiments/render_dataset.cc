@@ -11,6 +11,8 @@
 #include "core/atomic_file.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
+#include "core/formats/colmap_model.h"
+#include "core/formats/ply.h"
 #include "core/image_io.h"
 #include "core/log.h"
 #include "core/parallel.h"
@@ -143,6 +145,12 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
       r.sidecar["place"] = g.place;
       if (g.altitude) r.sidecar["altitude"] = g.altitude;
       r.sidecar["images"] = in.images.size();
+      if (o.keep_geometry && r.cloud.size()) {
+        const fs::path gdir = fs::path(in.work_dir) / "geometry";
+        fs::create_directories(gdir);
+        write_ply((gdir / "cloud.ply").string(), r.cloud);
+        colmap::write_text_model((gdir / "sparse").string(), r.poses);
+      }
       write_image(png.string(), r.image);
       write_file_atomic(side.string(), r.sidecar.dump(2) + "\n");
       path = r.sidecar.value("path", "?");

@@ -26,6 +26,7 @@ struct RenderDatasetOptions {
   int shard = 0, shards = 1;
   int jobs = 1;
   bool debug = false;
+  bool keep_geometry = false;  // keep each place's cloud and poses in <work>/<key>/geometry/ (for the geometry prior)
 };
 
 struct RenderDatasetSummary {

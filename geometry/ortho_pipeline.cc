@@ -76,6 +76,7 @@ struct Geometry {
   std::string source;
   colmap::Model known;  // known poses (poses_dir): usable by the fallback
   bool has_known = false;
+  colmap::Model poses;  // the cameras of the cloud's frame, for the result
 };
 
 void add_cameras(const colmap::Model& m, Geometry& g) {
@@ -254,10 +255,14 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     g.cloud = read_ply(in.cloud_path);
     g.metric = o.cloud_is_metric;
     g.source = "cloud";
-    if (!in.poses_dir.empty()) add_cameras(colmap::read_model(in.poses_dir), g);
+    if (!in.poses_dir.empty()) {
+      g.poses = colmap::read_model(in.poses_dir);
+      add_cameras(g.poses, g);
+    }
   } else if (!in.poses_dir.empty()) {
     g.known = colmap::read_model(in.poses_dir);
     g.has_known = true;
+    g.poses = g.known;
     add_cameras(g.known, g);
     g.metric = in.depth_png_scale_m > 0;
     auto views = fusion_views(in, g.known, g.metric);
@@ -288,6 +293,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     g.source = "colmap";
     if (!cr.ok) return fallback("reconstruction failed: " + cr.reason);
     add_cameras(cr.model, g);
+    g.poses = cr.model;
     if (!cr.fused_ply.empty()) {
       g.cloud = read_ply(cr.fused_ply);
       g.source = "colmap_dense";
@@ -470,6 +476,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   res.debug["holes"] = layers.holes;
   res.debug["raw"] = layers.image;
   res.cloud = std::move(g.cloud);
+  res.poses = std::move(g.poses);
   return res;
 }
 

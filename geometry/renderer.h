@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "core/formats/colmap_model.h"
 #include "core/formats/ply.h"
 #include "core/registry.h"
 
@@ -30,6 +31,7 @@ struct RenderResult {
   nlohmann::json sidecar;
   std::map<std::string, cv::Mat> debug;
   PointCloud cloud;       // the cloud that was rendered (empty on the fallback path)
+  colmap::Model poses;    // the cameras, in the cloud's frame (when known)
 };
 
 class Renderer {

@@ -10,7 +10,7 @@ packages=(
   # precompiled LibTorch header cuts a torch source's compile from ~22 s (g++) to ~4 s.
   g++ clang libomp-dev cmake ninja-build git ccache pkg-config ca-certificates
   # libraries the build links against
-  libtorch-dev libopencv-dev libeigen3-dev libpcl-dev libyaml-cpp-dev libfmt-dev
+  libtorch-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libpcl-dev libyaml-cpp-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libfaiss-dev libgtest-dev libgmock-dev
   libbenchmark-dev libgloo-dev
   # LibTorch picks its BLAS through the system alternative: OpenBLAS is ~3.4x ATLAS here

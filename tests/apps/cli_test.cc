@@ -204,3 +204,44 @@ TEST(Cli, RenderDatasetIsResumableAndShardable) {
 
 }  // namespace
 }  // namespace dul
+
+namespace dul {
+namespace {
+
+int count_files(const std::string& dir, const std::string& suffix) {
+  int n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    const std::string p = e.path().string();
+    n += e.is_regular_file() && p.size() > suffix.size() && p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0;
+  }
+  return n;
+}
+
+TEST(Cli, PriorsOnASyntheticTreeWriteAllThreeMapsAndResume) {
+  test::TempDir d;
+  ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--out", d.file("w")}).exit_code, 0);
+  auto r = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("p")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "72 images: 54 computed, 18 linked")) << r.out;
+  for (const char* kind : {".edge.png", ".semantic.png", ".depth.png"}) EXPECT_EQ(count_files(d.file("p"), kind), 72) << kind;
+  auto again = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("p")});
+  EXPECT_TRUE(contains(again.out, "72 images: 0 computed, 0 linked (identical files), 72 already done")) << again.out;
+  auto gt = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("g"), "priors.semantic=ground_truth", "priors.depth=ground_truth"});
+  ASSERT_EQ(gt.exit_code, 0) << gt.err;
+  EXPECT_EQ(count_files(d.file("g"), ".depth.json"), 72);
+}
+
+TEST(Cli, PriorsOnTheRealSampleImages) {
+  const std::string shared = test::shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/data not present";
+  test::TempDir d;
+  auto r = run_dul({"priors", "--images", shared + "/data/university1652-4k-sample/02", "--out", d.file("p")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* kind : {".edge.png", ".semantic.png", ".depth.png"}) EXPECT_EQ(count_files(d.file("p"), kind), 20) << kind;
+  EXPECT_TRUE(std::filesystem::exists(d.file("p/07.semantic.png")));
+  auto again = run_dul({"priors", "--images", shared + "/data/university1652-4k-sample/02", "--out", d.file("p")});
+  EXPECT_TRUE(contains(again.out, "0 computed")) << again.out;
+}
+
+}  // namespace
+}  // namespace dul
