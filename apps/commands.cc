@@ -9,7 +9,7 @@ const std::vector<Command>& commands() {
       {"demo", "run the whole method end to end on the embedded synthetic world", setup_demo},
       {"train", "train a model from a YAML experiment config", setup_not_implemented},
       {"eval", "extract descriptors with a checkpoint and score a benchmark", setup_not_implemented},
-      {"eval-descriptors", "score descriptor files with the benchmarks' official metrics", setup_not_implemented},
+      {"eval-descriptors", "score descriptor files with the benchmarks' official metrics", setup_eval_descriptors},
       {"descriptors", "write query and gallery descriptors to .npy files", setup_not_implemented},
       {"export", "write an inference bundle (weights, config, key layout) from a checkpoint", setup_not_implemented},
       {"render", "render the pseudo-satellite orthophoto (visual prompt) of one place", setup_render},

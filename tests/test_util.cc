@@ -76,3 +76,20 @@ std::string shared_dir() {
 }
 
 }  // namespace dul::test
+
+namespace dul::test {
+
+bool have_python_torch() {
+  static const int rc = std::system("/usr/bin/python3 -c 'import torch, torchvision' >/dev/null 2>&1");
+  return rc == 0;
+}
+
+int run_reference(const std::string& script, const std::vector<std::string>& args) {
+  std::string cmd = "PYTHONPATH=" + quote(source_path("tests/reference")) + " /usr/bin/python3 " +
+                    quote(source_path("tests/reference/" + script));
+  for (const auto& a : args) cmd += " " + quote(a);
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+}  // namespace dul::test

@@ -38,4 +38,10 @@ std::string source_path(const std::string& rel);
 // ../shared beside the checkout (real sample data), or "" when absent.
 std::string shared_dir();
 
+// Whether Debian's /usr/bin/python3 can import torch and torchvision (the parity references).
+bool have_python_torch();
+// Runs /usr/bin/python3 with a script from tests/reference/ and arguments; returns its exit code.
+// PYTHONPATH includes tests/reference/ (for st.py).
+int run_reference(const std::string& script, const std::vector<std::string>& args);
+
 }  // namespace dul::test
