@@ -99,10 +99,17 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   if (auto e = step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
       !e.empty())
     return done(e);
-  if (auto e = step("mapper", {"--database_path", db, "--image_path", image_dir.string(), "--output_path",
-                               (work / "sparse").string(), "--Mapper.num_threads", threads});
-      !e.empty())
-    return done(e);
+  // The incremental mapper is randomised (RANSAC): a failed attempt is retried from scratch.
+  std::string mapper_error;
+  for (int attempt = 0; attempt < std::max(1, o.mapper_attempts); ++attempt) {
+    fs::remove_all(work / "sparse");
+    fs::create_directories(work / "sparse");
+    mapper_error = step("mapper", {"--database_path", db, "--image_path", image_dir.string(), "--output_path",
+                                   (work / "sparse").string(), "--Mapper.num_threads", threads});
+    if (mapper_error.empty()) break;
+    spdlog::info("{} (attempt {} of {})", mapper_error, attempt + 1, o.mapper_attempts);
+  }
+  if (!mapper_error.empty()) return done(mapper_error);
 
   // COLMAP may split the scene into several models: take the one with the most registered views.
   for (const auto& e : fs::directory_iterator(work / "sparse")) {

@@ -29,6 +29,7 @@ struct ColmapOptions {
   int threads = 0;                    // 0: every core
   int min_registered = 3;             // fewer registered views: reconstruction failed
   int min_points = 50;                // fewer sparse points: reconstruction failed
+  int mapper_attempts = 3;            // the mapper is randomised: retry a failed attempt
 
   template <class V>
   void visit(V& v) {
@@ -43,6 +44,7 @@ struct ColmapOptions {
     v("threads", threads, "threads for COLMAP (0: every core)");
     v("min_registered", min_registered, "fewer registered views count as a failed reconstruction");
     v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
+    v("mapper_attempts", mapper_attempts, "attempts of the (randomised) incremental mapper before giving up");
   }
   void validate() const {
     require(timeout_s > 0, "timeout_s", "must be > 0");
