@@ -9,6 +9,7 @@
 #include "core/config/component.h"
 #include "core/config/fields.h"
 #include "experiments/priors_run.h"
+#include "modules/model.h"
 
 namespace dul {
 
@@ -39,6 +40,7 @@ struct ExperimentConfig {
   ComponentConfig data{"dataset", "none", /*can_be_none=*/true};
   ComponentConfig render{"renderer", "ortho_layered"};
   PriorsConfig priors;
+  ModelConfig model;
   ComponentConfig optim{"optimizer", "adamw"};
   ComponentConfig sched{"scheduler", "cosine"};
 
@@ -48,6 +50,7 @@ struct ExperimentConfig {
     v("data", data, "the benchmark (or synthetic world) to train and evaluate on");
     v("render", render, "stage 1: the visual prompt renderer");
     v("priors", priors, "the structural priors' sources");
+    v("model", model, "the model's components");
     v("optim", optim, "optimizer of the trainable parameters");
     v("sched", sched, "learning-rate schedule");
   }

@@ -1,0 +1,21 @@
+// Building one component alone for `dul weights keys` / `dul weights check`: with the
+// components it takes its dimensions from built first (the ControlNet before the pixel decoder
+// and the LoRA adapters).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <torch/nn/module.h>
+
+#include "core/tensor_io.h"
+#include "modules/module_family.h"
+
+namespace dul {
+
+// The component `name` (a module plugin) at `preset`, with default options.
+std::shared_ptr<torch::nn::Module> build_component_alone(const std::string& name, Preset preset);
+// Its tensors with the names its checkpoints use (peft names for lora).
+NamedTensors component_tensors(const std::string& name, const torch::nn::Module& m);
+
+}  // namespace dul

@@ -1,0 +1,65 @@
+// diffusers' ControlNetModel: the sinusoidal time embedding and its MLP, the conditioning
+// embedding (conv_in, six convs with every other one stride 2, a zero-initialised conv_out),
+// conv_in, down blocks of resnets and spatial transformers (self-attention, cross-attention to
+// the prompt tokens, GEGLU feed-forward), the mid block, and the zero convs. forward(z_t, t, H,
+// C) returns the 12 down residuals, the mid residual, and the raw features the latent head and
+// the pixel decoder read (the mid-block output and each down feature before its zero conv).
+#pragma once
+
+#include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/container/modulelist.h>
+#include <torch/nn/modules/conv.h>
+#include <torch/nn/modules/linear.h>
+
+#include "modules/module_family.h"
+#include "modules/unet_blocks.h"
+
+namespace dul {
+
+struct ControlNetConfig {
+  std::vector<int64_t> block_out{320, 640, 1280, 1280};
+  std::vector<bool> cross_attention{true, true, true, false};  // CrossAttnDownBlock2D or DownBlock2D
+  int64_t layers_per_block = 2;
+  int64_t in_channels = 4;
+  int64_t conditioning_channels = 3;
+  std::vector<int64_t> cond_embedding{16, 32, 96, 256};
+  int64_t cross_attention_dim = 768;
+  int64_t heads = 8;  // SD 1.5's attention_head_dim = 8 is a head count (diffusers' naming quirk)
+  int64_t groups = 32;
+  static ControlNetConfig preset(Preset p);
+  int64_t time_embed_dim() const { return block_out[0] * 4; }
+  int64_t num_down_residuals() const;
+};
+
+struct ControlNetOutput {
+  std::vector<torch::Tensor> down_residuals;  // after the zero convs (what the UNet would add)
+  torch::Tensor mid_residual;
+  std::vector<torch::Tensor> down_features;   // the same points before the zero convs
+  torch::Tensor mid_feature;                  // the mid block's output
+};
+
+class ControlNetImpl : public torch::nn::Module {
+ public:
+  explicit ControlNetImpl(ControlNetConfig c);
+  // z_t [B, 4, h, w]; t [B] (int64); tokens [B, N, cross_attention_dim]; cond [B, 3, 8h, 8w] in [0, 1].
+  ControlNetOutput forward(const torch::Tensor& z_t, const torch::Tensor& t, const torch::Tensor& tokens,
+                           const torch::Tensor& cond);
+  const ControlNetConfig& config() const { return c_; }
+  // Channels of down_features, in order.
+  std::vector<int64_t> feature_channels() const;
+
+ private:
+  class DownBlockImpl;
+  ControlNetConfig c_;
+  LoraConv2d conv_in{nullptr};
+  std::shared_ptr<torch::nn::Module> time_embedding_, cond_embedding_, mid_block_;
+  torch::nn::ModuleList down_blocks, controlnet_down_blocks;
+  std::vector<std::shared_ptr<DownBlockImpl>> blocks_;
+  std::vector<torch::nn::Conv2d> zero_convs_;
+  torch::nn::Conv2d controlnet_mid_block{nullptr};
+};
+TORCH_MODULE(ControlNet);
+
+}  // namespace dul

@@ -1,0 +1,175 @@
+#include "modules/heads.h"
+
+#include <torch/nn/functional.h>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "modules/weights.h"
+
+namespace dul {
+
+namespace F = torch::nn::functional;
+
+const EnumTable<ProjectorKind>& enum_table(ProjectorKind) {
+  static const EnumTable<ProjectorKind> t = {{"mlp", ProjectorKind::Mlp}, {"query", ProjectorKind::Query}};
+  return t;
+}
+
+ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden,
+                             int64_t layers, int64_t heads)
+    : kind_(kind), tokens_(tokens), dim_(dim) {
+  if (kind == ProjectorKind::Mlp) {
+    fc1 = register_module("fc1", torch::nn::Linear(feature_dim, hidden));
+    fc2 = register_module("fc2", torch::nn::Linear(hidden, tokens * dim));
+  } else {
+    if (dim % heads != 0) throw Error("projector: dim " + std::to_string(dim) + " is not divisible by heads " + std::to_string(heads));
+    queries = register_parameter("queries", torch::randn({tokens, dim}) * 0.02);
+    kv_proj = register_module("kv_proj", torch::nn::Linear(feature_dim, dim));
+    for (int64_t l = 0; l < layers; ++l) {
+      norms_.push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+      layer_norms->push_back(norms_.back());
+      cross_.push_back(Attention(AttentionOptions{dim, dim, heads, dim / heads, false, 0, 1e-6, false}));
+      cross_attn->push_back(cross_.back());
+      ff_.push_back(FeedForward(dim, 2));
+      feed_forward->push_back(ff_.back());
+    }
+    register_module("layer_norms", layer_norms);
+    register_module("cross_attn", cross_attn);
+    register_module("feed_forward", feed_forward);
+  }
+  norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
+}
+
+torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
+  const int64_t B = f.global.size(0);
+  if (kind_ == ProjectorKind::Mlp) return norm(fc2(F::gelu(fc1(f.global))).view({B, tokens_, dim_}));
+  // Spatial tokens [B, h*w, D] plus the global one.
+  torch::Tensor kv = f.spatial.flatten(2).transpose(1, 2);
+  kv = kv_proj(torch::cat({kv, f.global.unsqueeze(1)}, 1));
+  torch::Tensor q = queries.unsqueeze(0).expand({B, tokens_, dim_});
+  for (size_t l = 0; l < cross_.size(); ++l) {
+    q = q + cross_[l](norms_[l](q), kv);
+    q = q + ff_[l](q);
+  }
+  return norm(q);
+}
+
+CondEncoderImpl::CondEncoderImpl(int64_t width, int64_t layers) {
+  int64_t prev = 6;  // three priors and their three mask planes
+  for (int64_t l = 0; l < layers; ++l) {
+    layers_.push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, width, 3).padding(1)));
+    convs->push_back(layers_.back());
+    prev = width;
+  }
+  register_module("convs", convs);
+  out = register_module("out", torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, 3, 3).padding(1)));
+}
+
+torch::Tensor CondEncoderImpl::forward(const torch::Tensor& priors, const torch::Tensor& mask) {
+  const torch::Tensor planes = mask.to(priors.dtype()).view({mask.size(0), mask.size(1), 1, 1}).expand_as(priors);
+  torch::Tensor h = torch::cat({priors * planes, planes}, 1);
+  for (auto& c : layers_) h = F::silu(c(h));
+  return torch::sigmoid(out(h));
+}
+
+LatentHeadImpl::LatentHeadImpl(int64_t in, int64_t width, int64_t upsamples, int64_t latent_channels, int64_t groups) {
+  in_proj = register_module("in_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, width, 1)));
+  for (int64_t s = 0; s < upsamples; ++s) {
+    convs_.push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(width, width, 3).padding(1)));
+    stages->push_back(convs_.back());
+    norms_.push_back(torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, width)));
+    norms->push_back(norms_.back());
+  }
+  register_module("stages", stages);
+  register_module("norms", norms);
+  out = register_module("out", torch::nn::Conv2d(torch::nn::Conv2dOptions(width, latent_channels, 3).padding(1)));
+}
+
+torch::Tensor LatentHeadImpl::forward(const torch::Tensor& mid) {
+  torch::Tensor h = in_proj(mid);
+  for (size_t s = 0; s < convs_.size(); ++s) {
+    h = F::interpolate(h, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
+    h = F::silu(norms_[s](convs_[s](h)));
+  }
+  return out(h);
+}
+
+namespace {
+
+struct ProjectorOptions : ComponentCommon {
+  ProjectorKind kind = ProjectorKind::Query;
+  int64_t tokens = 77;
+  int64_t dim = 0;     // 0: the ControlNet's cross-attention width
+  int64_t hidden = 256;
+  int64_t layers = 2;
+  int64_t heads = 8;
+  ProjectorOptions() { trainable = true; }
+  template <class V>
+  void visit(V& v) {
+    ComponentCommon::visit(v);
+    v("kind", kind, "mlp (linear layers, reshape, LayerNorm) or query (learned queries attending to the feature map)");
+    v("tokens", tokens, "N: tokens that replace the text embedding");
+    v("dim", dim, "D: token width; 0 takes the ControlNet's cross_attention_dim");
+    v("hidden", hidden, "mlp: hidden width");
+    v("layers", layers, "query: cross-attention layers");
+    v("heads", heads, "query: attention heads");
+  }
+};
+
+struct CondEncoderOptions : ComponentCommon {
+  int64_t width = 32;
+  int64_t layers = 3;
+  CondEncoderOptions() { trainable = true; }
+  template <class V>
+  void visit(V& v) {
+    ComponentCommon::visit(v);
+    v("width", width, "channels of the hidden convs");
+    v("layers", layers, "hidden 3x3 convs");
+  }
+};
+
+struct LatentHeadOptions : ComponentCommon {
+  int64_t width = 0;  // 0: 256 for sd15, 32 for tiny
+  LatentHeadOptions() { trainable = true; }
+  template <class V>
+  void visit(V& v) {
+    ComponentCommon::visit(v);
+    v("width", width, "channels; 0 uses the preset's (256 sd15, 32 tiny)");
+  }
+};
+
+template <class M>
+std::shared_ptr<M> finish(std::shared_ptr<M> m, const ComponentCommon& o) {
+  if (!o.weights.empty()) load_weights(*m, o.weights);
+  set_trainable(*m, o.trainable);
+  return m;
+}
+
+const Registration<ModuleFamily, ProjectorOptions> kProjector(
+    "projector", "P_psi: prompt feature -> N x D tokens in place of the text embedding",
+    [](const ProjectorOptions& o, BuildContext& ctx) {
+      const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
+      const int64_t feat = ctx.get_int("prompt_feature_dim", o.preset == Preset::Sd15 ? 512 : 64);
+      const int64_t heads = dim % o.heads == 0 ? o.heads : 1;
+      ctx.ints["prompt_tokens"] = o.tokens;
+      return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads), o);
+    });
+
+const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(
+    "cond_encoder", "g_theta: priors and their mask -> the ControlNet's 3-channel condition",
+    [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers), o); });
+
+const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(
+    "latent_head", "R_omega: the ControlNet's mid-block feature -> a latent in the VAE space",
+    [](const LatentHeadOptions& o, BuildContext& ctx) {
+      const bool sd15 = o.preset == Preset::Sd15;
+      const int64_t width = o.width > 0 ? o.width : (sd15 ? 256 : 32);
+      const int64_t in = ctx.get_int("mid_channels", sd15 ? 1280 : 64);
+      const int64_t down = ctx.get_int("controlnet_downscale", sd15 ? 8 : 4);
+      int64_t ups = 0;
+      while ((int64_t(1) << ups) < down) ++ups;
+      return finish(std::make_shared<LatentHeadImpl>(in, width, ups, ctx.get_int("latent_channels", 4), width >= 32 ? 8 : 1), o);
+    });
+
+}  // namespace
+}  // namespace dul

@@ -1,0 +1,143 @@
+#include "modules/model.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include "core/error.h"
+
+namespace dul {
+
+const EnumTable<InferenceNoise>& enum_table(InferenceNoise) {
+  static const EnumTable<InferenceNoise> t = {{"zero", InferenceNoise::Zero}, {"seeded", InferenceNoise::Seeded}};
+  return t;
+}
+
+namespace {
+
+// The model's preset for a component that sets none itself.
+ComponentConfig with_preset(const ComponentConfig& c, Preset p) {
+  ComponentConfig out = c;
+  if (out.enabled() && !out.options.find("preset") && c.type != "lora" && c.type != "noise_schedule")
+    out.options.set("preset", Field<Preset>::write(p));
+  return out;
+}
+
+template <class Impl>
+std::shared_ptr<Impl> build_as(const ComponentConfig& c, Preset p, BuildContext& ctx, const char* what) {
+  auto m = std::dynamic_pointer_cast<Impl>(build_component<ModuleFamily>(with_preset(c, p), ctx));
+  if (!m) throw ConfigError(c.options.loc().str() + ": model." + what + ": type '" + c.type + "' is not a " + what);
+  return m;
+}
+
+}  // namespace
+
+DiffusionUavLocImpl::DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& ctx) : cfg_(cfg) {
+  const Preset p = cfg.preset;
+  vae = register_module("vae", Vae(build_as<VaeImpl>(cfg.vae, p, ctx, "vae")));
+  controlnet = register_module("controlnet", ControlNet(build_as<ControlNetImpl>(cfg.controlnet, p, ctx, "controlnet")));
+  if (cfg.lora.enabled()) lora = LoraAdapter(build_as<LoraAdapterImpl>(cfg.lora, p, ctx, "lora"));  // lives inside the ControlNet
+  prompt_encoder = register_module("prompt_encoder", ResNet18(build_as<ResNet18Impl>(cfg.prompt_encoder, p, ctx, "prompt_encoder")));
+  projector = register_module("projector", Projector(build_as<ProjectorImpl>(cfg.projector, p, ctx, "projector")));
+  cond_encoder = register_module("cond_encoder", CondEncoder(build_as<CondEncoderImpl>(cfg.cond_encoder, p, ctx, "cond_encoder")));
+  latent_head = register_module("latent_head", LatentHead(build_as<LatentHeadImpl>(cfg.latent_head, p, ctx, "latent_head")));
+  if (cfg.pixel_decoder.enabled())
+    pixel_decoder = register_module("pixel_decoder", PixelDecoder(build_as<PixelDecoderImpl>(cfg.pixel_decoder, p, ctx, "pixel_decoder")));
+  noise = register_module("noise", NoiseSchedule(build_as<NoiseScheduleImpl>(cfg.noise, p, ctx, "noise")));
+  if (projector->dim() != controlnet->config().cross_attention_dim)
+    throw ConfigError("model: projector.dim (" + std::to_string(projector->dim()) + ") differs from the ControlNet's cross_attention_dim (" +
+                      std::to_string(controlnet->config().cross_attention_dim) + ")");
+}
+
+torch::Tensor DiffusionUavLocImpl::tokens(const torch::Tensor& prompt) {
+  if (!prompt.defined()) throw Error("model: the batch has no visual prompt (set the dataset's prompts_root)");
+  return projector(prompt_encoder(prompt));
+}
+
+TrainOutputs DiffusionUavLocImpl::forward_train(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
+                                                const torch::Tensor& prior_mask, const torch::Tensor& satellite,
+                                                torch::Generator& gen) {
+  TrainOutputs out;
+  const double sf = vae->config().scaling_factor;
+  torch::Tensor z0, target;
+  {
+    torch::NoGradGuard ng;  // the VAE is frozen: no graph through it
+    const Posterior post = vae->encode(uav);
+    z0 = (cfg_.sample_posterior ? post.sample(gen) : post.mean) * sf;
+    target = vae->encode(satellite).mean * sf;
+  }
+  out.t = noise->sample_t(uav.size(0), gen).to(uav.device());
+  const torch::Tensor eps = at::randn(z0.sizes(), gen, z0.options().device(torch::kCPU)).to(z0.device());
+  const torch::Tensor z_t = noise->add_noise(z0, eps, out.t);
+  const ControlNetOutput f = controlnet(z_t, out.t, tokens(prompt), cond_encoder(priors, prior_mask));
+  out.pred_latent = latent_head(f.mid_feature);
+  out.target_latent = target;
+  if (pixel_decoder) out.pred_image = pixel_decoder(f.mid_feature, f.down_features);
+  return out;
+}
+
+torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
+                                                  const torch::Tensor& prior_mask, int64_t t) {
+  const int64_t step = t >= 0 ? t : noise->options().t_star;
+  const torch::Tensor z0 = vae->encode(uav).mean * vae->config().scaling_factor;
+  torch::Tensor eps;
+  if (cfg_.inference_noise == InferenceNoise::Zero) {
+    eps = torch::zeros_like(z0);
+  } else {
+    // One noise tensor for every query, the same across runs and batch sizes.
+    auto gen = at::detail::createCPUGenerator(static_cast<uint64_t>(cfg_.noise_seed));
+    eps = at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU)).to(z0.device()).unsqueeze(0).expand_as(z0);
+  }
+  const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
+  const ControlNetOutput f = controlnet(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder(priors, prior_mask));
+  return latent_head(f.mid_feature);
+}
+
+torch::Tensor DiffusionUavLocImpl::satellite_latent(const torch::Tensor& satellite) {
+  return vae->encode(satellite).mean * vae->config().scaling_factor;
+}
+
+torch::Tensor DiffusionUavLocImpl::decode_latent(const torch::Tensor& scaled) {
+  return vae->decode(scaled / vae->config().scaling_factor).clamp(-1, 1);
+}
+
+ParamGroups DiffusionUavLocImpl::param_groups() const {
+  ParamGroups groups;
+  auto scale = [&](const std::string& n) {
+    auto it = cfg_.lr_scale.find(n);
+    return it == cfg_.lr_scale.end() ? 1.0 : it->second;
+  };
+  for (const auto& child : named_children()) {
+    if (child.key() == "controlnet") continue;  // its trainable part is the LoRA group below
+    std::vector<torch::Tensor> ps;
+    for (auto& p : child.value()->parameters())
+      if (p.requires_grad()) ps.push_back(p);
+    if (!ps.empty()) groups.push_back({child.key(), ps, scale(child.key()), true});
+  }
+  std::vector<torch::Tensor> cn;
+  for (auto& p : controlnet->parameters())
+    if (p.requires_grad()) cn.push_back(p);
+  if (!cn.empty()) groups.push_back({lora ? "lora" : "controlnet", cn, scale(lora ? "lora" : "controlnet"), false});
+  return groups;
+}
+
+std::vector<std::tuple<std::string, int64_t, int64_t>> DiffusionUavLocImpl::parameter_report() const {
+  std::vector<std::tuple<std::string, int64_t, int64_t>> rows;
+  for (const auto& child : named_children()) {
+    int64_t total = 0, train = 0;
+    for (const auto& p : child.value()->parameters()) {
+      total += p.numel();
+      if (p.requires_grad()) train += p.numel();
+    }
+    rows.emplace_back(child.key(), total, train);
+  }
+  return rows;
+}
+
+std::vector<std::string> DiffusionUavLocImpl::trainable_names() const {
+  std::vector<std::string> out;
+  for (const auto& p : named_parameters())
+    if (p.value().requires_grad()) out.push_back(p.key());
+  return out;
+}
+
+}  // namespace dul

@@ -1,0 +1,216 @@
+#include <gtest/gtest.h>
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include "core/config/yaml_io.h"
+#include "core/tensor_io.h"
+#include "modules/component_keys.h"
+#include "modules/model.h"
+#include "modules/weights.h"
+#include "tests/test_util.h"
+
+namespace dul {
+namespace {
+
+DiffusionUavLoc tiny_model(const std::string& extra = "") {
+  ModelConfig cfg = parse_options<ModelConfig>(parse_yaml("preset: tiny\n" + extra, "t.yaml"), "model");
+  BuildContext ctx;
+  return DiffusionUavLoc(cfg, ctx);
+}
+
+struct Batch {
+  torch::Tensor uav, prompt, priors, mask, sat;
+};
+
+Batch tiny_batch(int64_t b = 2, int64_t size = 64) {
+  torch::manual_seed(5);
+  return {torch::rand({b, 3, size, size}) * 2 - 1, torch::rand({b, 3, size, size}) * 2 - 1, torch::rand({b, 3, size, size}),
+          torch::ones({b, 3}), torch::rand({b, 3, size, size}) * 2 - 1};
+}
+
+TEST(Model, TinyShapes) {
+  auto m = tiny_model();
+  const Batch x = tiny_batch();
+  auto gen = at::detail::createCPUGenerator(1);
+  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, gen);
+  EXPECT_EQ(o.pred_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
+  EXPECT_EQ(o.target_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
+  EXPECT_EQ(o.pred_image.sizes(), (std::vector<int64_t>{2, 3, 64, 64}));
+  EXPECT_LE(o.pred_image.abs().max().item<float>(), 1.0f);  // tanh
+  EXPECT_EQ(m->predict_latent(x.uav, x.prompt, x.priors, x.mask).sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
+  // The query latent does not depend on the batch it is computed in (fixed inference noise).
+  const auto one = m->predict_latent(x.uav.slice(0, 1, 2), x.prompt.slice(0, 1, 2), x.priors.slice(0, 1, 2), x.mask.slice(0, 1, 2));
+  EXPECT_TRUE(torch::allclose(one[0], m->predict_latent(x.uav, x.prompt, x.priors, x.mask)[1], 1e-5, 1e-5));
+}
+
+TEST(Model, GradientsReachOnlyTheTrainableParameters) {
+  auto m = tiny_model();
+  const Batch x = tiny_batch();
+  auto gen = at::detail::createCPUGenerator(1);
+  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, gen);
+  (o.pred_latent.pow(2).mean() + o.pred_image.pow(2).mean()).backward();
+  int64_t trainable = 0, with_grad = 0;
+  for (const auto& p : m->named_parameters()) {
+    const bool lora = p.key().find(".lora_") != std::string::npos;
+    const bool expect_train = lora || p.key().rfind("projector.", 0) == 0 || p.key().rfind("cond_encoder.", 0) == 0 ||
+                              p.key().rfind("latent_head.", 0) == 0 || p.key().rfind("pixel_decoder.", 0) == 0;
+    EXPECT_EQ(p.value().requires_grad(), expect_train) << p.key();
+    if (!p.value().requires_grad()) {
+      EXPECT_FALSE(p.value().grad().defined()) << p.key();
+      continue;
+    }
+    ++trainable;
+    if (p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0) ++with_grad;
+  }
+  // The LoRA B matrices start at zero, so their A matrices get no gradient on the first step.
+  EXPECT_GT(with_grad, trainable / 2);
+  // The parameter groups hold exactly the trainable tensors.
+  int64_t grouped = 0;
+  for (const auto& g : m->param_groups()) grouped += static_cast<int64_t>(g.params.size());
+  EXPECT_EQ(grouped, trainable);
+}
+
+TEST(Model, ParameterReportPerComponent) {
+  auto m = tiny_model();
+  std::map<std::string, std::pair<int64_t, int64_t>> r;
+  for (const auto& [name, total, train] : m->parameter_report()) r[name] = {total, train};
+  EXPECT_EQ(r.at("vae").second, 0);
+  EXPECT_GT(r.at("controlnet").first, 100000);
+  EXPECT_GT(r.at("controlnet").second, 0);  // the LoRA adapters
+  EXPECT_LT(r.at("controlnet").second, r.at("controlnet").first / 10);
+  EXPECT_EQ(r.at("projector").first, r.at("projector").second);
+  EXPECT_EQ(r.at("prompt_encoder").second, 0);
+}
+
+TEST(Lora, ZeroBGivesExactlyTheBaseOutputAndMergeIsExact) {
+  auto cn = std::dynamic_pointer_cast<ControlNetImpl>(build_component_alone("controlnet", Preset::Tiny));
+  torch::manual_seed(3);
+  const auto z = torch::randn({1, 4, 8, 8}), t = torch::tensor({500}, torch::kLong), h = torch::randn({1, 5, 64}),
+             c = torch::rand({1, 3, 64, 64});
+  torch::NoGradGuard ng;
+  const auto base = cn->forward(z, t, h, c).mid_feature;
+  LoraAdapterImpl lora(cn, {"to_q", "to_k", "to_v", "to_out.0", "proj_in"}, LoraSpec{4, 8.0, 0.0});
+  EXPECT_TRUE(torch::equal(cn->forward(z, t, h, c).mid_feature, base));
+  for (auto& p : lora.adapter_parameters()) p.normal_(0, 0.05);
+  const auto adapted = cn->forward(z, t, h, c).mid_feature;
+  EXPECT_FALSE(torch::allclose(adapted, base));
+  lora.merge();
+  EXPECT_TRUE(torch::allclose(cn->forward(z, t, h, c).mid_feature, adapted, 1e-4, 1e-5));
+  lora.unmerge();
+  EXPECT_TRUE(torch::allclose(cn->forward(z, t, h, c).mid_feature, adapted, 1e-4, 1e-5));
+  // Adapters save and load on their own.
+  test::TempDir d;
+  lora.save_adapter(d.file("lora.safetensors"));
+  for (auto& p : lora.adapter_parameters()) p.zero_();
+  lora.load_adapter(d.file("lora.safetensors"));
+  EXPECT_TRUE(torch::allclose(cn->forward(z, t, h, c).mid_feature, adapted, 1e-6, 1e-6));
+}
+
+TEST(Weights, SaveAndLoadThroughSafetensorsIsExact) {
+  test::TempDir d;
+  auto a = tiny_model();
+  save_weights(*a, d.file("m.safetensors"));
+  torch::manual_seed(99);
+  auto b = tiny_model();
+  const LoadReport r = load_weights(*b, d.file("m.safetensors"));
+  EXPECT_TRUE(r.ok()) << r.summary();
+  const auto sa = state_dict(*a), sb = state_dict(*b);
+  ASSERT_EQ(sa.size(), sb.size());
+  for (size_t i = 0; i < sa.size(); ++i) EXPECT_TRUE(torch::equal(sa[i].second, sb[i].second)) << sa[i].first;
+  // A checkpoint that does not fit names the file and the keys.
+  auto vae = build_component_alone("vae", Preset::Tiny);
+  try {
+    load_weights(*vae, d.file("m.safetensors"), LoadOptions{true, "controlnet.", {}});
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(d.file("m.safetensors") + ": does not fit the model"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Weights, VaeAcceptsLegacyAttentionNamesAndConvShapes) {
+  test::TempDir d;
+  auto vae = build_component_alone("vae", Preset::Tiny);
+  NamedTensors legacy;
+  for (auto& [name, t] : state_dict(*vae)) {
+    std::string n = name;
+    torch::Tensor v = t.clone();
+    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+             {".to_q.", ".query."}, {".to_k.", ".key."}, {".to_v.", ".value."}, {".to_out.0.", ".proj_attn."}}) {
+      const auto pos = n.find(from);
+      if (pos != std::string::npos) {
+        n.replace(pos, from.size(), to);
+        if (v.dim() == 2) v = v.view({v.size(0), v.size(1), 1, 1});  // as the LDM files store them
+      }
+    }
+    legacy.emplace_back("first_stage_model." + n, v);
+  }
+  save_safetensors(d.file("legacy.safetensors"), legacy);
+  ComponentConfig spec("module", "vae");
+  Field<ComponentConfig>::read(parse_yaml("preset: tiny\nweights: " + d.file("legacy.safetensors") + "\n", "t"), spec, "model.vae");
+  BuildContext ctx;
+  auto loaded = build_component<ModuleFamily>(spec, ctx);
+  const auto sa = state_dict(*vae), sb = state_dict(*loaded);
+  for (size_t i = 0; i < sa.size(); ++i) EXPECT_TRUE(torch::equal(sa[i].second, sb[i].second)) << sa[i].first;
+}
+
+TEST(ControlNet, InitialisesFromAUnetCheckpointAsFromUnet) {
+  test::TempDir d;
+  torch::manual_seed(1);
+  auto donor = build_component_alone("controlnet", Preset::Tiny);
+  NamedTensors unet;
+  for (auto& [name, t] : state_dict(*donor))
+    if (name.rfind("controlnet_", 0) != 0) unet.emplace_back(name, t.clone().normal_());
+  unet.emplace_back("up_blocks.0.resnets.0.conv1.weight", torch::zeros({4, 4, 3, 3}));  // a UNet has more
+  save_safetensors(d.file("unet.safetensors"), unet);
+  ComponentConfig spec("module", "controlnet");
+  Field<ComponentConfig>::read(parse_yaml("preset: tiny\ninit_from_unet: " + d.file("unet.safetensors") + "\n", "t"), spec, "c");
+  BuildContext ctx;
+  auto cn = build_component<ModuleFamily>(spec, ctx);
+  std::map<std::string, torch::Tensor> mine;
+  for (auto& [n, t] : state_dict(*cn)) mine[n] = t;
+  for (auto& [n, t] : unet)
+    if (mine.count(n)) EXPECT_TRUE(torch::equal(mine[n], t)) << n;
+  EXPECT_EQ(mine.at("controlnet_mid_block.weight").abs().sum().item<float>(), 0.0f);  // zero convs stay zero
+}
+
+TEST(NoiseSchedule, MatchesDiffusersDdpm) {
+  NoiseScheduleImpl s(NoiseScheduleOptions{});
+  EXPECT_NEAR(s.betas()[0].item<float>(), 0.00085f, 1e-9);
+  EXPECT_NEAR(s.betas()[999].item<float>(), 0.012f, 1e-8);
+  EXPECT_NEAR(s.alphas_cumprod()[0].item<float>(), 0.99914998f, 1e-7);
+  EXPECT_NEAR(s.alphas_cumprod()[499].item<float>(), 0.27766946f, 1e-6);
+  EXPECT_NEAR(s.alphas_cumprod()[999].item<float>(), 0.00466010f, 1e-7);
+  const auto x = torch::ones({2, 1, 2, 2}), n = torch::zeros({2, 1, 2, 2});
+  const auto y = s.add_noise(x, n, torch::tensor({0, 999}, torch::kLong));
+  EXPECT_NEAR(y[1][0][0][0].item<float>(), std::sqrt(0.00466010f), 1e-6);
+}
+
+TEST(Blocks, TimestepEmbeddingMatchesDiffusers) {
+  const auto e = timestep_embedding(torch::tensor({1}, torch::kLong), 320);
+  EXPECT_NEAR(e[0][0].item<float>(), 0.5403f, 1e-4);
+  EXPECT_NEAR(e[0][1].item<float>(), 0.5865f, 1e-4);
+  EXPECT_NEAR(e[0][2].item<float>(), 0.6284f, 1e-4);
+  EXPECT_NEAR(e[0][160].item<float>(), 0.8415f, 1e-4);
+  EXPECT_NEAR(e[0][161].item<float>(), 0.8099f, 1e-4);
+  EXPECT_NEAR(e[0][162].item<float>(), 0.7779f, 1e-4);
+}
+
+TEST(Parity, PromptEncoderEqualsTorchvisionResNet18) {
+  if (!test::have_python_torch()) GTEST_SKIP() << "Debian's python3-torch and python3-torchvision are not installed";
+  test::TempDir d;
+  ASSERT_EQ(test::run_reference("resnet18.py", {d.file("r18.safetensors")}), 0);
+  auto m = std::dynamic_pointer_cast<ResNet18Impl>(build_component_alone("prompt_encoder", Preset::Sd15));
+  const LoadReport r = load_weights(*m, d.file("r18.safetensors"), LoadOptions{true, "model.", {}});
+  ASSERT_TRUE(r.ok()) << r.summary();
+  m->eval();
+  std::map<std::string, torch::Tensor> ref;
+  for (auto& [n, t] : load_safetensors(d.file("r18.safetensors"))) ref[n] = t;
+  torch::NoGradGuard ng;
+  const PromptFeatures f = m->forward(ref.at("input"));
+  EXPECT_LT((f.spatial - ref.at("layer4")).abs().max().item<float>(), 1e-4);
+  EXPECT_LT((m->logits(ref.at("input")) - ref.at("logits")).abs().max().item<float>(), 1e-4);
+}
+
+}  // namespace
+}  // namespace dul
