@@ -44,6 +44,10 @@ class Loss : public torch::nn::Module {
   // Combiners only: the total from the named term values.
   virtual bool is_combiner() const { return false; }
   virtual torch::Tensor combine(const std::vector<std::pair<std::string, torch::Tensor>>& terms, LogValues& log);
+  // Combiners only: creates the per-term state (learnable parameters) for these term names up
+  // front. The trainer calls it with the names of the other terms before it builds the
+  // optimizer, so that parameters created here are optimised (and checkpointed) from step one.
+  virtual void declare_terms(const std::vector<std::string>& /*names*/) {}
   // The trainer's multiplier when no combiner is configured.
   double weight = 1.0;
 };
@@ -61,5 +65,11 @@ struct LossCommon {
     v("weight", weight, "multiplier of this term when no combiner (uncertainty) is configured");
   }
 };
+
+// Image terms: throws Error naming `term` unless pred_image and target_image are defined,
+// [B, C, H, W] with equal shapes (and C == `channels` when channels > 0).
+void check_image_pair(const LossInputs& in, const char* term, int64_t channels = 0);
+// Latent terms: the same for pred_latent and target_latent (any rank >= 2, equal shapes).
+void check_latent_pair(const LossInputs& in, const char* term);
 
 }  // namespace dul

@@ -30,6 +30,7 @@ TEST(Cli, UnknownSubcommandIsAUsageError) { EXPECT_NE(run_dul({"frobnicate"}).ex
 // Every plugin the build must contain: registration has to survive linking.
 TEST(Cli, PluginsListsTheExpectedNames) {
   const std::map<std::string, std::vector<std::string>> expected = {
+      {"loss", {"latent", "mask", "perceptual", "swt", "uncertainty"}},
       {"optimizer", {"adam", "adamw", "sgd"}},
       {"scheduler", {"constant", "cosine", "step"}},
   };

@@ -1,0 +1,121 @@
+// latent: alignment of the latent head's prediction z^_s with the satellite's VAE latent mu_s.
+//
+//   mse:     mean (z^ - mu)^2 over all elements
+//   cosine:  1 - mean_b cos(flat(z^_b), flat(mu_b))
+//   infonce: in-batch contrastive loss over L2-normalised flattened latents p_i, t_j with
+//            logits_ij = <p_i, t_j> / T, L_pt = mean_i -log softmax_j(logits_ij)[i] and
+//            L_tp the same over the transposed logits; symmetric: (L_pt + L_tp) / 2, else L_pt.
+//            Other samples of the same place (equal labels) are not used as negatives unless
+//            mask_same_label is off. T is fixed, or learned as logit_scale = log(1 / T), kept in
+//            [min_temperature, max_temperature].
+#include <cmath>
+#include <limits>
+
+#include <torch/torch.h>
+
+#include "losses/loss.h"
+
+namespace dul {
+namespace {
+
+namespace F = torch::nn::functional;
+
+enum class LatentKind { Mse, Cosine, InfoNce };
+const EnumTable<LatentKind>& enum_table(LatentKind) {
+  static const EnumTable<LatentKind> t = {{"mse", LatentKind::Mse}, {"cosine", LatentKind::Cosine}, {"infonce", LatentKind::InfoNce}};
+  return t;
+}
+
+struct LatentLossOptions : LossCommon {
+  // infonce is the default for now; the final default (mse, cosine or infonce) will be decided
+  // by experiment.
+  LatentKind kind = LatentKind::InfoNce;
+  double temperature = 0.07;
+  bool learn_temperature = false;
+  double min_temperature = 0.01;
+  double max_temperature = 1.0;
+  bool symmetric = true;
+  bool mask_same_label = true;
+  template <class V>
+  void visit(V& v) {
+    LossCommon::visit(v);
+    v("kind", kind, "mse, cosine or infonce (in-batch negatives); infonce is a provisional default");
+    v("temperature", temperature, "infonce: the (initial) temperature T");
+    v("learn_temperature", learn_temperature, "infonce: learn T as logit_scale = log(1 / T)");
+    v("min_temperature", min_temperature, "infonce: lower clamp of a learned T");
+    v("max_temperature", max_temperature, "infonce: upper clamp of a learned T");
+    v("symmetric", symmetric, "infonce: average the pred->target and target->pred directions");
+    v("mask_same_label", mask_same_label, "infonce: do not use other samples of the same place (equal labels) as negatives");
+  }
+  void validate() const {
+    require(min_temperature > 0 && min_temperature <= max_temperature, "min_temperature",
+            "needs 0 < min_temperature <= max_temperature, got {} and {}", min_temperature, max_temperature);
+    require(temperature >= min_temperature && temperature <= max_temperature, "temperature",
+            "must lie in [min_temperature, max_temperature] = [{}, {}], got {}", min_temperature, max_temperature, temperature);
+  }
+};
+
+class LatentLoss final : public Loss {
+ public:
+  explicit LatentLoss(const LatentLossOptions& o) : o_(o) {
+    if (o_.kind == LatentKind::InfoNce && o_.learn_temperature)
+      logit_scale_ = register_parameter("logit_scale", torch::full({}, std::log(1.0 / o_.temperature)));
+  }
+
+  torch::Tensor forward(const LossInputs& in, LogValues& log) override {
+    check_latent_pair(in, "latent");
+    const auto& pred = in.pred_latent;
+    const auto target = in.target_latent.to(pred.device(), pred.scalar_type());
+    const int64_t B = pred.size(0);
+    if (o_.kind == LatentKind::Mse) return (pred - target).pow(2).mean();
+    const auto p = F::normalize(pred.reshape({B, -1}), F::NormalizeFuncOptions().dim(1).eps(1e-8));
+    const auto t = F::normalize(target.reshape({B, -1}), F::NormalizeFuncOptions().dim(1).eps(1e-8));
+    if (o_.kind == LatentKind::Cosine) {
+      auto cos = (p * t).sum(1).mean();
+      log.emplace_back("latent/cosine", cos.item<double>());
+      return 1.0 - cos;
+    }
+    auto logits = p.mm(t.t()) * scale(pred.device(), pred.scalar_type());
+    if (o_.mask_same_label && in.labels.defined() && B > 1) {
+      const auto l = in.labels.to(pred.device()).reshape({B});
+      const auto eye = torch::eye(B, torch::TensorOptions().dtype(torch::kBool).device(pred.device()));
+      const auto same = l.unsqueeze(1).eq(l.unsqueeze(0)).logical_and(eye.logical_not());
+      logits = logits.masked_fill(same, -std::numeric_limits<float>::infinity());
+    }
+    const auto idx = torch::arange(B, torch::TensorOptions().dtype(torch::kLong).device(pred.device()));
+    auto loss = F::cross_entropy(logits, idx);
+    if (o_.symmetric) loss = 0.5 * (loss + F::cross_entropy(logits.t(), idx));
+    log.emplace_back("latent/temperature", 1.0 / scale(pred.device(), pred.scalar_type()).item<double>());
+    log.emplace_back("latent/accuracy", logits.argmax(1).eq(idx).to(torch::kDouble).mean().item<double>());
+    return loss;
+  }
+
+ private:
+  // 1 / T: the constant, or the learned logit_scale (clamped back into range when an update
+  // left it outside).
+  torch::Tensor scale(c10::Device device, c10::ScalarType dtype) {
+    if (!logit_scale_.defined()) return torch::full({}, 1.0 / o_.temperature, torch::TensorOptions().device(device).dtype(dtype));
+    const double lo = std::log(1.0 / o_.max_temperature), hi = std::log(1.0 / o_.min_temperature);
+    const double v = logit_scale_.item<double>();
+    if (v < lo || v > hi) {
+      torch::NoGradGuard no_grad;
+      logit_scale_.clamp_(lo, hi);
+    }
+    return logit_scale_.to(device, dtype).exp();
+  }
+
+  LatentLossOptions o_;
+  torch::Tensor logit_scale_;
+};
+
+const Registration<LossFamily, LatentLossOptions> kLatent(
+    "latent", "alignment of the predicted and the satellite latent: mse, cosine or symmetric in-batch InfoNCE",
+    [](const LatentLossOptions& o, BuildContext& ctx) {
+      auto l = std::make_shared<LatentLoss>(o);
+      l->weight = o.weight;
+      l->to(ctx.device);
+      return l;
+    });
+
+}  // namespace
+}  // namespace dul
