@@ -37,7 +37,13 @@ add_custom_command(
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_configs.cmake
   DEPENDS ${DUL_CONFIG_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_configs.cmake
   COMMENT "Embedding configs/")
-target_sources(dul_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc)
+target_sources(dul_core PRIVATE ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc ${CMAKE_BINARY_DIR}/generated/version.cc)
+# The git revision, refreshed on every build (the script rewrites the file only when it changes).
+add_custom_target(dul_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/version.cc
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.cc)
+add_dependencies(dul_core dul_version)
 dul_add_folder(datasets)
 dul_add_folder(geometry LIBS pcl_common pcl_sample_consensus pcl_segmentation)
 dul_add_folder(priors)

@@ -36,6 +36,7 @@ Runner setup_render(CLI::App& sub);
 Runner setup_render_dataset(CLI::App& sub);
 Runner setup_priors(CLI::App& sub);
 Runner setup_eval_descriptors(CLI::App& sub);
+Runner setup_train(CLI::App& sub);
 // Subcommands whose implementation has not landed yet: they say so and exit 2.
 Runner setup_not_implemented(CLI::App& sub);
 

@@ -7,7 +7,7 @@ namespace dul::apps {
 const std::vector<Command>& commands() {
   static const std::vector<Command> table = {
       {"demo", "run the whole method end to end on the embedded synthetic world", setup_demo},
-      {"train", "train a model from a YAML experiment config", setup_not_implemented},
+      {"train", "train a model from a YAML experiment config", setup_train},
       {"eval", "extract descriptors with a checkpoint and score a benchmark", setup_not_implemented},
       {"eval-descriptors", "score descriptor files with the benchmarks' official metrics", setup_eval_descriptors},
       {"descriptors", "write query and gallery descriptors to .npy files", setup_not_implemented},

@@ -49,3 +49,26 @@ priors:
   edge: canny
   semantic: segment_classical
   depth: ground_plane
+
+# The model: presets per component (tiny for tests and the demo, sd15 for the real shapes).
+# The real benchmarks set model.preset: sd15 and the weights keys (configs/university1652/).
+model:
+  preset: tiny
+
+# The training loop, the method's loss terms (learned uncertainty weights), and the hooks.
+train:
+  epochs: 1
+  loader: {batch_size: 8, workers: 2}
+  clip_grad_norm: 1.0
+losses:
+  perceptual: {}
+  swt: {}
+  mask: {}
+  latent: {}
+  uncertainty: {}
+hooks:
+  - lr_schedule
+  - checkpoint
+  - logger
+  - tensorboard
+  - timing

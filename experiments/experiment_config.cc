@@ -15,6 +15,18 @@ void RunOptions::validate() const {
           "must be one of trace, debug, info, warn, error, off; got '{}'", log_level);
 }
 
+ComponentMap default_losses() {
+  ComponentMap m("loss");
+  for (const char* t : {"perceptual", "swt", "mask", "latent", "uncertainty"}) m.items.emplace_back(t, ComponentConfig("loss", t, true));
+  return m;
+}
+
+ComponentList default_hooks() {
+  ComponentList l("hook");
+  for (const char* t : {"lr_schedule", "checkpoint", "logger", "tensorboard", "timing"}) l.items.emplace_back("hook", t);
+  return l;
+}
+
 ConfigNode ResolvedConfig::resolved() const { return write_options(config); }
 
 ResolvedConfig resolve_experiment(const std::string& path, const std::vector<std::string>& overrides) {

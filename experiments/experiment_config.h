@@ -9,6 +9,7 @@
 #include "core/config/component.h"
 #include "core/config/fields.h"
 #include "experiments/priors_run.h"
+#include "experiments/train_options.h"
 #include "modules/model.h"
 
 namespace dul {
@@ -35,6 +36,10 @@ struct RunOptions {
   void validate() const;
 };
 
+// The method's loss terms and the trainer's standard hooks.
+ComponentMap default_losses();
+ComponentList default_hooks();
+
 struct ExperimentConfig {
   RunOptions run;
   ComponentConfig data{"dataset", "none", /*can_be_none=*/true};
@@ -43,6 +48,9 @@ struct ExperimentConfig {
   ModelConfig model;
   ComponentConfig optim{"optimizer", "adamw"};
   ComponentConfig sched{"scheduler", "cosine"};
+  TrainOptions train;
+  ComponentMap losses = default_losses();
+  ComponentList hooks = default_hooks();
 
   template <class V>
   void visit(V& v) {
@@ -53,6 +61,9 @@ struct ExperimentConfig {
     v("model", model, "the model's components");
     v("optim", optim, "optimizer of the trainable parameters");
     v("sched", sched, "learning-rate schedule");
+    v("train", train, "the training loop");
+    v("losses", losses, "loss terms by name (type defaults to the name; `none` switches one off)");
+    v("hooks", hooks, "trainer hooks, in order");
   }
 };
 

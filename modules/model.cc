@@ -55,19 +55,34 @@ torch::Tensor DiffusionUavLocImpl::tokens(const torch::Tensor& prompt) {
 
 TrainOutputs DiffusionUavLocImpl::forward_train(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
                                                 const torch::Tensor& prior_mask, const torch::Tensor& satellite,
-                                                torch::Generator& gen) {
+                                                const std::vector<uint64_t>& sample_seeds) {
   TrainOutputs out;
+  const int64_t B = uav.size(0);
+  if (static_cast<int64_t>(sample_seeds.size()) != B) throw Error("forward_train: one seed per sample is needed");
   const double sf = vae->config().scaling_factor;
   torch::Tensor z0, target;
+  std::vector<torch::Tensor> eps, post_eps, ts;
+  for (int64_t i = 0; i < B; ++i) {
+    auto gen = at::detail::createCPUGenerator(sample_seeds[static_cast<size_t>(i)]);
+    ts.push_back(noise->sample_t(1, gen));
+  }
   {
     torch::NoGradGuard ng;  // the VAE is frozen: no graph through it
     const Posterior post = vae->encode(uav);
-    z0 = (cfg_.sample_posterior ? post.sample(gen) : post.mean) * sf;
+    z0 = post.mean;
+    std::vector<torch::Tensor> draws;
+    for (int64_t i = 0; i < B; ++i) {
+      auto gen = at::detail::createCPUGenerator(sample_seeds[static_cast<size_t>(i)] ^ 0x9e3779b97f4a7c15ULL);
+      draws.push_back(at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU)));
+      post_eps.push_back(at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU)));
+    }
+    if (cfg_.sample_posterior) z0 = z0 + torch::exp(0.5 * post.logvar) * torch::stack(post_eps).to(z0.device());
+    z0 = z0 * sf;
+    eps.push_back(torch::stack(draws).to(z0.device()));
     target = vae->encode(satellite).mean * sf;
   }
-  out.t = noise->sample_t(uav.size(0), gen).to(uav.device());
-  const torch::Tensor eps = at::randn(z0.sizes(), gen, z0.options().device(torch::kCPU)).to(z0.device());
-  const torch::Tensor z_t = noise->add_noise(z0, eps, out.t);
+  out.t = torch::cat(ts).to(uav.device());
+  const torch::Tensor z_t = noise->add_noise(z0, eps.front(), out.t);
   const ControlNetOutput f = controlnet(z_t, out.t, tokens(prompt), cond_encoder(priors, prior_mask));
   out.pred_latent = latent_head(f.mid_feature);
   out.target_latent = target;

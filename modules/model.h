@@ -74,9 +74,11 @@ class DiffusionUavLocImpl : public torch::nn::Module {
  public:
   explicit DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& ctx);
 
-  // A full training forward pass; `gen` drives t, the noise and posterior samples.
+  // A full training forward pass. Each sample's t, noise and posterior sample come from its own
+  // seed, so a sample draws the same whatever batch (or rank) it lands in.
   TrainOutputs forward_train(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
-                             const torch::Tensor& prior_mask, const torch::Tensor& satellite, torch::Generator& gen);
+                             const torch::Tensor& prior_mask, const torch::Tensor& satellite,
+                             const std::vector<uint64_t>& sample_seeds);
   // z^_s at a fixed t (t < 0: the schedule's t*), for query descriptors.
   torch::Tensor predict_latent(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
                                const torch::Tensor& prior_mask, int64_t t = -1);

@@ -106,6 +106,13 @@ std::vector<std::string> split_path(const std::string& path) {
   return parts;
 }
 
+// A bare identifier such as `logger` (not a number or a bool): a component's shorthand.
+bool is_plugin_name(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  if (s == "true" || s == "false" || s == "yes" || s == "no" || s == "on" || s == "off" || s == "null") return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
 bool is_index(const std::string& s) {
   return !s.empty() && s.size() < 10 &&
          std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -186,6 +193,7 @@ void apply_overrides(ConfigNode& root, const std::vector<std::string>& overrides
       const bool last = i + 1 == parts.size();
       if (cur->is_sequence() && is_index(key)) {
         size_t idx = std::stoul(key);
+        if (idx == cur->items().size()) cur->push_back(ConfigNode::null(loc));  // one past the end appends
         if (idx >= cur->items().size())
           throw ConfigError(loc.str() + ": index " + key + " is out of range for '" +
                             path.substr(0, path.find(key)) + "' (" +
@@ -200,12 +208,20 @@ void apply_overrides(ConfigNode& root, const std::vector<std::string>& overrides
       if (!cur->is_map()) {
         if (cur->is_null()) {
           *cur = ConfigNode::map(loc);
+        } else if (cur->is_scalar() && !cur->quoted() && is_plugin_name(cur->text())) {
+          // A component written as its type (`- logger`) takes keys: it becomes {type: logger}.
+          ConfigNode m = ConfigNode::map(cur->loc());
+          m.set("type", *cur, cur->loc());
+          *cur = m;
         } else {
           throw ConfigError(loc.str() + ": cannot set '" + key + "' inside " + cur->describe() +
                             (cur->loc().file.empty() ? "" : " (" + cur->loc().str() + ")"));
         }
       }
-      if (last) {
+      if (last && key == "_delete_") {
+        // `section._delete_=true` empties the section, as `_delete_: true` does in a file.
+        if (value.is_scalar() && value.text() == "true") *cur = ConfigNode::map(loc);
+      } else if (last) {
         cur->set(key, value, loc);
       } else {
         ConfigNode* next = cur->find(key);

@@ -6,7 +6,9 @@
 //     lora: {_delete_: true, rank: 4}   # replace the inherited section instead of merging it
 //
 // Overrides are dotted paths with YAML-typed values: `optim.lr=1e-4`, `model.lora.rank=8`,
-// `hooks.0.every=10` (a number indexes a list), `data.views=[1, 2]`.
+// `hooks.0.every=10` (a number indexes a list; one past its end appends), `data.views=[1, 2]`,
+// `losses._delete_=true` (empties a section). Setting a key inside a component written as its
+// bare type (`- logger`) turns it into `{type: logger, ...}`.
 #pragma once
 
 #include <string>

@@ -224,3 +224,19 @@ TEST(Embedded, BuiltinConfigsLoadWithTheirBases) {
 }
 }  // namespace
 }  // namespace dul
+
+namespace dul {
+namespace {
+TEST(Overrides, AppendToListsExpandShorthandsAndDeleteSections) {
+  ConfigNode n = parse_yaml("hooks: [logger, {type: checkpoint}]\nlosses: {a: {}, b: {}}\n", "t.yaml");
+  apply_overrides(n, {"hooks.0.every_steps=3", "hooks.2.type=timing", "losses._delete_=true", "losses.c.kind=mse"});
+  const auto& hooks = n.find("hooks")->items();
+  ASSERT_EQ(hooks.size(), 3u);
+  EXPECT_EQ(hooks[0].find("type")->text(), "logger");
+  EXPECT_EQ(hooks[0].find("every_steps")->text(), "3");
+  EXPECT_EQ(hooks[2].find("type")->text(), "timing");
+  EXPECT_FALSE(n.find("losses")->has("a"));
+  EXPECT_TRUE(n.find("losses")->has("c"));
+}
+}  // namespace
+}  // namespace dul

@@ -32,8 +32,7 @@ Batch tiny_batch(int64_t b = 2, int64_t size = 64) {
 TEST(Model, TinyShapes) {
   auto m = tiny_model();
   const Batch x = tiny_batch();
-  auto gen = at::detail::createCPUGenerator(1);
-  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, gen);
+  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, {1, 2});
   EXPECT_EQ(o.pred_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
   EXPECT_EQ(o.target_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
   EXPECT_EQ(o.pred_image.sizes(), (std::vector<int64_t>{2, 3, 64, 64}));
@@ -47,8 +46,7 @@ TEST(Model, TinyShapes) {
 TEST(Model, GradientsReachOnlyTheTrainableParameters) {
   auto m = tiny_model();
   const Batch x = tiny_batch();
-  auto gen = at::detail::createCPUGenerator(1);
-  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, gen);
+  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, {1, 2});
   (o.pred_latent.pow(2).mean() + o.pred_image.pow(2).mean()).backward();
   int64_t trainable = 0, with_grad = 0;
   for (const auto& p : m->named_parameters()) {

@@ -1,0 +1,44 @@
+// dul train CFG.yaml [key.path=value ...] [--resume auto|PATH] [--nproc N]
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "apps/command.h"
+#include "core/log.h"
+#include "experiments/experiment_config.h"
+#include "experiments/trainer.h"
+
+namespace dul::apps {
+
+Runner setup_train(CLI::App& sub) {
+  struct Args {
+    std::string config, resume;
+    std::vector<std::string> overrides;
+    int nproc = 0;
+  };
+  auto a = std::make_shared<Args>();
+  sub.add_option("config", a->config, "experiment config (YAML)")->required();
+  sub.add_option("overrides", a->overrides, "dotted overrides, e.g. optim.lr=1e-4 train.epochs=2");
+  sub.add_option("--resume", a->resume, "auto (the newest run of this name, from its last checkpoint) or a run / checkpoint folder");
+  sub.add_option("--nproc", a->nproc, "spawn N local ranks (data-parallel over c10d: Gloo on CPU, NCCL on CUDA)");
+  return [a] {
+    if (a->nproc > 0) {
+      std::vector<std::string> argv{"train", a->config};
+      argv.insert(argv.end(), a->overrides.begin(), a->overrides.end());
+      if (!a->resume.empty()) argv.insert(argv.end(), {"--resume", a->resume});
+      return spawn_local_ranks(a->nproc, argv);
+    }
+    ResolvedConfig rc = resolve_experiment(a->config, a->overrides);
+    TrainInvocation inv;
+    inv.config_path = a->config;
+    inv.overrides = a->overrides;
+    inv.resume = a->resume;
+    inv.command_line = "dul train " + a->config;
+    for (const auto& o : a->overrides) inv.command_line += " " + o;
+    if (!a->resume.empty()) inv.command_line += " --resume " + a->resume;
+    const TrainResult r = run_training(rc, inv);
+    fmt::print("{} at step {} (epoch {}): {}\n", r.completed ? "finished" : "stopped", r.state.step, r.state.epoch, r.run_dir);
+    return 0;
+  };
+}
+
+}  // namespace dul::apps

@@ -1,0 +1,194 @@
+#include "core/train/checkpoint.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <type_traits>
+
+#include <fmt/format.h>
+#include <torch/optim/adam.h>
+#include <torch/optim/adamw.h>
+#include <torch/optim/sgd.h>
+#include <torch/torch.h>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+namespace {
+
+// The optimizer's state map is keyed by the parameter's TensorImpl: as a string in LibTorch
+// 1.x, as a pointer in 2.x. Pick the key type the installed LibTorch uses.
+template <class Map>
+typename Map::key_type state_key(const torch::Tensor& p) {
+  using Key = typename Map::key_type;
+  if constexpr (std::is_same_v<Key, std::string>) {
+    return c10::guts::to_string(p.unsafeGetTensorImpl());
+  } else {
+    return p.unsafeGetTensorImpl();
+  }
+}
+
+void fsync_dir(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+std::string write_checkpoint(const std::string& checkpoints_dir, const std::string& name, const CheckpointContents& c) {
+  const fs::path root(checkpoints_dir), final_dir = root / name;
+  fs::create_directories(root);
+  const fs::path tmp = root / fmt::format(".{}.tmp-{}", name, ::getpid());
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  save_safetensors((tmp / "model.safetensors").string(), c.model, {{"producer", "dul"}});
+  save_safetensors((tmp / "optimizer.safetensors").string(), c.optimizer, {{"producer", "dul"}});
+  write_file_atomic((tmp / "state.json").string(), c.state.dump(2) + "\n");  // last: marks it complete
+  fsync_dir(tmp);
+  std::error_code ec;
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp, final_dir);
+  fsync_dir(root);
+  return final_dir.string();
+}
+
+CheckpointContents read_checkpoint(const std::string& dir) {
+  const fs::path d(dir);
+  if (!fs::exists(d / "state.json")) throw FormatError(dir + ": not a complete checkpoint (no state.json)");
+  CheckpointContents c;
+  c.model = load_safetensors((d / "model.safetensors").string());
+  c.optimizer = load_safetensors((d / "optimizer.safetensors").string());
+  std::ifstream in(d / "state.json");
+  try {
+    in >> c.state;
+  } catch (const std::exception& e) {
+    throw FormatError((d / "state.json").string() + ": bad JSON: " + e.what());
+  }
+  return c;
+}
+
+std::vector<std::string> list_checkpoints(const std::string& checkpoints_dir) {
+  std::vector<std::pair<int64_t, std::string>> found;
+  if (!fs::is_directory(checkpoints_dir)) return {};
+  for (const auto& e : fs::directory_iterator(checkpoints_dir)) {
+    const std::string n = e.path().filename().string();
+    if (!e.is_directory() || n.empty() || n[0] == '.' || !fs::exists(e.path() / "state.json")) continue;
+    if (n.find("-rank") != std::string::npos) continue;  // other ranks' copies (checkpoint every_rank)
+    int64_t step = -1;
+    try {
+      std::ifstream in(e.path() / "state.json");
+      nlohmann::json j;
+      in >> j;
+      step = j.value("step", int64_t(-1));
+    } catch (const std::exception&) {
+      continue;
+    }
+    found.emplace_back(step, e.path().string());
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<std::string> out;
+  for (auto& [s, p] : found) out.push_back(p);
+  return out;
+}
+
+void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const std::vector<std::string>& keep) {
+  const auto all = list_checkpoints(checkpoints_dir);
+  for (size_t i = 0; i + static_cast<size_t>(std::max(0, keep_last)) < all.size(); ++i) {
+    const std::string name = fs::path(all[i]).filename().string();
+    if (std::find(keep.begin(), keep.end(), name) != keep.end()) continue;
+    fs::remove_all(all[i]);
+  }
+  // Leftovers of interrupted writes.
+  for (const auto& e : fs::directory_iterator(checkpoints_dir)) {
+    const std::string n = e.path().filename().string();
+    if (!n.empty() && n[0] == '.' && n.find(".tmp-") != std::string::npos) fs::remove_all(e.path());
+  }
+}
+
+NamedTensors optimizer_state(torch::optim::Optimizer& opt) {
+  NamedTensors out;
+  auto& state = opt.state();
+  using Map = std::decay_t<decltype(state)>;
+  auto& groups = opt.param_groups();
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (size_t i = 0; i < groups[g].params().size(); ++i) {
+      const auto& p = groups[g].params()[i];
+      auto it = state.find(state_key<Map>(p));
+      if (it == state.end()) continue;
+      const std::string pre = fmt::format("group{}.param{}.", g, i);
+      if (auto* a = dynamic_cast<torch::optim::AdamParamState*>(it->second.get())) {
+        out.emplace_back(pre + "step", torch::tensor(a->step(), torch::kInt64));
+        out.emplace_back(pre + "exp_avg", a->exp_avg());
+        out.emplace_back(pre + "exp_avg_sq", a->exp_avg_sq());
+        if (a->max_exp_avg_sq().defined()) out.emplace_back(pre + "max_exp_avg_sq", a->max_exp_avg_sq());
+      } else if (auto* w = dynamic_cast<torch::optim::AdamWParamState*>(it->second.get())) {
+        out.emplace_back(pre + "step", torch::tensor(w->step(), torch::kInt64));
+        out.emplace_back(pre + "exp_avg", w->exp_avg());
+        out.emplace_back(pre + "exp_avg_sq", w->exp_avg_sq());
+        if (w->max_exp_avg_sq().defined()) out.emplace_back(pre + "max_exp_avg_sq", w->max_exp_avg_sq());
+      } else if (auto* s = dynamic_cast<torch::optim::SGDParamState*>(it->second.get())) {
+        if (s->momentum_buffer().defined()) out.emplace_back(pre + "momentum_buffer", s->momentum_buffer());
+      } else {
+        throw Error("checkpoint: cannot save the state of this optimizer type");
+      }
+    }
+  }
+  return out;
+}
+
+void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& named, const std::string& source) {
+  std::map<std::string, torch::Tensor> t;
+  for (const auto& [n, v] : named) t[n] = v;
+  auto& state = opt.state();
+  using Map = std::decay_t<decltype(state)>;
+  auto& groups = opt.param_groups();
+  const bool adam = dynamic_cast<torch::optim::Adam*>(&opt) != nullptr, adamw = dynamic_cast<torch::optim::AdamW*>(&opt) != nullptr;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (size_t i = 0; i < groups[g].params().size(); ++i) {
+      const auto& p = groups[g].params()[i];
+      const std::string pre = fmt::format("group{}.param{}.", g, i);
+      auto get = [&](const std::string& k) -> torch::Tensor {
+        auto it = t.find(pre + k);
+        if (it == t.end()) return {};
+        if (k != "step" && it->second.sizes() != p.sizes())
+          throw FormatError(source + ": optimizer state '" + pre + k + "' has shape " + shape_string(it->second.sizes()) +
+                            " but its parameter has " + shape_string(p.sizes()) + " (another model?)");
+        return it->second.to(p.device(), p.scalar_type());
+      };
+      if (adam || adamw) {
+        torch::Tensor step = get("step");
+        if (!step.defined()) continue;  // never stepped
+        auto fill = [&](auto s) {
+          s->step(t.at(pre + "step").item<int64_t>());
+          s->exp_avg(get("exp_avg"));
+          s->exp_avg_sq(get("exp_avg_sq"));
+          if (torch::Tensor m = get("max_exp_avg_sq"); m.defined()) s->max_exp_avg_sq(m);
+          state[state_key<Map>(p)] = std::move(s);
+        };
+        if (adam)
+          fill(std::make_unique<torch::optim::AdamParamState>());
+        else
+          fill(std::make_unique<torch::optim::AdamWParamState>());
+      } else {
+        torch::Tensor m = get("momentum_buffer");
+        if (!m.defined()) continue;
+        auto s = std::make_unique<torch::optim::SGDParamState>();
+        s->momentum_buffer(m);
+        state[state_key<Map>(p)] = std::move(s);
+      }
+    }
+  }
+}
+
+}  // namespace dul

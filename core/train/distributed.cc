@@ -1,0 +1,130 @@
+#include "core/train/distributed.h"
+
+#include <chrono>
+#include <cstdlib>
+
+#include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#ifdef USE_C10D_NCCL
+#include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
+#endif
+#include <torch/cuda.h>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "core/log.h"
+
+namespace dul {
+
+namespace {
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  if (*end) throw Error(std::string("environment variable ") + name + "='" + v + "' is not an integer");
+  return static_cast<int>(x);
+}
+}  // namespace
+
+DistEnv DistEnv::from_environment() {
+  DistEnv e;
+  e.world = env_int("WORLD_SIZE", 1);
+  e.rank = env_int("RANK", 0);
+  e.local_rank = env_int("LOCAL_RANK", e.rank);
+  if (const char* a = std::getenv("MASTER_ADDR"); a && *a) e.master_addr = a;
+  e.master_port = env_int("MASTER_PORT", 29500);
+  if (e.world < 1 || e.rank < 0 || e.rank >= e.world)
+    throw Error("distributed: RANK " + std::to_string(e.rank) + " is not in [0, WORLD_SIZE=" + std::to_string(e.world) + ")");
+  return e;
+}
+
+struct Distributed::Impl {
+  c10::intrusive_ptr<c10d::Store> store;
+  c10::intrusive_ptr<c10d::ProcessGroup> pg;
+};
+
+Distributed::Distributed(const DistEnv& env, const std::string& backend, double timeout_s) : env_(env) {
+  if (env_.world <= 1) return;
+  impl_ = std::make_unique<Impl>();
+  const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  c10d::TCPStoreOptions so;
+  so.port = static_cast<std::uint16_t>(env_.master_port);
+  so.isServer = env_.rank == 0;
+  so.numWorkers = static_cast<std::size_t>(env_.world);
+  so.timeout = timeout;
+  impl_->store = c10::make_intrusive<c10d::TCPStore>(env_.master_addr, so);
+  const bool nccl = backend == "nccl" || (backend == "auto" && torch::cuda::is_available());
+  if (nccl) {
+#ifdef USE_C10D_NCCL
+    auto opts = c10d::ProcessGroupNCCL::Options::create();
+    opts->timeout = timeout;
+    impl_->pg = c10::make_intrusive<c10d::ProcessGroupNCCL>(impl_->store, env_.rank, env_.world, opts);
+#else
+    throw Error("distributed: this LibTorch has no NCCL; use backend gloo");
+#endif
+  } else {
+    auto opts = c10d::ProcessGroupGloo::Options::create(timeout);
+    opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(env_.master_addr));
+    impl_->pg = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, env_.rank, env_.world, opts);
+  }
+  spdlog::info("distributed: rank {} of {} ({} over {}:{})", env_.rank, env_.world, nccl ? "nccl" : "gloo", env_.master_addr,
+               env_.master_port);
+}
+
+Distributed::~Distributed() = default;
+
+void Distributed::average_gradients(const std::vector<torch::Tensor>& params) {
+  if (!active()) return;
+  std::vector<torch::Tensor> grads;
+  for (const auto& p : params) grads.push_back(p.grad().defined() ? p.grad() : torch::zeros_like(p));
+  std::vector<torch::Tensor> flat{torch::cat([&] {
+    std::vector<torch::Tensor> v;
+    for (auto& g : grads) v.push_back(g.reshape({-1}));
+    return v;
+  }())};
+  impl_->pg->allreduce(flat)->wait();
+  flat[0].div_(env_.world);
+  int64_t offset = 0;
+  torch::NoGradGuard ng;
+  for (size_t i = 0; i < params.size(); ++i) {
+    const int64_t n = grads[i].numel();
+    torch::Tensor g = flat[0].slice(0, offset, offset + n).view(grads[i].sizes());
+    if (params[i].grad().defined())
+      params[i].mutable_grad().copy_(g);
+    else
+      params[i].mutable_grad() = g.clone();
+    offset += n;
+  }
+}
+
+torch::Tensor Distributed::all_reduce_sum(torch::Tensor t) {
+  if (!active()) return t;
+  std::vector<torch::Tensor> v{t.contiguous()};
+  impl_->pg->allreduce(v)->wait();
+  return v[0];
+}
+
+void Distributed::broadcast(std::vector<torch::Tensor> tensors, int root) {
+  if (!active()) return;
+  for (auto& t : tensors) {
+    std::vector<torch::Tensor> v{t};
+    c10d::BroadcastOptions o;
+    o.rootRank = root;
+    impl_->pg->broadcast(v, o)->wait();
+  }
+}
+
+std::string Distributed::share(const std::string& key, const std::string& value) {
+  if (!active()) return value;
+  const std::string k = "dul/" + key;
+  if (is_main()) impl_->store->set(k, std::vector<uint8_t>(value.begin(), value.end()));
+  const std::vector<uint8_t> v = impl_->store->get(k);
+  return std::string(v.begin(), v.end());
+}
+
+void Distributed::barrier() {
+  if (active()) impl_->pg->barrier()->wait();
+}
+
+}  // namespace dul

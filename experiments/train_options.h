@@ -1,0 +1,51 @@
+// The `train:` section: the loop's settings (the optimizer, schedule, losses and hooks have
+// their own sections).
+#pragma once
+
+#include <string>
+
+#include "core/config/fields.h"
+#include "datasets/batch_loader.h"
+
+namespace dul {
+
+enum class Precision { Fp32, Fp16, Bf16 };
+const EnumTable<Precision>& enum_table(Precision);
+enum class NanPolicy { Stop, Skip };
+const EnumTable<NanPolicy>& enum_table(NanPolicy);
+
+struct TrainOptions {
+  int64_t epochs = 1;
+  int64_t max_steps = 0;        // 0: the epochs decide
+  LoaderOptions loader;
+  int64_t accumulate = 1;       // loader batches per optimizer step
+  double clip_grad_norm = 1.0;  // 0: no clipping
+  Precision precision = Precision::Fp32;  // fp16 / bf16: CUDA autocast (fp16 with loss scaling)
+  NanPolicy on_nan = NanPolicy::Stop;
+  bool save_all_parameters = false;  // checkpoints hold every tensor, not only the trainable ones
+  std::string backend = "auto";      // distributed: auto (nccl on CUDA, else gloo), gloo, nccl
+  double dist_timeout_s = 600;
+
+  template <class V>
+  void visit(V& v) {
+    v("epochs", epochs, "passes over the training pairs");
+    v("max_steps", max_steps, "stop after this many optimizer steps (0: after the epochs)");
+    v("loader", loader, "batching");
+    v("accumulate", accumulate, "loader batches per optimizer step (gradient accumulation)");
+    v("clip_grad_norm", clip_grad_norm, "clip the global gradient norm to this (0: off)");
+    v("precision", precision, "fp32, or fp16 / bf16 autocast on CUDA (fp16 with dynamic loss scaling)");
+    v("on_nan", on_nan, "a NaN or Inf loss: stop (naming the step and the term) or skip the step");
+    v("save_all_parameters", save_all_parameters, "checkpoints hold every tensor of the model, not only the trainable ones");
+    v("backend", backend, "distributed backend: auto, gloo or nccl");
+    v("dist_timeout_s", dist_timeout_s, "distributed rendezvous and collective timeout (s)");
+  }
+  void validate() const {
+    require(epochs >= 1, "epochs", "must be >= 1");
+    require(max_steps >= 0, "max_steps", "must be >= 0");
+    require(accumulate >= 1, "accumulate", "must be >= 1");
+    require(clip_grad_norm >= 0, "clip_grad_norm", "must be >= 0");
+    require(backend == "auto" || backend == "gloo" || backend == "nccl", "backend", "must be auto, gloo or nccl");
+  }
+};
+
+}  // namespace dul
