@@ -15,7 +15,25 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 # FAISS's config needs OpenMP's targets to exist first.
 find_package(OpenMP REQUIRED)
+# FAISS (optional): the faiss_* retrieval backends. retrieval/ links it and defines
+# DUL_HAVE_FAISS; without it those backends report "not built with FAISS".
 find_package(faiss QUIET)
+if(TARGET faiss)
+  set(DUL_HAVE_FAISS ON)
+  # Debian's libfaiss.a is built by g++ -fopenmp (GNU OpenMP's ABI), as is LibTorch, which
+  # already loads libgomp. Under clang, FAISS's OpenMP::OpenMP_CXX would add LLVM's libomp: a
+  # second OpenMP runtime (and thread pool) in the process. Link libgomp instead.
+  find_library(DUL_GOMP_LIBRARY NAMES libgomp.so.1)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND DUL_GOMP_LIBRARY)
+    get_target_property(_dul_faiss_libs faiss INTERFACE_LINK_LIBRARIES)
+    list(TRANSFORM _dul_faiss_libs REPLACE "OpenMP::OpenMP_CXX" "${DUL_GOMP_LIBRARY}")
+    set_target_properties(faiss PROPERTIES INTERFACE_LINK_LIBRARIES "${_dul_faiss_libs}")
+  endif()
+  message(STATUS "FAISS found: the faiss_flat, faiss_ivf and faiss_hnsw retrieval backends are built")
+else()
+  set(DUL_HAVE_FAISS OFF)
+  message(STATUS "FAISS not found: the faiss_* retrieval backends will be unavailable (install libfaiss-dev)")
+endif()
 if(DUL_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

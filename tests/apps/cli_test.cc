@@ -3,8 +3,12 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
+#include "core/formats/npy.h"
 #include "core/tensor_io.h"
 #include "tests/test_util.h"
 
@@ -32,6 +36,7 @@ TEST(Cli, PluginsListsTheExpectedNames) {
   const std::map<std::string, std::vector<std::string>> expected = {
       {"optimizer", {"adam", "adamw", "sgd"}},
       {"scheduler", {"constant", "cosine", "step"}},
+      {"metric", {"official", "sample4geo"}},
   };
   for (const auto& [family, names] : expected) {
     auto r = run_dul({"plugins", "--family", family, "--names"});
@@ -241,6 +246,83 @@ TEST(Cli, PriorsOnTheRealSampleImages) {
   EXPECT_TRUE(std::filesystem::exists(d.file("p/07.semantic.png")));
   auto again = run_dul({"priors", "--images", shared + "/data/university1652-4k-sample/02", "--out", d.file("p")});
   EXPECT_TRUE(contains(again.out, "0 computed")) << again.out;
+}
+
+}  // namespace
+}  // namespace dul
+
+namespace dul {
+namespace {
+
+TEST(Cli, EvalDescriptorsPrintsTheMetricsAndWritesJson) {
+  test::TempDir d;
+  // 3 query places, one distractor place (label 9) in the gallery, scores on a line: query i of
+  // place p is closest to its own gallery item; the second query of place 2 ranks it third.
+  const std::vector<float> q = {1, 0, 0,  0, 1, 0,  0, 0, 1,  0.3f, 0.7f, 0.5f};
+  const std::vector<float> g = {1, 0, 0,  0, 1, 0,  0, 0, 1,  0.7f, 0.7f, 0};
+  const std::vector<int64_t> ql = {0, 1, 2, 2}, gl = {0, 1, 2, 9};
+  write_npy_f32(d.file("q.npy"), q.data(), {4, 3});
+  write_npy_f32(d.file("g.npy"), g.data(), {4, 3});
+  write_npy_i64(d.file("ql.npy"), ql.data(), {4});
+  test::write_text(d.file("gl.txt"), "0\n1\n2\n9\n");
+  const std::vector<std::string> files = {"eval-descriptors", "--query", d.file("q.npy"), "--query-labels", d.file("ql.npy"),
+                                          "--gallery", d.file("g.npy"), "--gallery-labels", d.file("gl.txt")};
+  auto args = files;
+  for (const char* a : {"--json", "", "--threads", "2"}) args.push_back(a);
+  args[args.size() - 3] = d.file("m.json");
+  auto r = run_dul(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "protocol official")) << r.out;
+  // The last query ranks: distractor 9 (0.78), place 1 (0.77), place 2 (0.55): its positive is third.
+  EXPECT_TRUE(contains(r.out, "   75.00   100.00   100.00    75.00    79.17")) << r.out;
+  const auto j = nlohmann::json::parse(test::read_text(d.file("m.json")));
+  EXPECT_DOUBLE_EQ(j["R@1"].get<double>(), 75.0);
+  EXPECT_DOUBLE_EQ(j["R@5"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(j["R@10"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(j["R@top1"].get<double>(), 75.0);
+  EXPECT_NEAR(j["AP"].get<double>(), 100 * (3 + 1.0 / 6) / 4, 1e-9);
+  EXPECT_EQ(j["protocol"], "official");
+  EXPECT_EQ(j["queries"], 4);
+  EXPECT_EQ(j["gallery"], 4);
+  EXPECT_EQ(j["top1_index"], 0);
+  EXPECT_TRUE(j.contains("timings_s"));
+
+  // sample4geo: the distractor is junk, so the last query's positive is second.
+  auto s = files;
+  for (const char* a : {"--protocol", "sample4geo", "--json"}) s.push_back(a);
+  s.push_back(d.file("s.json"));
+  auto sr = run_dul(s);
+  ASSERT_EQ(sr.exit_code, 0) << sr.err;
+  const auto sj = nlohmann::json::parse(test::read_text(d.file("s.json")));
+  EXPECT_EQ(sj["protocol"], "sample4geo");
+  EXPECT_EQ(sj["gallery_junk"], 1);
+  EXPECT_NEAR(sj["AP"].get<double>(), 100 * (3 + 0.25) / 4, 1e-9);
+
+  // Errors name the file.
+  test::write_text(d.file("short.txt"), "0\n1\n2\n");
+  auto bad = files;
+  bad[8] = d.file("short.txt");
+  auto br = run_dul(bad);
+  EXPECT_EQ(br.exit_code, 1);
+  EXPECT_TRUE(contains(br.err, d.file("short.txt") + ": 3 labels for the 4 descriptors of " + d.file("g.npy"))) << br.err;
+  std::vector<float> nan = g;
+  nan[7] = std::nanf("");
+  write_npy_f32(d.file("nan.npy"), nan.data(), {4, 3});
+  auto nr = files;
+  nr[6] = d.file("nan.npy");
+  auto nres = run_dul(nr);
+  EXPECT_EQ(nres.exit_code, 1);
+  EXPECT_TRUE(contains(nres.err, d.file("nan.npy") + ": descriptor row 2 holds a NaN")) << nres.err;
+  write_npy_f32(d.file("wide.npy"), q.data(), {3, 4});
+  auto wr = files;
+  wr[6] = d.file("wide.npy");
+  auto wres = run_dul(wr);
+  EXPECT_EQ(wres.exit_code, 1);
+  EXPECT_TRUE(contains(wres.err, d.file("q.npy") + " holds 3-dimensional descriptors but " + d.file("wide.npy"))) << wres.err;
+  auto ub = files;
+  ub.push_back("--backend");
+  ub.push_back("faiss_flatt");
+  EXPECT_NE(run_dul(ub).exit_code, 0);
 }
 
 }  // namespace

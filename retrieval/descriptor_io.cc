@@ -1,0 +1,132 @@
+#include "retrieval/descriptor_io.h"
+
+#include <cstring>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "core/formats/npy.h"
+#include "retrieval/scoring.h"
+
+namespace dul {
+namespace {
+
+bool is_npy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path + ": cannot open");
+  char magic[6] = {};
+  in.read(magic, 6);
+  return in.gcount() == 6 && std::memcmp(magic, "\x93NUMPY", 6) == 0;
+}
+
+struct NpyHeader {
+  std::string descr;
+  std::vector<int64_t> shape;
+};
+
+// Leaves `in` at the first data byte.
+NpyHeader read_header(std::ifstream& in, const std::string& path) {
+  char magic[8];
+  in.read(magic, 8);
+  if (!in || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw FormatError(path + ": not a .npy file (bad magic)");
+  const int major = static_cast<uint8_t>(magic[6]);
+  uint32_t hlen = 0;
+  uint8_t b[4] = {};
+  if (major == 1) {
+    in.read(reinterpret_cast<char*>(b), 2);
+    hlen = b[0] | (b[1] << 8);
+  } else if (major == 2 || major == 3) {
+    in.read(reinterpret_cast<char*>(b), 4);
+    hlen = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
+  } else {
+    throw FormatError(path + ": unsupported .npy version " + std::to_string(major));
+  }
+  if (!in || hlen > (1u << 20)) throw FormatError(path + ": bad .npy header length");
+  std::string header(hlen, '\0');
+  in.read(header.data(), hlen);
+  if (!in) throw FormatError(path + ": truncated .npy header");
+  NpyHeader h;
+  std::smatch m;
+  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']+)'"))) throw FormatError(path + ": .npy header has no descr");
+  h.descr = m[1];
+  if (std::regex_search(header, m, std::regex("'fortran_order':\\s*True")))
+    throw FormatError(path + ": Fortran-ordered .npy arrays are not supported (save a C-ordered array)");
+  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)"))) throw FormatError(path + ": .npy header has no shape");
+  std::stringstream ss(m[1].str());
+  std::string tok;
+  while (std::getline(ss, tok, ','))
+    if (tok.find_first_not_of(" ") != std::string::npos) h.shape.push_back(std::stoll(tok));
+  return h;
+}
+
+std::string shape_str(const std::vector<int64_t>& s) {
+  std::string out = "(";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+  return out + ")";
+}
+
+}  // namespace
+
+torch::Tensor load_descriptors(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path + ": cannot open descriptor file");
+  const NpyHeader h = read_header(in, path);
+  if (h.shape.size() != 2)
+    throw FormatError(fmt::format("{}: descriptors must be a 2-D array [N, D], got shape {}", path, shape_str(h.shape)));
+  if (h.shape[0] < 1 || h.shape[1] < 1) throw FormatError(fmt::format("{}: empty descriptor array of shape {}", path, shape_str(h.shape)));
+  torch::ScalarType type;
+  if (h.descr == "<f4" || h.descr == "=f4")
+    type = torch::kFloat;
+  else if (h.descr == "<f8" || h.descr == "=f8")
+    type = torch::kDouble;
+  else
+    throw FormatError(path + ": descriptors must be float32 or float64 (little-endian), got dtype '" + h.descr + "'");
+  torch::Tensor t = torch::empty({h.shape[0], h.shape[1]}, torch::TensorOptions().dtype(type));
+  const std::streamsize bytes = static_cast<std::streamsize>(t.numel() * t.element_size());
+  in.read(static_cast<char*>(t.data_ptr()), bytes);
+  if (in.gcount() != bytes)
+    throw FormatError(fmt::format("{}: truncated .npy data ({} of {} bytes)", path, in.gcount(), bytes));
+  if (type != torch::kFloat) t = t.to(torch::kFloat);
+  const int64_t row = first_non_finite_row(t);
+  if (row >= 0) throw FormatError(fmt::format("{}: descriptor row {} holds a NaN or infinite value", path, row));
+  return t;
+}
+
+std::vector<int64_t> load_labels(const std::string& path) {
+  if (is_npy(path)) {
+    NpyArray a = read_npy(path);
+    const bool column = a.shape.size() == 2 && a.shape[1] == 1;
+    if (a.shape.size() != 1 && !column)
+      throw FormatError(fmt::format("{}: labels must be a 1-D array [N] (or [N, 1]), got shape {}", path, shape_str(a.shape)));
+    if (!a.is_integer)
+      throw FormatError(path + ": labels must have an integer dtype (int64 preferred), got '" + a.dtype + "'");
+    return a.i64;
+  }
+  std::ifstream in(path);
+  if (!in) throw FormatError(path + ": cannot open label file");
+  std::vector<int64_t> out;
+  std::string line;
+  for (int lineno = 1; std::getline(in, line); ++lineno) {
+    const size_t b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    const size_t e = line.find_last_not_of(" \t\r");
+    const std::string tok = line.substr(b, e - b + 1);
+    size_t used = 0;
+    int64_t v = 0;
+    try {
+      v = std::stoll(tok, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != tok.size()) throw FormatError(fmt::format("{}:{}: expected one integer label per line, found '{}'", path, lineno, tok));
+    out.push_back(v);
+  }
+  if (out.empty()) throw FormatError(path + ": no labels");
+  return out;
+}
+
+}  // namespace dul

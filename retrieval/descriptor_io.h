@@ -1,0 +1,22 @@
+// Descriptor and label files of `dul eval-descriptors`:
+//   descriptors  .npy, 2-D [N, D], float32 (float64 accepted, converted), C order
+//   labels       .npy of any integer dtype, 1-D [N] or [N, 1]; or text, one integer per line
+//                (blank lines and lines starting with '#' are skipped)
+// Every error names the file (and the row or line at fault).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <torch/types.h>
+
+namespace dul {
+
+// Reads straight into the tensor (no intermediate copy of the data for float32 files), then
+// checks for NaN and infinite values.
+torch::Tensor load_descriptors(const std::string& path);
+
+std::vector<int64_t> load_labels(const std::string& path);
+
+}  // namespace dul
