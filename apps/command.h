@@ -37,7 +37,10 @@ Runner setup_render_dataset(CLI::App& sub);
 Runner setup_priors(CLI::App& sub);
 Runner setup_eval_descriptors(CLI::App& sub);
 Runner setup_train(CLI::App& sub);
-// Subcommands whose implementation has not landed yet: they say so and exit 2.
-Runner setup_not_implemented(CLI::App& sub);
+Runner setup_eval(CLI::App& sub);
+Runner setup_descriptors(CLI::App& sub);
+Runner setup_select_t(CLI::App& sub);
+Runner setup_export(CLI::App& sub);
+Runner setup_sweep(CLI::App& sub);
 
 }  // namespace dul::apps

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -47,14 +48,50 @@ const std::vector<SatelliteItem>& CrossViewDataset::train_satellite() {
 const std::vector<TrainPair>& CrossViewDataset::train_pairs() {
   std::call_once(train_once_, [&] {
     train_ = scan_train();
+    hold_out_validation();
     pairs_ = pair_by_place(train_.drone, train_.satellite);
   });
   return pairs_;
 }
 
+const std::vector<EvalSet>& CrossViewDataset::validation_sets() {
+  train_pairs();
+  return val_;
+}
+
+void CrossViewDataset::hold_out_validation() {
+  if (opts_.val_places <= 0) return;
+  std::map<int64_t, std::string> places;  // label order
+  for (const auto& s : train_.satellite) places.emplace(s.label, s.place);
+  const int64_t n = static_cast<int64_t>(places.size());
+  if (opts_.val_places >= n)
+    throw ConfigError("val_places: " + std::to_string(opts_.val_places) + " of " + std::to_string(n) +
+                      " training places would leave none to train on");
+  std::set<std::string> held;
+  std::vector<std::string> ordered;
+  for (const auto& [label, place] : places) ordered.push_back(place);
+  for (int64_t k = 0; k < opts_.val_places; ++k) held.insert(ordered[static_cast<size_t>((2 * k + 1) * n / (2 * opts_.val_places))]);
+  EvalSet v;
+  v.name = "val";
+  TrainLists kept;
+  for (auto& d : train_.drone) (held.count(d.place) ? v.query_drone : kept.drone).push_back(std::move(d));
+  for (auto& s : train_.satellite) (held.count(s.place) ? v.query_satellite : kept.satellite).push_back(std::move(s));
+  v.gallery_drone = v.query_drone;
+  v.gallery_satellite = v.query_satellite;
+  train_ = std::move(kept);
+  val_ = {std::move(v)};
+}
+
 const std::vector<EvalSet>& CrossViewDataset::eval_sets() {
   std::call_once(eval_once_, [&] { eval_ = scan_eval(); });
   return eval_;
+}
+
+std::shared_ptr<const TextPromptTable> CrossViewDataset::text_prompts() {
+  std::call_once(text_once_, [&] {
+    if (!opts_.text_prompts.empty()) text_ = TextPromptTable::load(opts_.text_prompts);
+  });
+  return text_;
 }
 
 std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int altitude) const {
@@ -68,6 +105,7 @@ std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int
       it.label = c.label;
       it.altitude = altitude;
       it.prompt = prompt_path(c.name, altitude);
+      if (!opts_.text_prompts.empty()) it.text_key = opts_.text_prompt_key == TextPromptKey::Place ? c.name : it.rel;
       it.priors = prior_paths(it.rel);
       out.push_back(std::move(it));
     }

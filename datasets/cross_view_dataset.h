@@ -18,6 +18,7 @@
 #include "core/config/fields.h"
 #include "core/registry.h"
 #include "datasets/items.h"
+#include "datasets/text_prompts.h"
 #include "datasets/transforms.h"
 
 namespace dul {
@@ -30,6 +31,9 @@ struct CrossViewOptions {
   std::string prompts_root;  // "" : no visual prompts
   std::string priors_root;   // "" : no precomputed priors
   BadSamplePolicy on_bad_sample = BadSamplePolicy::Error;
+  int64_t val_places = 0;    // training places held out as the validation set
+  std::string text_prompts;  // "" : visual prompts; else the text-prompt ablation's token file
+  TextPromptKey text_prompt_key = TextPromptKey::Place;
   TransformOptions transform;
 
   template <class V>
@@ -38,9 +42,17 @@ struct CrossViewOptions {
     v("prompts_root", prompts_root, "root of the visual prompts (orthophotos); empty: none");
     v("priors_root", priors_root, "root of the precomputed priors, mirroring the image tree; empty: none");
     v("on_bad_sample", on_bad_sample, "error: stop at an unreadable or inconsistent sample; skip: count and drop it");
+    v("val_places", val_places,
+      "hold this many training places out (evenly spaced in label order) as the validation set: not trained on, "
+      "scored by the validation hook and dul select-t");
+    v("text_prompts", text_prompts, "text-prompt ablation: safetensors of CLIP tokens per place or image, read in place of the visual prompts");
+    v("text_prompt_key", text_prompt_key, "text_prompts names: place (place id) or image (image path relative to root)");
     v("transform", transform, "per-view resize, augmentation and normalisation");
   }
-  void validate() const { require(!root.empty(), "root", "must name the dataset's root folder"); }
+  void validate() const {
+    require(!root.empty(), "root", "must name the dataset's root folder");
+    require(val_places >= 0, "val_places", "must be >= 0");
+  }
 };
 
 // Counts skipped samples (on_bad_sample: skip) so they can be reported at the end.
@@ -67,8 +79,12 @@ class CrossViewDataset {
   const std::vector<SatelliteItem>& train_satellite();
   const std::vector<TrainPair>& train_pairs();
   const std::vector<EvalSet>& eval_sets();
+  // The held-out training places (val_places > 0) as one set named "val"; empty otherwise.
+  const std::vector<EvalSet>& validation_sets();
 
   const CrossViewOptions& options() const { return opts_; }
+  // The text-prompt tokens (loaded on first use); null without data.text_prompts.
+  std::shared_ptr<const TextPromptTable> text_prompts();
   BadSampleLog& bad_samples() { return bad_; }
 
  protected:
@@ -92,9 +108,13 @@ class CrossViewDataset {
   BadSampleLog bad_;
 
  private:
-  std::once_flag train_once_, eval_once_;
+  std::once_flag train_once_, eval_once_, text_once_;
+  std::shared_ptr<const TextPromptTable> text_;
+  void hold_out_validation();
+
   TrainLists train_;
   std::vector<TrainPair> pairs_;
+  std::vector<EvalSet> val_;
   std::vector<EvalSet> eval_;
 };
 

@@ -18,6 +18,7 @@ struct DroneItem {
   int64_t label = -1;                 // integer value of the place folder
   int altitude = 0;                   // SUES-200 altitude folder (150, 200, ...); 0 otherwise
   std::string prompt;                 // visual prompt (orthophoto) path, "" when none
+  std::string text_key;               // text-prompt ablation: the tokens' name, "" otherwise
   std::array<std::string, 3> priors;  // edge, semantic, depth paths ("" when none)
 };
 

@@ -60,8 +60,9 @@ torch::Tensor plane(const cv::Mat& f32) {
 
 }  // namespace
 
-SampleReader::SampleReader(TransformOptions transform, BadSamplePolicy policy, BadSampleLog* log, bool need_prompt)
-    : t_(std::move(transform)), policy_(policy), log_(log), need_prompt_(need_prompt) {}
+SampleReader::SampleReader(TransformOptions transform, BadSamplePolicy policy, BadSampleLog* log, bool need_prompt,
+                           std::shared_ptr<const TextPromptTable> text)
+    : t_(std::move(transform)), policy_(policy), log_(log), need_prompt_(need_prompt), text_(std::move(text)) {}
 
 template <class F>
 auto SampleReader::guarded(const std::string& what, F f) const -> std::optional<decltype(f())> {
@@ -103,7 +104,10 @@ DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool 
     s.prior_mask[k] = 1.0f;
   }
 
-  if (need_prompt_) {
+  if (need_prompt_ && !item.text_key.empty()) {
+    if (!text_) throw Error(item.image + ": a text prompt is named but no token table was given to the reader");
+    s.prompt = text_->at(item.text_key);
+  } else if (need_prompt_) {
     if (item.prompt.empty())
       throw FormatError(item.image + ": no visual prompt (set the dataset's prompts_root, or run `dul render-dataset`)");
     if (!fs::exists(item.prompt)) throw FormatError(item.prompt + ": visual prompt missing for " + item.image);

@@ -19,7 +19,7 @@ struct DroneSample {
   torch::Tensor image;       // [3, H, W]
   torch::Tensor priors;      // [3, H, W] in [0, 1]
   torch::Tensor prior_mask;  // [3]
-  torch::Tensor prompt;      // [3, Hp, Wp], undefined when prompts are off
+  torch::Tensor prompt;      // [3, Hp, Wp] (text prompts: [N, D] tokens), undefined when prompts are off
   int64_t label = -1;
 };
 
@@ -52,7 +52,9 @@ SatelliteBatch collate(const std::vector<SatelliteSample>& s);
 
 class SampleReader {
  public:
-  SampleReader(TransformOptions transform, BadSamplePolicy policy, BadSampleLog* log, bool need_prompt);
+  // `text`: the text-prompt ablation's tokens; items with a text_key read their prompt from it.
+  SampleReader(TransformOptions transform, BadSamplePolicy policy, BadSampleLog* log, bool need_prompt,
+               std::shared_ptr<const TextPromptTable> text = nullptr);
 
   std::optional<DroneSample> drone(const DroneItem& item, uint64_t seed, bool train) const;
   std::optional<SatelliteSample> satellite(const SatelliteItem& item, uint64_t seed, bool train) const;
@@ -69,6 +71,7 @@ class SampleReader {
   BadSamplePolicy policy_;
   BadSampleLog* log_;
   bool need_prompt_;
+  std::shared_ptr<const TextPromptTable> text_;
 };
 
 // HxWx3 BGR 8-bit -> [3, H, W] float RGB, (x / 255 - mean) / std.

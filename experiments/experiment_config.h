@@ -11,6 +11,7 @@
 #include "experiments/priors_run.h"
 #include "experiments/train_options.h"
 #include "modules/model.h"
+#include "retrieval/dataset_eval.h"
 
 namespace dul {
 
@@ -51,6 +52,7 @@ struct ExperimentConfig {
   TrainOptions train;
   ComponentMap losses = default_losses();
   ComponentList hooks = default_hooks();
+  DatasetEvalOptions eval;
 
   template <class V>
   void visit(V& v) {
@@ -64,6 +66,7 @@ struct ExperimentConfig {
     v("train", train, "the training loop");
     v("losses", losses, "loss terms by name (type defaults to the name; `none` switches one off)");
     v("hooks", hooks, "trainer hooks, in order");
+    v("eval", eval, "evaluation: descriptors, protocol, scoring (dul eval, select-t, descriptors)");
   }
 };
 

@@ -43,6 +43,8 @@
 #include "losses/loss.h"
 #include "modules/model.h"
 #include "modules/weights.h"
+#include "experiments/inference.h"
+#include "experiments/model_host.h"
 
 namespace fs = std::filesystem;
 
@@ -97,7 +99,7 @@ struct Term {
   std::shared_ptr<Loss> loss;
 };
 
-class Trainer final : public TrainerHost {
+class Trainer final : public ModelTrainerHost {
  public:
   Trainer(const ResolvedConfig& rc, const TrainInvocation& inv) : rc_(rc), cfg_(rc.config), inv_(inv) {}
 
@@ -116,6 +118,8 @@ class Trainer final : public TrainerHost {
   void set_metrics(const std::map<std::string, double>& m) override { state_.metrics = m; }
   bool want_images() const override { return want_images_; }
   void request_images() override { want_images_ = true; }
+  DiffusionUavLoc& model() override { return model_; }
+  CrossViewDataset& dataset() override { return *data_; }
 
  private:
   void setup();
@@ -224,6 +228,7 @@ std::vector<torch::Tensor> Trainer::trainable() const {
 void Trainer::setup() {
   dist_ = std::make_unique<Distributed>(DistEnv::from_environment(), cfg_.train.backend, cfg_.train.dist_timeout_s);
   device_ = resolve_device(cfg_.run.device);
+  if (cfg_.run.threads > 0 && !std::getenv("DUL_THREADS")) configure_threads(cfg_.run.threads);  // --nproc ranks share the cores
   if (device_.is_cuda() && dist_->active()) device_ = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(DistEnv::from_environment().local_rank));
   torch::manual_seed(static_cast<uint64_t>(cfg_.run.seed));
   setup_run_dir();
@@ -234,7 +239,8 @@ void Trainer::setup() {
   data_ = build_component<DatasetFamily>(cfg_.data, dctx);
   const auto& pairs = data_->train_pairs();
   if (pairs.empty()) throw Error("train: the dataset has no training pairs");
-  reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), true);
+  reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), true,
+                                           data_->text_prompts());
   const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
   loader_ = std::make_unique<BatchLoader<TrainBatch>>(
       pairs.size(), cfg_.train.loader, seed,
@@ -258,10 +264,7 @@ void Trainer::setup() {
       dist_->rank(), dist_->world());
 
   // Model and losses.
-  BuildContext mctx;
-  mctx.device = device_;
-  model_ = DiffusionUavLoc(cfg_.model, mctx);
-  model_->to(device_);
+  model_ = build_model(cfg_, device_);
   std::vector<std::string> term_names;
   for (const auto& [name, spec] : cfg_.losses.items) {
     if (!spec.enabled()) continue;

@@ -122,7 +122,9 @@ struct Lut {
   Lut(float max_x_, int n, F f) : v(static_cast<size_t>(n) + 1), scale(n / max_x_), max_x(max_x_) {
     for (int i = 0; i <= n; ++i) v[static_cast<size_t>(i)] = f(static_cast<float>(i) / scale);
   }
-  float operator()(float x) const { return v[static_cast<size_t>(std::min(x, max_x) * scale + 0.5f)]; }
+  // Clamped to [0, max_x]: a roof point splatting past the image edge meets pixels whose local
+  // top height it did not raise (no point there: -1e30), and a negative index would read wild.
+  float operator()(float x) const { return v[static_cast<size_t>(std::clamp(x, 0.0f, max_x) * scale + 0.5f)]; }
 };
 
 }  // namespace

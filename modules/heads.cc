@@ -15,9 +15,30 @@ const EnumTable<ProjectorKind>& enum_table(ProjectorKind) {
   return t;
 }
 
+namespace {
+
+// 2-D sinusoidal codes [h*w, C]: the first half of the channels encode the row, the second the
+// column, at geometric frequencies (attention over a bag of tokens is otherwise blind to where
+// in the prompt a feature was).
+torch::Tensor position_codes(int64_t h, int64_t w, int64_t c, const torch::TensorOptions& opts) {
+  const int64_t half = c / 2, quarter = std::max<int64_t>(1, half / 2);
+  const torch::Tensor freq = torch::exp(torch::arange(quarter, opts) * (-std::log(100.0) / static_cast<double>(quarter)));
+  auto axis = [&](int64_t n) {
+    const torch::Tensor a = torch::arange(n, opts).unsqueeze(1) * freq.unsqueeze(0) * 3.14159265 / 2;
+    return torch::cat({torch::sin(a), torch::cos(a)}, 1).narrow(1, 0, std::min<int64_t>(half, 2 * quarter));  // [n, <= half]
+  };
+  const torch::Tensor ry = axis(h), rx = axis(w);
+  torch::Tensor pe = torch::zeros({h, w, c}, opts);
+  pe.narrow(2, 0, ry.size(1)).copy_(ry.unsqueeze(1).expand({h, w, ry.size(1)}));
+  pe.narrow(2, half, rx.size(1)).copy_(rx.unsqueeze(0).expand({h, w, rx.size(1)}));
+  return pe.view({h * w, c});
+}
+
+}  // namespace
+
 ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden,
-                             int64_t layers, int64_t heads)
-    : kind_(kind), tokens_(tokens), dim_(dim) {
+                             int64_t layers, int64_t heads, bool positional)
+    : kind_(kind), tokens_(tokens), dim_(dim), positional_(positional) {
   if (kind == ProjectorKind::Mlp) {
     fc1 = register_module("fc1", torch::nn::Linear(feature_dim, hidden));
     fc2 = register_module("fc2", torch::nn::Linear(hidden, tokens * dim));
@@ -43,8 +64,9 @@ ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t to
 torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
   const int64_t B = f.global.size(0);
   if (kind_ == ProjectorKind::Mlp) return norm(fc2(F::gelu(fc1(f.global))).view({B, tokens_, dim_}));
-  // Spatial tokens [B, h*w, D] plus the global one.
+  // Spatial tokens [B, h*w, C] plus the global one.
   torch::Tensor kv = f.spatial.flatten(2).transpose(1, 2);
+  if (positional_) kv = kv + position_codes(f.spatial.size(2), f.spatial.size(3), kv.size(2), kv.options()).unsqueeze(0);
   kv = kv_proj(torch::cat({kv, f.global.unsqueeze(1)}, 1));
   torch::Tensor q = queries.unsqueeze(0).expand({B, tokens_, dim_});
   for (size_t l = 0; l < cross_.size(); ++l) {
@@ -103,6 +125,7 @@ struct ProjectorOptions : ComponentCommon {
   int64_t hidden = 256;
   int64_t layers = 2;
   int64_t heads = 8;
+  bool positional = true;
   ProjectorOptions() { trainable = true; }
   template <class V>
   void visit(V& v) {
@@ -113,6 +136,7 @@ struct ProjectorOptions : ComponentCommon {
     v("hidden", hidden, "mlp: hidden width");
     v("layers", layers, "query: cross-attention layers");
     v("heads", heads, "query: attention heads");
+    v("positional", positional, "query: add 2-D sinusoidal position codes to the feature map's tokens");
   }
 };
 
@@ -152,7 +176,7 @@ const Registration<ModuleFamily, ProjectorOptions> kProjector(
       const int64_t feat = ctx.get_int("prompt_feature_dim", o.preset == Preset::Sd15 ? 512 : 64);
       const int64_t heads = dim % o.heads == 0 ? o.heads : 1;
       ctx.ints["prompt_tokens"] = o.tokens;
-      return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads), o);
+      return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads, o.positional), o);
     });
 
 const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(

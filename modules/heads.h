@@ -25,7 +25,8 @@ const EnumTable<ProjectorKind>& enum_table(ProjectorKind);
 
 class ProjectorImpl : public torch::nn::Module {
  public:
-  ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden, int64_t layers, int64_t heads);
+  ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden, int64_t layers, int64_t heads,
+                bool positional = true);
   torch::Tensor forward(const PromptFeatures& f);  // -> [B, tokens, dim]
   int64_t tokens() const { return tokens_; }
   int64_t dim() const { return dim_; }
@@ -33,6 +34,7 @@ class ProjectorImpl : public torch::nn::Module {
  private:
   ProjectorKind kind_;
   int64_t tokens_, dim_;
+  bool positional_;
   // mlp
   torch::nn::Linear fc1{nullptr}, fc2{nullptr};
   // query transformer: learned queries attend to the spatial feature map

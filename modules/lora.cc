@@ -20,7 +20,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 LoraAdapterImpl::LoraAdapterImpl(std::shared_ptr<torch::nn::Module> target, const std::vector<std::string>& targets,
                                  const LoraSpec& spec)
-    : target_(std::move(target)) {
+    : target_(std::move(target)), spec_(spec) {
   for (const auto& item : target_->named_modules("", /*include_self=*/false)) {
     auto* layer = dynamic_cast<LoraCapable*>(item.value().get());
     if (!layer) continue;

@@ -21,6 +21,7 @@ class LoraAdapterImpl : public torch::nn::Module {
   // Enables adapters on every LoRA-capable layer of `target` whose name ends with one of `targets`.
   LoraAdapterImpl(std::shared_ptr<torch::nn::Module> target, const std::vector<std::string>& targets, const LoraSpec& spec);
   const std::vector<std::string>& adapted() const { return names_; }
+  const LoraSpec& spec() const { return spec_; }
   std::vector<torch::Tensor> adapter_parameters() const;
   NamedTensors adapter_state() const;  // peft names
   void save_adapter(const std::string& path) const;
@@ -30,6 +31,7 @@ class LoraAdapterImpl : public torch::nn::Module {
 
  private:
   std::shared_ptr<torch::nn::Module> target_;
+  LoraSpec spec_;
   std::vector<std::string> names_;
   std::vector<LoraCapable*> layers_;
 };

@@ -36,20 +36,26 @@ DiffusionUavLocImpl::DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& c
   vae = register_module("vae", Vae(build_as<VaeImpl>(cfg.vae, p, ctx, "vae")));
   controlnet = register_module("controlnet", ControlNet(build_as<ControlNetImpl>(cfg.controlnet, p, ctx, "controlnet")));
   if (cfg.lora.enabled()) lora = LoraAdapter(build_as<LoraAdapterImpl>(cfg.lora, p, ctx, "lora"));  // lives inside the ControlNet
-  prompt_encoder = register_module("prompt_encoder", ResNet18(build_as<ResNet18Impl>(cfg.prompt_encoder, p, ctx, "prompt_encoder")));
-  projector = register_module("projector", Projector(build_as<ProjectorImpl>(cfg.projector, p, ctx, "projector")));
+  if (cfg.text_prompt.enabled()) {
+    text_prompt = register_module("text_prompt", TextPrompt(build_as<TextPromptImpl>(cfg.text_prompt, p, ctx, "text_prompt")));
+  } else {
+    prompt_encoder = register_module("prompt_encoder", ResNet18(build_as<ResNet18Impl>(cfg.prompt_encoder, p, ctx, "prompt_encoder")));
+    projector = register_module("projector", Projector(build_as<ProjectorImpl>(cfg.projector, p, ctx, "projector")));
+  }
   cond_encoder = register_module("cond_encoder", CondEncoder(build_as<CondEncoderImpl>(cfg.cond_encoder, p, ctx, "cond_encoder")));
   latent_head = register_module("latent_head", LatentHead(build_as<LatentHeadImpl>(cfg.latent_head, p, ctx, "latent_head")));
   if (cfg.pixel_decoder.enabled())
     pixel_decoder = register_module("pixel_decoder", PixelDecoder(build_as<PixelDecoderImpl>(cfg.pixel_decoder, p, ctx, "pixel_decoder")));
   noise = register_module("noise", NoiseSchedule(build_as<NoiseScheduleImpl>(cfg.noise, p, ctx, "noise")));
-  if (projector->dim() != controlnet->config().cross_attention_dim)
-    throw ConfigError("model: projector.dim (" + std::to_string(projector->dim()) + ") differs from the ControlNet's cross_attention_dim (" +
-                      std::to_string(controlnet->config().cross_attention_dim) + ")");
+  const int64_t token_dim = text_prompt ? text_prompt->dim() : projector->dim();
+  if (token_dim != controlnet->config().cross_attention_dim)
+    throw ConfigError(std::string("model: ") + (text_prompt ? "text_prompt" : "projector") + ".dim (" + std::to_string(token_dim) +
+                      ") differs from the ControlNet's cross_attention_dim (" + std::to_string(controlnet->config().cross_attention_dim) + ")");
 }
 
 torch::Tensor DiffusionUavLocImpl::tokens(const torch::Tensor& prompt) {
   if (!prompt.defined()) throw Error("model: the batch has no visual prompt (set the dataset's prompts_root)");
+  if (text_prompt) return text_prompt(prompt);
   return projector(prompt_encoder(prompt));
 }
 
@@ -105,6 +111,15 @@ torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, cons
   const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
   const ControlNetOutput f = controlnet(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder(priors, prior_mask));
   return latent_head(f.mid_feature);
+}
+
+torch::Tensor DiffusionUavLocImpl::uav_response(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
+                                                const torch::Tensor& prior_mask, int64_t t) {
+  const int64_t step = t >= 0 ? t : noise->options().t_star;
+  const torch::Tensor z0 = vae->encode(uav).mean * vae->config().scaling_factor;
+  const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
+  const ControlNetOutput f = controlnet(noise->add_noise(z0, torch::zeros_like(z0), tt), tt, tokens(prompt), cond_encoder(priors, prior_mask));
+  return f.down_features.front().abs().mean(1);
 }
 
 torch::Tensor DiffusionUavLocImpl::satellite_latent(const torch::Tensor& satellite) {

@@ -20,6 +20,7 @@
 #include "core/optim/optimizer.h"
 #include "modules/controlnet.h"
 #include "modules/heads.h"
+#include "modules/text_prompt.h"
 #include "modules/lora.h"
 #include "modules/noise_schedule.h"
 #include "modules/pixel_decoder.h"
@@ -38,6 +39,7 @@ struct ModelConfig {
   ComponentConfig lora{"module", "lora", true};
   ComponentConfig prompt_encoder{"module", "prompt_encoder"};
   ComponentConfig projector{"module", "projector"};
+  ComponentConfig text_prompt{"module", "none", /*can_be_none=*/true};
   ComponentConfig cond_encoder{"module", "cond_encoder"};
   ComponentConfig latent_head{"module", "latent_head"};
   ComponentConfig pixel_decoder{"module", "pixel_decoder", true};
@@ -55,6 +57,7 @@ struct ModelConfig {
     v("lora", lora, "LoRA adapters on the ControlNet (none: no adapters)");
     v("prompt_encoder", prompt_encoder, "ResNet-18 of the visual prompt");
     v("projector", projector, "prompt feature -> tokens");
+    v("text_prompt", text_prompt, "text-prompt ablation: CLIP tokens from the dataset replace prompt_encoder + projector (none: off)");
     v("cond_encoder", cond_encoder, "g_theta: priors -> ControlNet condition");
     v("latent_head", latent_head, "R_omega: mid feature -> latent");
     v("pixel_decoder", pixel_decoder, "D_img: training-only image decoder (none: off)");
@@ -85,6 +88,10 @@ class DiffusionUavLocImpl : public torch::nn::Module {
   // mu_s x scaling factor, for satellite descriptors and the latent target.
   torch::Tensor satellite_latent(const torch::Tensor& satellite);
   torch::Tensor decode_latent(const torch::Tensor& scaled_latent);  // for visual reports
+  // Where the ControlNet responds on the UAV image: the channel mean of |its first feature|,
+  // [B, h, w] at the latent's resolution (for the visual reports' heatmaps).
+  torch::Tensor uav_response(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
+                             const torch::Tensor& prior_mask, int64_t t = -1);
 
   // One param group per trainable component, with its lr scale.
   ParamGroups param_groups() const;
@@ -99,6 +106,7 @@ class DiffusionUavLocImpl : public torch::nn::Module {
   LoraAdapter lora{nullptr};
   ResNet18 prompt_encoder{nullptr};
   Projector projector{nullptr};
+  TextPrompt text_prompt{nullptr};  // set: the text-prompt ablation; prompt_encoder and projector are absent
   CondEncoder cond_encoder{nullptr};
   LatentHead latent_head{nullptr};
   PixelDecoder pixel_decoder{nullptr};

@@ -1,6 +1,9 @@
 #include "core/train/checkpoint.h"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <cerrno>
+#include <cstdlib>
 #include <unistd.h>
 
 #include <algorithm>
@@ -109,10 +112,15 @@ void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const 
     if (std::find(keep.begin(), keep.end(), name) != keep.end()) continue;
     fs::remove_all(all[i]);
   }
-  // Leftovers of interrupted writes.
+  // Leftovers of interrupted writes: temporaries of processes that are gone. Another live
+  // process's (a second rank writing its copy at this moment) is left alone.
   for (const auto& e : fs::directory_iterator(checkpoints_dir)) {
     const std::string n = e.path().filename().string();
-    if (!n.empty() && n[0] == '.' && n.find(".tmp-") != std::string::npos) fs::remove_all(e.path());
+    const size_t at = n.rfind(".tmp-");
+    if (n.empty() || n[0] != '.' || at == std::string::npos) continue;
+    const pid_t writer = static_cast<pid_t>(std::atol(n.c_str() + at + 5));
+    const bool alive = writer > 0 && writer != ::getpid() && (::kill(writer, 0) == 0 || errno == EPERM);
+    if (!alive) fs::remove_all(e.path());
   }
 }
 

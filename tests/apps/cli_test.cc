@@ -38,6 +38,11 @@ TEST(Cli, PluginsListsTheExpectedNames) {
       {"optimizer", {"adam", "adamw", "sgd"}},
       {"scheduler", {"constant", "cosine", "step"}},
       {"metric", {"official", "sample4geo"}},
+      {"hook", {"checkpoint", "logger", "lr_schedule", "tensorboard", "timing", "validation"}},
+      {"dataset", {"sues200", "university1652"}},
+      {"renderer", {"ortho_layered", "perspective"}},
+      {"module", {"cond_encoder", "controlnet", "latent_head", "lora", "noise_schedule", "pixel_decoder", "projector",
+                  "prompt_encoder", "text_prompt", "vae"}},
   };
   for (const auto& [family, names] : expected) {
     auto r = run_dul({"plugins", "--family", family, "--names"});
@@ -122,10 +127,23 @@ TEST(Cli, WeightsInspectAndDiff) {
   EXPECT_TRUE(contains(bad.err, d.file("bad.safetensors") + ": header length 16 runs past the end")) << bad.err;
 }
 
-TEST(Cli, UnimplementedCommandsSaySoAndExit2) {
+TEST(Cli, SweepNeedsItsFile) {
   auto r = run_dul({"sweep"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(contains(r.err, "not implemented yet"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(contains(r.err, "sweep is required")) << r.err;
+}
+
+// docs/config-reference.md is what the schemas print (scripts/gen-config-reference.sh).
+TEST(Cli, ConfigReferenceIsCurrent) {
+  auto r = run_dul({"config", "--schema", "all", "--markdown"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string committed = test::read_text(test::source_path("docs/config-reference.md"));
+  size_t at = 0;
+  while (at < r.out.size() && at < committed.size() && r.out[at] == committed[at]) ++at;
+  EXPECT_TRUE(r.out == committed) << "first difference at byte " << at << ": " << r.out.substr(at, 80)
+      << "docs/config-reference.md is stale: run scripts/gen-config-reference.sh";
+  for (const char* k : {"## Family `loss`", "### module/text_prompt", "`val_places`", "### hook/validation"})
+    EXPECT_TRUE(contains(r.out, k)) << k;
 }
 
 }  // namespace

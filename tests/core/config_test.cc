@@ -217,7 +217,7 @@ TEST(Overrides, BadFormsAreErrors) {
 namespace dul {
 namespace {
 TEST(Embedded, BuiltinConfigsLoadWithTheirBases) {
-  ConfigNode n = load_config("builtin:configs/demo/foundation.yaml");
+  ConfigNode n = load_config("builtin:configs/demo/train.yaml");
   EXPECT_EQ(n.find("run")->find("name")->text(), "demo");
   EXPECT_EQ(n.find("run")->find("output_dir")->text(), "runs");  // from builtin:configs/base.yaml
   EXPECT_THROW(load_config("builtin:configs/none.yaml"), ConfigError);

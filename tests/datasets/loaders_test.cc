@@ -69,6 +69,29 @@ TEST(University1652, ReadsAGeneratedTree) {
   }
 }
 
+TEST(University1652, ValPlacesHoldTrainingPlacesOutAsTheValidationSet) {
+  auto ds = make_dataset("type: university1652\nroot: " + world("university1652") + "\nval_places: 2\n");
+  ASSERT_EQ(ds->validation_sets().size(), 1u);
+  const EvalSet& v = ds->validation_sets().front();
+  EXPECT_EQ(v.name, "val");
+  EXPECT_EQ(v.query_satellite.size(), 2u);
+  EXPECT_EQ(v.gallery_satellite.size(), 2u);
+  EXPECT_EQ(v.query_drone.size(), 2u * 6u);
+  EXPECT_EQ(v.gallery_drone.size(), 2u * 6u);
+  std::set<std::string> held;
+  for (const auto& s : v.query_satellite) held.insert(s.place);
+  EXPECT_EQ(ds->train_satellite().size(), 2u);
+  EXPECT_EQ(ds->train_pairs().size(), 2u * 6u);
+  for (const auto& d : ds->train_drone()) EXPECT_FALSE(held.count(d.place)) << d.place << " is trained on";
+  EXPECT_TRUE(make_dataset("type: university1652\nroot: " + world("university1652") + "\n")->validation_sets().empty());
+  try {
+    make_dataset("type: university1652\nroot: " + world("university1652") + "\nval_places: 4\n")->train_pairs();
+    FAIL() << "held every training place out";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("val_places: 4 of 4 training places"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Sues200, ReadsAGeneratedTreePerAltitude) {
   auto ds = make_dataset("type: sues200\nroot: " + world("sues200") + "\naltitudes: [150, 300]\n");
   const auto& sets = ds->eval_sets();

@@ -321,3 +321,31 @@ TEST(Stage1, HarmonisationMovesColoursTowardsTheReference) {
 
 }  // namespace
 }  // namespace dul
+
+namespace dul {
+namespace {
+
+// A roof point just past the image edge splats onto pixels whose local top height it never
+// raised (nothing there); its roof weight must stay a weight (a wild table read crashed here).
+TEST(Raster, RoofPointsPastTheEdgeSplatSafely) {
+  std::vector<Eigen::Vector3f> uvh;
+  std::vector<std::array<uint8_t, 3>> rgb;
+  for (float v = -9.75f; v < 10; v += 0.5f) {
+    uvh.emplace_back(-10.1f, v, 8.0f);  // beyond u_min by less than the splat radius
+    rgb.push_back({200, 10, 10});
+    uvh.emplace_back(0.0f, v, 0.0f);
+    rgb.push_back({10, 200, 10});
+  }
+  RasterOptions o;
+  o.splat_radius_px = 3;
+  const OrthoGrid grid = make_grid(0, 0, 20, 20, 0.5, 2);
+  const LayerImages L = rasterize_layers(uvh, rgb, grid, o);
+  EXPECT_EQ(cv::countNonZero(L.roof_alpha != L.roof_alpha), 0);  // no NaN
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(L.roof_alpha, &lo, &hi);
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 1.0);
+}
+
+}  // namespace
+}  // namespace dul

@@ -96,13 +96,15 @@ TEST(Lora, ZeroBGivesExactlyTheBaseOutputAndMergeIsExact) {
   lora.merge();
   EXPECT_TRUE(torch::allclose(cn->forward(z, t, h, c).mid_feature, adapted, 1e-4, 1e-5));
   lora.unmerge();
-  EXPECT_TRUE(torch::allclose(cn->forward(z, t, h, c).mid_feature, adapted, 1e-4, 1e-5));
-  // Adapters save and load on their own.
+  // W + BA - BA is W only up to rounding, which differs between CPUs: compare loosely here...
+  const auto unmerged = cn->forward(z, t, h, c).mid_feature;
+  EXPECT_TRUE(torch::allclose(unmerged, adapted, 1e-4, 1e-5));
+  // ...and exactly below: adapters save and load on their own, bit for bit.
   test::TempDir d;
   lora.save_adapter(d.file("lora.safetensors"));
   for (auto& p : lora.adapter_parameters()) p.zero_();
   lora.load_adapter(d.file("lora.safetensors"));
-  EXPECT_TRUE(torch::allclose(cn->forward(z, t, h, c).mid_feature, adapted, 1e-6, 1e-6));
+  EXPECT_TRUE(torch::equal(cn->forward(z, t, h, c).mid_feature, unmerged));
 }
 
 TEST(Weights, SaveAndLoadThroughSafetensorsIsExact) {

@@ -34,3 +34,18 @@ def save(path, tensors, metadata=None):
         f.write(text)
         for b in blobs:
             f.write(b)
+
+
+def load(path):
+    """dict name -> numpy array, and the metadata dict."""
+    names = {v: k for k, v in _DTYPES.items()}
+    with open(path, "rb") as f:
+        n = struct.unpack("<Q", f.read(8))[0]
+        header = json.loads(f.read(n))
+        data = f.read()
+    meta = header.pop("__metadata__", {})
+    out = {}
+    for name, info in header.items():
+        a, b = info["data_offsets"]
+        out[name] = np.frombuffer(data[a:b], dtype=names[info["dtype"]]).reshape(info["shape"])
+    return out, meta

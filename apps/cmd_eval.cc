@@ -1,0 +1,63 @@
+// dul eval [CFG.yaml] [key=value ...] --checkpoint CKPT | --bundle DIR [--json OUT] [--out DIR]
+//   [--protocol official|sample4geo] [--split eval|val] [--no-report]
+// Descriptors of the dataset's evaluation sets (both directions; SUES-200 per altitude), the
+// protocol's metrics, metrics.json and metrics.md (the paper's column order) and the visual
+// report in --out (default: <run>/eval/<checkpoint>/, or <bundle>/eval/).
+#include <filesystem>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "apps/command.h"
+#include "apps/model_source.h"
+#include "core/atomic_file.h"
+#include "core/log.h"
+#include "retrieval/dataset_eval.h"
+#include "retrieval/report.h"
+
+namespace fs = std::filesystem;
+
+namespace dul::apps {
+
+Runner setup_eval(CLI::App& sub) {
+  struct Args {
+    ModelSourceArgs src;
+    std::string json, out, protocol, split = "eval";
+    bool no_report = false;
+    int64_t report_queries = 8;
+  };
+  auto a = std::make_shared<Args>();
+  add_model_source(sub, a->src);
+  sub.add_option("--json", a->json, "also write the metrics JSON here");
+  sub.add_option("--out", a->out, "output folder (default: <run>/eval/<checkpoint>, or <bundle>/eval)");
+  sub.add_option("--protocol", a->protocol, "official or sample4geo (default: the config's eval.protocol)");
+  sub.add_option("--split", a->split, "eval (the benchmark's evaluation sets) or val (the held-out places, data.val_places)")->capture_default_str();
+  sub.add_flag("--no-report", a->no_report, "skip the visual report");
+  sub.add_option("--report-queries", a->report_queries, "queries in the visual report")->capture_default_str();
+  return [a] {
+    LoadedModel m = load_model_source(a->src);
+    DatasetEvalOptions o = m.config.config.eval;
+    if (!a->protocol.empty()) o.protocol = parse_protocol(a->protocol);
+    auto data = dataset_of(m.config.config);
+    const auto& sets = sets_of_split(*data, a->split);
+    const DatasetEvalResult r = evaluate_model(m.model, *data, sets, o);
+    const std::string out = a->out.empty() ? default_output_dir(a->src, m, "eval") : a->out;
+    fs::create_directories(out);
+    const std::string md = r.markdown();
+    write_file_atomic((fs::path(out) / "metrics.json").string(), r.json().dump(2) + "\n");
+    write_file_atomic((fs::path(out) / "metrics.md").string(), md);
+    if (!a->json.empty()) write_file_atomic(a->json, r.json().dump(2) + "\n");
+    fmt::print("{}\n", md);
+    if (!a->no_report) {
+      ReportOptions ro;
+      ro.queries = a->report_queries;
+      ro.title = "dul eval: " + (a->src.bundle.empty() ? m.checkpoint : a->src.bundle);
+      const std::string html = write_report((fs::path(out) / "report").string(), r, m.model, *data, sets, ro);
+      fmt::print("report: {}\n", html);
+    }
+    fmt::print("metrics: {}\n", (fs::path(out) / "metrics.json").string());
+    return 0;
+  };
+}
+
+}  // namespace dul::apps

@@ -1,0 +1,130 @@
+#include "experiments/demo.h"
+
+#include <chrono>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/runtime.h"
+#include "datasets/cross_view_dataset.h"
+#include "experiments/experiment_config.h"
+#include "experiments/inference.h"
+#include "experiments/synthetic_data.h"
+#include "experiments/trainer.h"
+#include "retrieval/baselines.h"
+#include "retrieval/dataset_eval.h"
+#include "retrieval/report.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double r1(const DatasetEvalResult& r, const std::string& direction) { return r.flat().at(direction + "/R@1"); }
+
+}  // namespace
+
+DemoOutcome run_demo(const DemoOptions& o) {
+  const auto t0 = Clock::now();
+  const fs::path out = fs::absolute(o.out);
+  fs::create_directories(out);
+  const fs::path world = out / "world", prompts = out / "prompts", priors = out / "priors";
+
+  std::vector<std::string> overrides = {"data.root=" + world.string(), "data.prompts_root=" + prompts.string(),
+                                        "data.priors_root=" + priors.string(), "run.output_dir=" + (out / "runs").string()};
+  overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
+  const ResolvedConfig rc = resolve_experiment(o.config, overrides);
+  const ExperimentConfig& cfg = rc.config;
+  if (cfg.run.threads > 0) configure_threads(cfg.run.threads);
+
+  // 1-3. The world, its priors, its visual prompts.
+  SyntheticDataOptions so;
+  so.synth = o.synth;
+  so.colmap = o.colmap;
+  so.jobs = o.jobs;
+  const SyntheticDataResult sd = prepare_synthetic_data(cfg, so);
+  const RenderDatasetSummary& rs = sd.render;
+  const std::string stage1 = stage1_table(prompts.string(), o.colmap);
+  write_file_atomic((out / "stage1.md").string(), stage1);
+  const double t_world = sd.world_s, t_priors = sd.priors_s, t_render = sd.render_s;
+
+  // 4. Training (resumes a run the demo started before).
+  auto t = Clock::now();
+  TrainInvocation inv;
+  inv.config_path = o.config;
+  inv.overrides = overrides;
+  inv.command_line = "dul demo --out " + o.out;
+  inv.resume = "auto";
+  const TrainResult tr = run_training(rc, inv);
+  if (!tr.completed) throw Error("demo: training stopped by signal " + std::to_string(tr.signal) + "; run dul demo again to resume");
+  const double t_train = since(t);
+
+  // 5. Evaluation of the trained model and the baselines, on the same sets with the same code.
+  t = Clock::now();
+  BuildContext ctx;
+  auto data = build_component<DatasetFamily>(cfg.data, ctx);
+  const auto& sets = data->eval_sets();
+  const DatasetEvalOptions& eo = cfg.eval;
+  DiffusionUavLoc trained = load_trained_model(cfg, tr.run_dir);
+  DiffusionUavLoc untrained = build_model(cfg, resolve_device(cfg.run.device));
+  ModelDescriber d_trained(trained, eo.descriptors), d_untrained(untrained, eo.descriptors);
+  VaeLatentDescriber d_vae(untrained, data->options().transform.satellite.size);
+  RawPixelDescriber d_pixels;
+  const DatasetEvalResult r_trained = score_sets(extract_sets(d_trained, *data, sets, eo), eo);
+  const DatasetEvalResult r_untrained = score_sets(extract_sets(d_untrained, *data, sets, eo), eo);
+  const DatasetEvalResult r_vae = score_sets(extract_sets(d_vae, *data, sets, eo), eo);
+  const DatasetEvalResult r_pixels = score_sets(extract_sets(d_pixels, *data, sets, eo), eo);
+  const double t_eval = since(t);
+
+  DemoOutcome res;
+  const std::vector<std::pair<std::string, const DatasetEvalResult*>> baselines = {
+      {"untrained model", &r_untrained}, {"VAE latents of the UAV image", &r_vae}, {"raw-pixel cosine", &r_pixels}};
+  std::vector<std::pair<std::string, const DatasetEvalResult*>> methods = {{"dul (trained, tiny)", &r_trained}};
+  methods.insert(methods.end(), baselines.begin(), baselines.end());
+  res.table = markdown_table(methods);
+  double best_d2s = 0, best_s2d = 0;
+  for (const auto& [name, r] : baselines) {
+    best_d2s = std::max(best_d2s, r1(*r, "drone->satellite"));
+    best_s2d = std::max(best_s2d, r1(*r, "satellite->drone"));
+  }
+  res.margin_d2s = r1(r_trained, "drone->satellite") - best_d2s;
+  res.margin_s2d = r1(r_trained, "satellite->drone") - best_s2d;
+  res.beats_baselines = res.margin_d2s > 0 && res.margin_s2d > 0;
+
+  // 6. What it wrote.
+  nlohmann::json j;
+  for (const auto& [name, r] : methods) j["methods"][name] = r->json();
+  j["margin_r1_points"] = {{"drone->satellite", res.margin_d2s}, {"satellite->drone", res.margin_s2d}};
+  j["beats_baselines"] = res.beats_baselines;
+  j["run"] = tr.run_dir;
+  j["stage1"] = {{"geometry", o.colmap ? "colmap" : "synthetic"}, {"paths", rs.paths}, {"reasons", rs.reasons}};
+  j["seconds"] = {{"world", t_world},   {"priors", t_priors}, {"stage1", t_render},
+                  {"train", t_train},   {"eval", t_eval},     {"total", since(t0)}};
+  write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
+  const std::string md = "# dul demo\n\n" + res.table + "\n## Stage 1, per place\n\n" + stage1;
+  write_file_atomic((out / "results.md").string(), md);
+  ReportOptions rep;
+  rep.title = "dul demo: the tiny model on the synthetic world";
+  rep.table_markdown = res.table;
+  const std::string html = write_report((out / "report").string(), r_trained, trained, *data, sets, rep);
+
+  fmt::print("\n{}\n", res.table);
+  fmt::print("stage 1: {} ({} places; per place in {})\n", format_summary(rs), rs.places, (out / "stage1.md").string());
+  fmt::print("R@1 over the best baseline: drone->satellite {:+.2f}, satellite->drone {:+.2f} points\n", res.margin_d2s,
+             res.margin_s2d);
+  fmt::print("times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, training {:.0f} s, evaluation {:.0f} s; total {:.0f} s\n",
+             t_world, t_priors, t_render, t_train, t_eval, since(t0));
+  fmt::print("results: {}\nreport:  {}\nrun:     {}\n", (out / "results.md").string(), html, tr.run_dir);
+  return res;
+}
+
+}  // namespace dul

@@ -1,0 +1,35 @@
+// `dul demo`: the method end to end on the embedded synthetic world, resumable stage by stage:
+//   world    dul synth --preset demo (University-1652 layout, appearance shift between views)
+//   priors   the config's prior sources for every UAV image
+//   prompts  stage 1 through the layered rasterizer: from the world's known poses and depth by
+//            default, or COLMAP on each place's images (--colmap; the perspective fallback takes
+//            over where it fails); stage1.md lists the path every place took
+//   train    the tiny model (configs/demo/train.yaml)
+//   eval     both directions on the test split, the trained model beside the baselines (the
+//            untrained model, VAE latents of the UAV image, raw pixels), results.md/json and
+//            the visual report
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dul {
+
+struct DemoOptions {
+  std::string out = "runs/demo";
+  std::string config = "builtin:configs/demo/train.yaml";
+  std::string synth = "builtin:configs/synth/demo.yaml";
+  std::vector<std::string> overrides;  // on the training config (after the demo's own)
+  bool colmap = false;
+  int jobs = 0;  // 0: every core
+};
+
+struct DemoOutcome {
+  std::string table;        // markdown, every method
+  bool beats_baselines = false;
+  double margin_d2s = 0, margin_s2d = 0;  // R@1 points over the best baseline, per direction
+};
+
+DemoOutcome run_demo(const DemoOptions& o);
+
+}  // namespace dul

@@ -1,0 +1,75 @@
+#include "experiments/inference.h"
+
+#include <filesystem>
+#include <map>
+
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/rng.h"
+#include "core/runtime.h"
+#include "core/tensor_io.h"
+#include "core/train/checkpoint.h"
+#include "modules/weights.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+std::string resolve_checkpoint(const std::string& path) {
+  const fs::path p(path);
+  if (!fs::exists(p)) throw Error(path + ": no such checkpoint");
+  if (fs::is_regular_file(p)) return p.parent_path().string();
+  if (fs::exists(p / "model.safetensors")) return p.string();
+  if (fs::is_directory(p / "checkpoints")) {
+    const auto all = list_checkpoints((p / "checkpoints").string());
+    if (all.empty()) throw Error(path + ": the run has no complete checkpoint yet");
+    return all.back();
+  }
+  throw Error(path + ": neither a checkpoint (no model.safetensors) nor a run folder (no checkpoints/)");
+}
+
+std::string config_of_checkpoint(const std::string& checkpoint) {
+  const fs::path p = fs::path(resolve_checkpoint(checkpoint)) / ".." / ".." / "config.yaml";
+  if (!fs::exists(p)) throw Error(checkpoint + ": no run config beside this checkpoint (" + p.lexically_normal().string() + "); pass --config");
+  return p.lexically_normal().string();
+}
+
+DiffusionUavLoc build_model(const ExperimentConfig& cfg, c10::Device device) {
+  torch::manual_seed(derive_seed(static_cast<uint64_t>(cfg.run.seed), 0x30de1, 0));
+  BuildContext ctx;
+  ctx.device = device;
+  DiffusionUavLoc model(cfg.model, ctx);
+  model->to(device);
+  return model;
+}
+
+DiffusionUavLoc load_trained_model(const ExperimentConfig& cfg, const std::string& checkpoint) {
+  const c10::Device device = resolve_device(cfg.run.device);
+  DiffusionUavLoc model = build_model(cfg, device);
+  if (!checkpoint.empty()) {
+    const std::string file = (fs::path(resolve_checkpoint(checkpoint)) / "model.safetensors").string();
+    std::map<std::string, torch::Tensor> mine;
+    for (auto& [n, t] : state_dict(*model)) mine["model." + n] = t;
+    const SafetensorsFile f = SafetensorsFile::open(file);
+    torch::NoGradGuard ng;
+    int64_t loaded = 0;
+    for (const auto& info : f.tensors()) {
+      if (info.name.rfind("model.", 0) != 0) continue;  // loss terms' own parameters
+      auto it = mine.find(info.name);
+      if (it == mine.end()) throw FormatError(file + ": '" + info.name + "' is not a tensor of the configured model");
+      torch::Tensor t = read_tensor(f, info);
+      if (t.sizes() != it->second.sizes())
+        throw FormatError(file + ": '" + info.name + "' has shape " + shape_string(t.sizes()) + ", the model " +
+                          shape_string(it->second.sizes()));
+      it->second.copy_(t);
+      ++loaded;
+    }
+    spdlog::info("loaded {} tensors from {}", loaded, file);
+  }
+  model->eval();
+  return model;
+}
+
+}  // namespace dul

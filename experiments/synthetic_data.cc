@@ -1,0 +1,95 @@
+#include "experiments/synthetic_data.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/config/loader.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "datasets/synthetic/world.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string option(const ComponentConfig& data, const char* key) {
+  const ConfigNode* n = data.options.find(key);
+  if (!n || n->text().empty()) throw ConfigError(std::string("data.") + key + ": the synthetic data needs it set");
+  return n->text();
+}
+
+// Written to a temporary folder and renamed: the world is complete or absent.
+void make_world(const std::string& synth_config, const fs::path& root) {
+  if (fs::exists(root / "synthetic" / "manifest.json")) {
+    spdlog::info("world: {} exists, kept", root.string());
+    return;
+  }
+  const fs::path tmp = root.string() + ".tmp";
+  fs::remove_all(tmp);
+  const auto o = parse_options<synth::SynthOptions>(load_config(synth_config), "");
+  const synth::SynthSummary s = synth::write_world(o, tmp.string());
+  fs::create_directories(root.parent_path());
+  fs::rename(tmp, root);
+  spdlog::info("world: {} places, {} UAV and {} satellite images in {:.1f} s", s.places, s.drone_images, s.satellite_images,
+               s.seconds);
+}
+
+}  // namespace
+
+SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const SyntheticDataOptions& o) {
+  SyntheticDataResult r;
+  auto t = Clock::now();
+  make_world(o.synth, option(cfg.data, "root"));
+  r.world_s = since(t);
+
+  // Priors before stage 1: COLMAP's depth fusion reads the depth priors.
+  t = Clock::now();
+  PriorsRunOptions po;
+  po.out = option(cfg.data, "priors_root");
+  po.jobs = o.jobs;
+  r.priors = run_priors(dataset_prior_jobs(cfg.data), cfg.priors, po);
+  spdlog::info("priors: {}", format_summary(r.priors));
+  if (r.priors.failed) throw Error(fmt::format("priors failed for {} images (first: {})", r.priors.failed, r.priors.errors.front()));
+  r.priors_s = since(t);
+
+  t = Clock::now();
+  RenderDatasetOptions ro;
+  ro.out = option(cfg.data, "prompts_root");
+  ro.source = o.colmap ? GeometrySource::Colmap : GeometrySource::Synthetic;
+  ro.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  r.render = render_dataset(cfg.data, cfg.render, ro);
+  spdlog::info("stage 1: {}", format_summary(r.render));
+  if (r.render.failed) throw Error(fmt::format("stage 1 failed for {} places (see above)", r.render.failed));
+  r.render_s = since(t);
+  return r;
+}
+
+std::string stage1_table(const std::string& prompts_root, bool colmap) {
+  std::string md = "| Place | Geometry | Path | Note |\n|---|---|---|---|\n";
+  std::vector<fs::path> sidecars;
+  for (const auto& e : fs::directory_iterator(prompts_root))
+    if (e.path().extension() == ".json" && e.path().filename() != "harmonization.json") sidecars.push_back(e.path());
+  std::sort(sidecars.begin(), sidecars.end());
+  for (const auto& p : sidecars) {
+    std::ifstream in(p);
+    nlohmann::json j;
+    in >> j;
+    const std::string path = j.value("path", "?");
+    const std::string geometry = path == "perspective" ? "none (fallback)" : (colmap ? "COLMAP" : "known poses + depth");
+    md += fmt::format("| {} | {} | {} | {} |\n", j.value("place", p.stem().string()), geometry, path, j.value("reason", ""));
+  }
+  return md;
+}
+
+}  // namespace dul

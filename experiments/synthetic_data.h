@@ -1,0 +1,33 @@
+// The demo's data, made here: the synthetic world, its priors and its stage-1 prompts, each step
+// resumable (the world is complete or absent; priors and prompts skip what exists). `dul demo`
+// and `dul sweep` (sweeps with a synthetic_world) share it.
+#pragma once
+
+#include <string>
+
+#include "experiments/experiment_config.h"
+#include "experiments/priors_run.h"
+#include "experiments/render_dataset.h"
+
+namespace dul {
+
+struct SyntheticDataOptions {
+  std::string synth = "builtin:configs/synth/demo.yaml";  // synth options file
+  bool colmap = false;                                     // stage 1 from COLMAP instead of the known poses
+  int jobs = 0;                                            // 0: every core
+};
+
+struct SyntheticDataResult {
+  PriorsSummary priors;
+  RenderDatasetSummary render;
+  double world_s = 0, priors_s = 0, render_s = 0;
+};
+
+// Writes the world to cfg.data.root, the priors to cfg.data.priors_root and the prompts (through
+// cfg.render) to cfg.data.prompts_root.
+SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const SyntheticDataOptions& o);
+
+// One row per place: which geometry and which rendering path gave its visual prompt.
+std::string stage1_table(const std::string& prompts_root, bool colmap);
+
+}  // namespace dul

@@ -1,0 +1,71 @@
+// validation: every N epochs, the model's retrieval metrics on the dataset's evaluation sets
+// (University-1652's test split, SUES-200's per altitude), written to the trainer's metrics (so
+// the checkpoint hook can keep the best) and logged. A subset of the drone queries keeps it
+// quick. With data.val_places > 0 it scores the held-out training places; otherwise the
+// evaluation sets, which on real benchmarks are the test split: not for model selection.
+#include <fmt/format.h>
+
+#include "core/log.h"
+#include "experiments/model_host.h"
+#include "retrieval/dataset_eval.h"
+
+namespace dul {
+namespace {
+
+struct ValidationOptions {
+  int64_t every_epochs = 1;
+  DatasetEvalOptions eval;
+  ComponentConfig dataset{"dataset", "none", true};  // none: the training dataset's evaluation sets
+  ValidationOptions() { eval.max_queries = 200; }
+  template <class V>
+  void visit(V& v) {
+    v("every_epochs", every_epochs, "validate every N epochs");
+    v("eval", eval, "descriptor and scoring settings");
+    v("dataset", dataset, "another dataset to validate on (none: the training dataset's evaluation sets)");
+  }
+  void validate() const { require(every_epochs >= 1, "every_epochs", "must be >= 1"); }
+};
+
+class ValidationHook final : public Hook {
+ public:
+  explicit ValidationHook(ValidationOptions o) : o_(std::move(o)) {}
+  void after_epoch(TrainerHost& h) override {
+    if (h.state().epoch % o_.every_epochs != 0) return;
+    auto* host = dynamic_cast<ModelTrainerHost*>(&h);
+    if (!host) throw Error("validation: this trainer has no model to validate");
+    if (o_.dataset.enabled() && !other_) {
+      BuildContext ctx;
+      other_ = build_component<DatasetFamily>(o_.dataset, ctx);
+    }
+    CrossViewDataset& data = other_ ? *other_ : host->dataset();
+    DiffusionUavLoc& model = host->model();
+    const bool was_training = model->is_training();
+    // The held-out places (data.val_places) when there are any, else the evaluation sets.
+    const bool held_out = !data.validation_sets().empty();
+    const auto& sets = held_out ? data.validation_sets() : data.eval_sets();
+    const DatasetEvalResult r = evaluate_model(model, data, sets, o_.eval);
+    model->train(was_training);
+    // Keys "val/drone->satellite/R@1" (per altitude "val/150/..."): the held-out set is named "val".
+    const auto m = r.flat(held_out ? "" : "val/");
+    h.set_metrics(m);
+    if (h.is_main()) {
+      std::string line;
+      for (const auto& row : r.rows)
+        line += fmt::format("{}{}: R@1 {:.2f} AP {:.2f}; ", row.set.empty() || row.set == "val" ? "" : row.set + " m ", row.direction,
+                            row.report.metrics.r1, row.report.metrics.ap);
+      spdlog::info("validation after epoch {}: {}", h.state().epoch, line);
+    }
+  }
+  int order() const override { return 70; }
+
+ private:
+  ValidationOptions o_;
+  std::shared_ptr<CrossViewDataset> other_;
+};
+
+const Registration<HookFamily, ValidationOptions> kValidation(
+    "validation", "retrieval metrics on the evaluation sets every N epochs (both directions)",
+    [](const ValidationOptions& o, BuildContext&) { return std::make_shared<ValidationHook>(o); });
+
+}  // namespace
+}  // namespace dul

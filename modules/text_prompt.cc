@@ -1,0 +1,55 @@
+#include "modules/text_prompt.h"
+
+#include <torch/torch.h>
+
+#include "core/error.h"
+#include "modules/module_family.h"
+#include "modules/weights.h"
+
+namespace dul {
+
+TextPromptImpl::TextPromptImpl(int64_t tokens, int64_t dim, bool with_adapter) : tokens_(tokens), dim_(dim) {
+  if (with_adapter) {
+    adapter = register_module("adapter", torch::nn::Linear(dim, dim));
+    torch::NoGradGuard ng;
+    adapter->weight.copy_(torch::eye(dim));
+    adapter->bias.zero_();
+  }
+}
+
+torch::Tensor TextPromptImpl::forward(const torch::Tensor& t) {
+  if (t.dim() != 3 || t.size(1) != tokens_ || t.size(2) != dim_)
+    throw Error("text_prompt: expected tokens of shape [B, " + std::to_string(tokens_) + ", " + std::to_string(dim_) +
+                "], got " + c10::str(t.sizes()) + " (is data.text_prompts set, and are the tokens CLIP's last hidden state?)");
+  return adapter ? adapter(t) : t;
+}
+
+namespace {
+
+struct TextPromptOptions : ComponentCommon {
+  int64_t tokens = 77;
+  int64_t dim = 0;  // 0: the ControlNet's cross_attention_dim
+  bool adapter = true;
+  TextPromptOptions() { trainable = true; }
+  template <class V>
+  void visit(V& v) {
+    ComponentCommon::visit(v);
+    v("tokens", tokens, "tokens per prompt (CLIP: 77)");
+    v("dim", dim, "token width; 0 uses the ControlNet's cross_attention_dim (768 for sd15)");
+    v("adapter", adapter, "a trainable D x D linear map on the tokens, initialised to the identity");
+  }
+};
+
+const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(
+    "text_prompt", "CLIP text tokens (read by the dataset from data.text_prompts) in place of the visual prompt",
+    [](const TextPromptOptions& o, BuildContext& ctx) {
+      const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
+      ctx.ints["prompt_tokens"] = o.tokens;
+      auto m = std::make_shared<TextPromptImpl>(o.tokens, dim, o.adapter);
+      if (!o.weights.empty()) load_weights(*m, o.weights);
+      set_trainable(*m, o.trainable);
+      return m;
+    });
+
+}  // namespace
+}  // namespace dul

@@ -1,0 +1,95 @@
+// Descriptors (the method's retrieval representation):
+//   query (UAV image):    the latent head's prediction z^_s at the fixed t*, through the readout
+//   satellite image:      the VAE posterior mean mu_s (x scaling factor), through the same readout
+// then L2-normalised. Readouts: flatten (the paper's), avgpool or GeM to a pool_size x pool_size
+// grid. Optional flip test-time augmentation: the descriptor of the image plus that of its
+// horizontal flip (the UAV image flipped with its priors; its prompt is the place's and stays),
+// normalised. Batched on the model's device, with a progress bar.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <torch/types.h>
+
+#include "core/config/fields.h"
+#include "datasets/items.h"
+#include "datasets/sample_reader.h"
+#include "modules/model.h"
+
+namespace dul {
+
+enum class Readout { Flatten, AvgPool, Gem };
+const EnumTable<Readout>& enum_table(Readout);
+
+struct DescriptorOptions {
+  Readout readout = Readout::Flatten;
+  int64_t pool_size = 4;    // avgpool / gem: output grid side
+  double gem_p = 3.0;
+  bool flip_tta = false;
+  int64_t t_star = -1;      // -1: the noise schedule's t_star
+  int64_t batch_size = 16;
+  int workers = 2;          // image loading threads
+  template <class V>
+  void visit(V& v) {
+    v("readout", readout, "flatten (the paper's), avgpool or gem to a pool_size grid");
+    v("pool_size", pool_size, "avgpool / gem: side of the pooled grid");
+    v("gem_p", gem_p, "gem: the power p");
+    v("flip_tta", flip_tta, "add the descriptor of the horizontally flipped image, then normalise (as the benchmarks' code)");
+    v("t_star", t_star, "the query descriptors' noise step; -1 takes model.noise.t_star");
+    v("batch_size", batch_size, "images per forward pass");
+    v("workers", workers, "image loading threads");
+  }
+  void validate() const {
+    require(pool_size >= 1, "pool_size", "must be >= 1");
+    require(gem_p > 0, "gem_p", "must be > 0");
+    require(batch_size >= 1, "batch_size", "must be >= 1");
+  }
+};
+
+torch::Tensor apply_readout(const torch::Tensor& latent, const DescriptorOptions& o);  // [B, D], not normalised
+
+struct DescriptorSet {
+  torch::Tensor descriptors;  // [N, D] float32 on the CPU, L2-normalised
+  std::vector<int64_t> labels;
+  std::vector<std::string> paths;
+};
+
+// What turns a batch into raw descriptors [B, D] (before normalisation): the method's model, or
+// one of the baselines it is compared with (retrieval/baselines.h). Batches come on the CPU.
+class Describer {
+ public:
+  virtual ~Describer() = default;
+  virtual torch::Tensor drone(const DroneBatch& b) = 0;
+  virtual torch::Tensor satellite(const SatelliteBatch& b) = 0;
+  virtual bool needs_prompt() const { return false; }
+};
+
+// The method: z^_s at t* for UAV images, mu_s for satellites, through the readout.
+class ModelDescriber : public Describer {
+ public:
+  ModelDescriber(DiffusionUavLoc model, DescriptorOptions o);
+  torch::Tensor drone(const DroneBatch& b) override;
+  torch::Tensor satellite(const SatelliteBatch& b) override;
+  bool needs_prompt() const override { return true; }
+
+ private:
+  DiffusionUavLoc model_;
+  DescriptorOptions o_;
+  torch::Device device_;
+};
+
+// Batched, with the options' flip TTA, normalised.
+DescriptorSet drone_descriptors(Describer& d, const SampleReader& reader, const std::vector<DroneItem>& items,
+                                const DescriptorOptions& o, const std::string& what = "query descriptors");
+DescriptorSet satellite_descriptors(Describer& d, const SampleReader& reader, const std::vector<SatelliteItem>& items,
+                                    const DescriptorOptions& o, const std::string& what = "satellite descriptors");
+DescriptorSet drone_descriptors(DiffusionUavLoc& model, const SampleReader& reader, const std::vector<DroneItem>& items,
+                                const DescriptorOptions& o, const std::string& what = "query descriptors");
+DescriptorSet satellite_descriptors(DiffusionUavLoc& model, const SampleReader& reader, const std::vector<SatelliteItem>& items,
+                                    const DescriptorOptions& o, const std::string& what = "satellite descriptors");
+
+// Writes <prefix>.npy (float32 N x D), <prefix>_labels.npy (int64) and <prefix>_paths.txt.
+void write_descriptor_set(const std::string& prefix, const DescriptorSet& s);
+
+}  // namespace dul
