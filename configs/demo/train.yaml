@@ -16,6 +16,9 @@ data:
     prompt: {size: 64}
 model:
   preset: tiny
+  # Without ImageNet weights (nothing is downloaded) a frozen random ResNet-18 gives the prompt
+  # tokens little to work with; the demo trains it. With real weights it stays frozen.
+  prompt_encoder: {trainable: true}
 optim:
   type: adamw
   lr: 2.0e-3
@@ -25,6 +28,7 @@ sched:
   warmup_steps: 20
 train:
   epochs: 6
+  clip_grad_norm: 0.0        # the tiny model's gradients are small; clipping slowed it (measured)
   loader: {batch_size: 16, workers: 2}
 hooks:
   - lr_schedule
