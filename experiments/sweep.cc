@@ -116,7 +116,7 @@ void bar_chart(const std::string& path, const std::vector<Finished>& done, const
   for (int g = 0; g <= 4; ++g) {
     const int y = top + plot_h - g * plot_h / 4;
     cv::line(img, {left, y}, {w - 10, y}, {220, 220, 220}, 1);
-    cv::putText(img, fmt::format("{:.0f}", vmax * g / 4), {10, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {80, 80, 80}, 1, cv::LINE_AA);
+    cv::putText(img, fmt::format("{:g}", vmax * g / 4), {10, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {80, 80, 80}, 1, cv::LINE_AA);
   }
   for (size_t i = 0; i < bars.size(); ++i) {
     const int x = left + gap + static_cast<int>(i) * (bar_w + gap);
