@@ -37,10 +37,13 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const auto t0 = Clock::now();
   const fs::path out = fs::absolute(o.out);
   fs::create_directories(out);
-  const fs::path world = out / "world", prompts = out / "prompts", priors = out / "priors";
+  // COLMAP prompts go to a folder of their own: a rerun with --colmap must not reuse (skip as
+  // done) the prompts rendered from the known poses.
+  const fs::path world = out / "world", prompts = out / (o.colmap ? "prompts_colmap" : "prompts"), priors = out / "priors";
 
   std::vector<std::string> overrides = {"data.root=" + world.string(), "data.prompts_root=" + prompts.string(),
                                         "data.priors_root=" + priors.string(), "run.output_dir=" + (out / "runs").string()};
+  if (o.colmap) overrides.push_back("run.name=demo_colmap");  // its own run, not a resume of the other
   overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);
   const ExperimentConfig& cfg = rc.config;
