@@ -1,5 +1,6 @@
 #include "experiments/inference.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -27,7 +28,13 @@ std::string resolve_checkpoint(const std::string& path) {
     if (all.empty()) throw Error(path + ": the run has no complete checkpoint yet");
     return all.back();
   }
-  throw Error(path + ": neither a checkpoint (no model.safetensors) nor a run folder (no checkpoints/)");
+  // <output_dir>/<name>/: its newest run (timestamped folder names sort in time order).
+  std::vector<fs::path> runs;
+  for (const auto& e : fs::directory_iterator(p))
+    if (e.is_directory() && fs::is_directory(e.path() / "checkpoints")) runs.push_back(e.path());
+  std::sort(runs.begin(), runs.end());
+  if (!runs.empty()) return resolve_checkpoint(runs.back().string());
+  throw Error(path + ": neither a checkpoint (no model.safetensors), a run folder (no checkpoints/) nor a folder of runs");
 }
 
 std::string config_of_checkpoint(const std::string& checkpoint) {

@@ -14,8 +14,8 @@ namespace dul {
 // trainable tensors is enough to rebuild the trained model.
 DiffusionUavLoc build_model(const ExperimentConfig& cfg, c10::Device device);
 
-// A checkpoint folder from what a user names: a model.safetensors file, a checkpoint folder, or
-// a run folder (its newest complete checkpoint).
+// A checkpoint folder from what a user names: a model.safetensors file, a checkpoint folder, a
+// run folder (its newest complete checkpoint), or a folder of runs (runs/<name>: its newest run).
 std::string resolve_checkpoint(const std::string& path);
 
 // The config of a checkpoint's run (<run>/config.yaml beside <run>/checkpoints/<name>/).

@@ -73,6 +73,11 @@ TEST(Inference, ACheckpointScoresAsInTrainingAndItsDescriptorFilesAgree) {
   ASSERT_EQ(e.exit_code, 0) << e.err;
   EXPECT_NE(e.out.find("| D->S R@1 | D->S AP | S->D R@1 | S->D AP |"), std::string::npos) << e.out;
   const nlohmann::json ej = read_json(d.file("eval.json"));
+  // runs/<name> names its newest run.
+  auto byname = run_dul({"eval", "--checkpoint", d.file("runs/t"), "--no-report", "--out", d.file("byname")});
+  ASSERT_EQ(byname.exit_code, 0) << byname.err;
+  for (const char* dir : {"drone_to_satellite", "satellite_to_drone"})
+    EXPECT_EQ(read_json(d.file("byname/metrics.json"))[dir], ej[dir]) << dir;
   const std::string out = run + "/eval/" + fs::path(list_checkpoints(run + "/checkpoints").back()).filename().string();
   EXPECT_TRUE(fs::exists(out + "/metrics.md"));
   EXPECT_EQ(read_json(out + "/metrics.json"), ej);
