@@ -13,13 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/bench_util.h"
-#include "core/config/component.h"
-#include "core/config/loader.h"
-#include "core/config/yaml_io.h"
-#include "datasets/synthetic/world.h"
 #include "experiments/experiment_config.h"
-#include "experiments/priors_run.h"
-#include "experiments/render_dataset.h"
+#include "experiments/synthetic_data.h"
 #include "experiments/trainer.h"
 
 namespace fs = std::filesystem;
@@ -90,21 +85,15 @@ int main(int argc, char** argv) {
   const std::string dir = (fs::temp_directory_path() / fmt::format("dul-train-bench-{}", ::getpid())).string();
   fs::create_directories(dir);
 
-  // The tiny world, its prompts at 256 px and its priors.
-  synth::write_world(parse_options<synth::SynthOptions>(load_config("builtin:configs/synth/tiny.yaml"), ""), dir + "/world");
-  ComponentConfig data("dataset", "university1652");
-  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + dir + "/world\n", "bench"), data, "data");
-  ComponentConfig renderer("renderer", "ortho_layered");
-  Field<ComponentConfig>::read(parse_yaml("type: ortho_layered\nfinish: {output_size: 256}\n", "bench"), renderer, "render");
-  RenderDatasetOptions ro;
-  ro.out = dir + "/prompts";
-  render_dataset(data, renderer, ro);
-  PriorsRunOptions po;
-  po.out = dir + "/priors";
-  run_priors(dataset_prior_jobs(data), PriorsConfig{}, po);
+  // The tiny world, its priors and its prompts (at the base config's 256 px), as dul demo makes them.
+  const std::string tiny_cfg = config(dir, "tiny", 64, 4, tiny_steps);
+  std::ofstream(dir + "/world.yaml") << tiny_cfg;
+  SyntheticDataOptions so;
+  so.synth = "builtin:configs/synth/tiny.yaml";
+  prepare_synthetic_data(resolve_experiment(dir + "/world.yaml", {}).config, so);
 
   fmt::print("{} threads\n", threads);
-  const StepTimes tiny = run(dir, "tiny", config(dir, "tiny", 64, 4, tiny_steps));
+  const StepTimes tiny = run(dir, "tiny", tiny_cfg);
   fmt::print("baseline: tiny @64, batch 4        {:8.3f} s/step  data wait {:5.1f}%  ({} steps)\n", tiny.median_s,
              100 * tiny.data_fraction, tiny.steps);
   if (sd15) {
