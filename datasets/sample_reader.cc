@@ -75,7 +75,7 @@ auto SampleReader::guarded(const std::string& what, F f) const -> std::optional<
   }
 }
 
-DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool train) const {
+DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* prompt_turn) const {
   Rng rng(seed);
   const cv::Mat img = read_image(item.image, cv::IMREAD_COLOR);
   const GeometricDraw g = draw_transform(t_.drone, train, rng);
@@ -113,7 +113,11 @@ DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool 
     if (!fs::exists(item.prompt)) throw FormatError(item.prompt + ": visual prompt missing for " + item.image);
     const cv::Mat pr = read_image(item.prompt, cv::IMREAD_COLOR);
     Rng prng(derive_seed(seed, 1, 0));
-    const GeometricDraw pg = draw_transform(t_.prompt, train, prng);
+    GeometricDraw pg = draw_transform(t_.prompt, train, prng);
+    if (prompt_turn) {
+      pg.flip = prompt_turn->flip;
+      pg.rot = prompt_turn->rot;
+    }
     s.prompt = image_to_tensor(apply_jitter(apply_geometry(pr, t_.prompt, pg, train, t_.prompt.interpolation), pg), t_.prompt);
   }
   return s;
@@ -137,9 +141,17 @@ std::optional<SatelliteSample> SampleReader::satellite(const SatelliteItem& item
 }
 
 std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed, bool train) const {
-  auto dr = drone(d, derive_seed(seed, 2, 0), train);
+  const uint64_t sat_seed = derive_seed(seed, 3, 0);
+  std::optional<DroneSample> dr;
+  if (train && t_.prompt_follows_satellite) {
+    Rng rng(sat_seed);  // the satellite's own draw, as satellite() makes it below
+    const GeometricDraw turn = draw_transform(t_.satellite, train, rng);
+    dr = guarded(d.image, [&] { return read_drone(d, derive_seed(seed, 2, 0), train, &turn); });
+  } else {
+    dr = drone(d, derive_seed(seed, 2, 0), train);
+  }
   if (!dr) return std::nullopt;
-  auto sa = satellite(s, derive_seed(seed, 3, 0), train);
+  auto sa = satellite(s, sat_seed, train);
   if (!sa) return std::nullopt;
   return TrainSample{std::move(*dr), std::move(*sa)};
 }

@@ -63,7 +63,8 @@ class SampleReader {
   const TransformOptions& transform() const { return t_; }
 
  private:
-  DroneSample read_drone(const DroneItem& item, uint64_t seed, bool train) const;
+  // `prompt_turn`: the flip and quarter turns the prompt takes instead of drawing its own.
+  DroneSample read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* prompt_turn = nullptr) const;
   template <class F>
   auto guarded(const std::string& what, F f) const -> std::optional<decltype(f())>;
 

@@ -63,11 +63,18 @@ struct TransformOptions {
   ViewTransformOptions drone;
   ViewTransformOptions satellite;
   ViewTransformOptions prompt;
+  // The prompt is a pseudo-satellite image of the same ground: flipped and rotated with its
+  // satellite it stays registered with the target, so the rotations teach the prompt path
+  // layout instead of letting it memorise a handful of training prompts.
+  bool prompt_follows_satellite = false;
   template <class V>
   void visit(V& v) {
     v("drone", drone, "UAV images and their priors");
     v("satellite", satellite, "satellite images");
     v("prompt", prompt, "visual prompts (pseudo-satellite orthophotos)");
+    v("prompt_follows_satellite", prompt_follows_satellite,
+      "training pairs: the prompt takes its satellite's random flip and rotation (the prompt's own hflip / rot90 are "
+      "then unused)");
   }
 };
 

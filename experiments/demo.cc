@@ -45,23 +45,34 @@ DemoOutcome run_demo(const DemoOptions& o) {
                                         "data.priors_root=" + priors.string(), "run.output_dir=" + (out / "runs").string()};
   if (o.colmap) overrides.push_back("run.name=demo_colmap");  // its own run, not a resume of the other
   overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
-  const ResolvedConfig rc = resolve_experiment(o.config, overrides);
-  const ExperimentConfig& cfg = rc.config;
-  if (cfg.run.threads > 0) configure_threads(cfg.run.threads);
+  const ResolvedConfig data_rc = resolve_experiment(o.config, overrides);
+  if (data_rc.config.run.threads > 0) configure_threads(data_rc.config.run.threads);
 
   // 1-3. The world, its priors, its visual prompts.
   SyntheticDataOptions so;
   so.synth = o.synth;
   so.colmap = o.colmap;
   so.jobs = o.jobs;
-  const SyntheticDataResult sd = prepare_synthetic_data(cfg, so);
+  const SyntheticDataResult sd = prepare_synthetic_data(data_rc.config, so);
+
+  // 4. The stand-ins for pretrained weights: SD's VAE (unless the config names VAE weights) ...
+  auto t = Clock::now();
+  const std::vector<std::string> vae = synthetic_vae_overrides(data_rc.config, (out / "vae").string());
+  overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), vae.begin(), vae.end());
+  // ... and for the prompt encoder's ImageNet weights (it learns from that VAE).
+  const std::vector<std::string> enc =
+      synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config, (out / "prompt_encoder").string());
+  overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
+  const double t_vae = since(t);
+  const ResolvedConfig rc = resolve_experiment(o.config, overrides);
+  const ExperimentConfig& cfg = rc.config;
   const RenderDatasetSummary& rs = sd.render;
   const std::string stage1 = stage1_table(prompts.string(), o.colmap);
   write_file_atomic((out / "stage1.md").string(), stage1);
   const double t_world = sd.world_s, t_priors = sd.priors_s, t_render = sd.render_s;
 
-  // 4. Training (resumes a run the demo started before).
-  auto t = Clock::now();
+  // 5. Training (resumes a run the demo started before).
+  t = Clock::now();
   TrainInvocation inv;
   inv.config_path = o.config;
   inv.overrides = overrides;
@@ -71,7 +82,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   if (!tr.completed) throw Error("demo: training stopped by signal " + std::to_string(tr.signal) + "; run dul demo again to resume");
   const double t_train = since(t);
 
-  // 5. Evaluation of the trained model and the baselines, on the same sets with the same code.
+  // 6. Evaluation of the trained model and the baselines, on the same sets with the same code.
   t = Clock::now();
   BuildContext ctx;
   auto data = build_component<DatasetFamily>(cfg.data, ctx);
@@ -103,15 +114,15 @@ DemoOutcome run_demo(const DemoOptions& o) {
   res.margin_s2d = r1(r_trained, "satellite->drone") - best_s2d;
   res.beats_baselines = res.margin_d2s > 0 && res.margin_s2d > 0;
 
-  // 6. What it wrote.
+  // 7. What it wrote.
   nlohmann::json j;
   for (const auto& [name, r] : methods) j["methods"][name] = r->json();
   j["margin_r1_points"] = {{"drone->satellite", res.margin_d2s}, {"satellite->drone", res.margin_s2d}};
   j["beats_baselines"] = res.beats_baselines;
   j["run"] = tr.run_dir;
   j["stage1"] = {{"geometry", o.colmap ? "colmap" : "synthetic"}, {"paths", rs.paths}, {"reasons", rs.reasons}};
-  j["seconds"] = {{"world", t_world},   {"priors", t_priors}, {"stage1", t_render},
-                  {"train", t_train},   {"eval", t_eval},     {"total", since(t0)}};
+  j["seconds"] = {{"world", t_world}, {"priors", t_priors}, {"stage1", t_render}, {"pretrain", t_vae},
+                  {"train", t_train}, {"eval", t_eval},     {"total", since(t0)}};
   write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
   const std::string md = "# dul demo\n\n" + res.table + "\n## Stage 1, per place\n\n" + stage1;
   write_file_atomic((out / "results.md").string(), md);
@@ -124,8 +135,9 @@ DemoOutcome run_demo(const DemoOptions& o) {
   fmt::print("stage 1: {} ({} places; per place in {})\n", format_summary(rs), rs.places, (out / "stage1.md").string());
   fmt::print("R@1 over the best baseline: drone->satellite {:+.2f}, satellite->drone {:+.2f} points\n", res.margin_d2s,
              res.margin_s2d);
-  fmt::print("times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, training {:.0f} s, evaluation {:.0f} s; total {:.0f} s\n",
-             t_world, t_priors, t_render, t_train, t_eval, since(t0));
+  fmt::print(
+      "times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, stand-in weights {:.0f} s, training {:.0f} s, evaluation {:.0f} s; total {:.0f} s\n",
+      t_world, t_priors, t_render, t_vae, t_train, t_eval, since(t0));
   fmt::print("results: {}\nreport:  {}\nrun:     {}\n", (out / "results.md").string(), html, tr.run_dir);
   return res;
 }

@@ -10,6 +10,7 @@
 #include "core/config/fields.h"
 #include "experiments/priors_run.h"
 #include "experiments/train_options.h"
+#include "experiments/vae_pretrain_options.h"
 #include "modules/model.h"
 #include "retrieval/dataset_eval.h"
 
@@ -53,6 +54,8 @@ struct ExperimentConfig {
   ComponentMap losses = default_losses();
   ComponentList hooks = default_hooks();
   DatasetEvalOptions eval;
+  VaePretrainOptions vae_pretrain;
+  PromptEncoderPretrainOptions prompt_encoder_pretrain;
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +70,8 @@ struct ExperimentConfig {
     v("losses", losses, "loss terms by name (type defaults to the name; `none` switches one off)");
     v("hooks", hooks, "trainer hooks, in order");
     v("eval", eval, "evaluation: descriptors, protocol, scoring (dul eval, select-t, descriptors)");
+    v("vae_pretrain", vae_pretrain, "synthetic worlds: the self-supervised VAE stand-in for SD's pretrained VAE");
+    v("prompt_encoder_pretrain", prompt_encoder_pretrain, "synthetic worlds: the stand-in for the prompt encoder's ImageNet weights");
   }
 };
 

@@ -175,12 +175,29 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
         ov.push_back("data.prompts_root=" + (data / ("prompts-" + section_hash(resolved, "render") + "-" +
                                                      section_hash(resolved, "priors"))).string());
       }
-      const ResolvedConfig rc = resolve_experiment(config, ov);
+      ResolvedConfig rc = resolve_experiment(config, ov);
       if (!s.synthetic_world.empty()) {
         SyntheticDataOptions so;
         so.synth = relative_to(sweep_file, s.synthetic_world);
         so.jobs = ro.jobs;
         prepare_synthetic_data(rc.config, so);
+        // The VAE stand-in, shared by the variants that train it alike.
+        const std::string vae_dir = (data / ("vae-" + section_hash(rc.resolved(), "vae_pretrain"))).string();
+        const std::vector<std::string> vae = synthetic_vae_overrides(rc.config, vae_dir);
+        if (!vae.empty()) {
+          ov.insert(ov.end(), vae.begin(), vae.end());
+          rc = resolve_experiment(config, ov);
+        }
+        // It learns from the prompts too: keyed by what makes them as well.
+        const ConfigNode res = rc.resolved();
+        const std::string enc_dir = (data / ("prompt_encoder-" + section_hash(res, "prompt_encoder_pretrain") + "-" +
+                                             section_hash(res, "vae_pretrain") + "-" + section_hash(res, "render") + "-" +
+                                             section_hash(res, "priors"))).string();
+        const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(rc.config, enc_dir);
+        if (!enc.empty()) {
+          ov.insert(ov.end(), enc.begin(), enc.end());
+          rc = resolve_experiment(config, ov);
+        }
       }
       TrainInvocation inv;
       inv.config_path = config;

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "datasets/synthetic/world.h"
+#include "experiments/vae_pretrain.h"
 
 namespace fs = std::filesystem;
 
@@ -73,6 +74,23 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   if (r.render.failed) throw Error(fmt::format("stage 1 failed for {} places (see above)", r.render.failed));
   r.render_s = since(t);
   return r;
+}
+
+std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, const std::string& dir) {
+  const ConfigNode* w = cfg.model.vae.options.find("weights");
+  if ((w && !w->text().empty()) || cfg.vae_pretrain.steps == 0) return {};
+  const VaePretrainResult r = pretrain_vae(cfg, cfg.vae_pretrain, dir);
+  if (r.reused) spdlog::info("vae: the pre-trained stand-in in {} (scaling factor {:.4f})", dir, r.scaling_factor);
+  return {"model.vae.weights=" + r.weights, fmt::format("model.vae.scaling_factor={:.6g}", r.scaling_factor)};
+}
+
+std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConfig& cfg, const std::string& dir) {
+  const ConfigNode* w = cfg.model.prompt_encoder.options.find("weights");
+  if ((w && !w->text().empty()) || cfg.prompt_encoder_pretrain.steps == 0 || cfg.model.text_prompt.enabled())
+    return {};
+  const PromptEncoderPretrainResult r = pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, dir);
+  if (r.reused) spdlog::info("prompt encoder: the pre-trained stand-in in {}", dir);
+  return {"model.prompt_encoder.weights=" + r.weights};
 }
 
 std::string stage1_table(const std::string& prompts_root, bool colmap) {

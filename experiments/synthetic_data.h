@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "experiments/experiment_config.h"
 #include "experiments/priors_run.h"
@@ -26,6 +27,13 @@ struct SyntheticDataResult {
 // Writes the world to cfg.data.root, the priors to cfg.data.priors_root and the prompts (through
 // cfg.render) to cfg.data.prompts_root.
 SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const SyntheticDataOptions& o);
+
+// The VAE stand-in (experiments/vae_pretrain.h) for a config whose model.vae has no weights:
+// trained once into `dir` (reused after), returned as the overrides that point the config at it.
+// None when the config names VAE weights of its own.
+std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, const std::string& dir);
+// The same for the prompt encoder's stand-in (cfg must already carry the VAE's overrides).
+std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConfig& cfg, const std::string& dir);
 
 // One row per place: which geometry and which rendering path gave its visual prompt.
 std::string stage1_table(const std::string& prompts_root, bool colmap);

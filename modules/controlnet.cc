@@ -207,7 +207,18 @@ ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::
 
 namespace {
 
+// Whether controlnet_cond_embedding trains. Its last conv starts at zero (as in diffusers), so a
+// frozen embedding that no ControlNet checkpoint filled in passes no condition at all: g_theta's
+// priors would never reach the network and g_theta would get no gradient.
+enum class CondEmbeddingTraining { Auto, Train, Freeze };
+const EnumTable<CondEmbeddingTraining>& enum_table(CondEmbeddingTraining) {
+  static const EnumTable<CondEmbeddingTraining> t = {
+      {"auto", CondEmbeddingTraining::Auto}, {"train", CondEmbeddingTraining::Train}, {"freeze", CondEmbeddingTraining::Freeze}};
+  return t;
+}
+
 struct ControlNetOptions : ComponentCommon {
+  CondEmbeddingTraining cond_embedding = CondEmbeddingTraining::Auto;
   std::string init_from_unet;  // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block
   int64_t cross_attention_dim = 0;  // 0: the preset's
   template <class V>
@@ -215,6 +226,9 @@ struct ControlNetOptions : ComponentCommon {
     ComponentCommon::visit(v);
     v("init_from_unet", init_from_unet, "a UNet2DConditionModel safetensors file to initialise from (as diffusers' from_unet)");
     v("cross_attention_dim", cross_attention_dim, "width of the prompt tokens; 0 uses the preset's (768 for sd15)");
+    v("cond_embedding", cond_embedding,
+      "train controlnet_cond_embedding: auto (when `weights` gave no ControlNet checkpoint: its zero-initialised "
+      "last conv would otherwise block the condition), train, or freeze");
   }
 };
 
@@ -238,6 +252,9 @@ const Registration<ModuleFamily, ControlNetOptions> kControlNet(
       }
       if (!o.weights.empty()) load_weights(*m, o.weights);
       set_trainable(*m, o.trainable);
+      const bool train_cond = o.cond_embedding == CondEmbeddingTraining::Train ||
+                              (o.cond_embedding == CondEmbeddingTraining::Auto && o.weights.empty());
+      if (train_cond) set_trainable(m->cond_embedding(), true);
       ctx.ints["cross_attention_dim"] = c.cross_attention_dim;
       ctx.ints["mid_channels"] = c.block_out.back();
       ctx.ints["controlnet_downscale"] = int64_t(1) << (c.block_out.size() - 1);

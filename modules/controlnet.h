@@ -49,6 +49,8 @@ class ControlNetImpl : public torch::nn::Module {
   const ControlNetConfig& config() const { return c_; }
   // Channels of down_features, in order.
   std::vector<int64_t> feature_channels() const;
+  // controlnet_cond_embedding: the condition's own encoder (its last conv starts at zero).
+  torch::nn::Module& cond_embedding() { return *cond_embedding_; }
 
  private:
   class DownBlockImpl;

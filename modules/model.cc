@@ -1,5 +1,7 @@
 #include "modules/model.h"
 
+#include <set>
+
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
@@ -143,10 +145,16 @@ ParamGroups DiffusionUavLocImpl::param_groups() const {
       if (p.requires_grad()) ps.push_back(p);
     if (!ps.empty()) groups.push_back({child.key(), ps, scale(child.key()), true});
   }
-  std::vector<torch::Tensor> cn;
+  // The ControlNet's trainable tensors: its LoRA adapters, and whatever of its own trains (the
+  // condition embedding by default, everything when controlnet.trainable is set).
+  std::vector<torch::Tensor> adapters, own;
+  std::set<const void*> is_adapter;
+  if (lora)
+    for (const auto& p : lora->adapter_parameters()) is_adapter.insert(p.unsafeGetTensorImpl());
   for (auto& p : controlnet->parameters())
-    if (p.requires_grad()) cn.push_back(p);
-  if (!cn.empty()) groups.push_back({lora ? "lora" : "controlnet", cn, scale(lora ? "lora" : "controlnet"), false});
+    if (p.requires_grad()) (is_adapter.count(p.unsafeGetTensorImpl()) ? adapters : own).push_back(p);
+  if (!adapters.empty()) groups.push_back({"lora", adapters, scale("lora"), false});
+  if (!own.empty()) groups.push_back({"controlnet", own, scale("controlnet"), true});
   return groups;
 }
 

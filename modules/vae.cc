@@ -189,11 +189,16 @@ namespace {
 
 struct VaeOptions : ComponentCommon {
   std::vector<int64_t> block_out;  // empty: the preset's
+  double scaling_factor = 0;       // 0: the preset's
   template <class V>
   void visit(V& v) {
     ComponentCommon::visit(v);
     v("block_out", block_out, "channels per resolution; empty uses the preset's");
+    v("scaling_factor", scaling_factor,
+      "latent scale for the diffusion path and the descriptors; 0 uses SD 1.5's 0.18215 (a VAE trained here, as the "
+      "demo's, brings its own: 1 / std of its latents)");
   }
+  void validate() const { require(scaling_factor >= 0, "scaling_factor", "must be >= 0 (0: the preset's), got {}", scaling_factor); }
 };
 
 // Older diffusers files (before 0.14) name the mid attention query/key/value/proj_attn; the
@@ -206,6 +211,7 @@ const Registration<ModuleFamily, VaeOptions> kVae(
     [](const VaeOptions& o, BuildContext& ctx) {
       VaeConfig c = VaeConfig::preset(o.preset);
       if (!o.block_out.empty()) c.block_out = o.block_out;
+      if (o.scaling_factor > 0) c.scaling_factor = o.scaling_factor;
       auto m = std::make_shared<VaeImpl>(c);
       if (!o.weights.empty()) load_weights(*m, o.weights, LoadOptions{true, {}, kLegacyVaeNames});
       set_trainable(*m, o.trainable);

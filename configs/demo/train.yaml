@@ -19,6 +19,11 @@ model:
   # Without ImageNet weights (nothing is downloaded) a frozen random ResNet-18 gives the prompt
   # tokens little to work with; the demo trains it. With real weights it stays frozen.
   prompt_encoder: {trainable: true}
+  # Nor SD weights: a frozen random ControlNet is no prior worth keeping, and with only its LoRA
+  # adapters training the model stayed near the untrained one (measured: drone->satellite R@1
+  # 10.42 against 20.14 with it trained at a quarter of the lr; 13.19 at half).
+  controlnet: {trainable: true}
+  lr_scale: {controlnet: 0.25}
 optim:
   type: adamw
   lr: 2.0e-3
@@ -38,3 +43,13 @@ hooks:
   - timing
 render:
   finish: {output_size: 128}   # the prompts enter the model at 64 px
+# No SD weights here: the VAE is first trained on the world's training images as SD's was
+# (experiments/vae_pretrain.h), then frozen. With a random frozen VAE the latents that both
+# descriptors live in retrieved worse than raw pixels, and the trained model stayed at chance.
+vae_pretrain:
+  steps: 200
+  batch_size: 16
+# Nor ImageNet weights: the ResNet-18 first learns that VAE's latent of the training satellites
+# and prompts (experiments/vae_pretrain.h), then trains on with the method.
+prompt_encoder_pretrain:
+  steps: 300

@@ -216,6 +216,40 @@ TEST(Transforms, ImageAndPriorsStayAligned) {
   }
 }
 
+// With prompt_follows_satellite a training pair's prompt turns with its satellite: a prompt that
+// is the satellite image itself comes out equal to it under every flip and rotation.
+TEST(Transforms, PromptFollowsItsSatellite) {
+  test::TempDir d;
+  const fs::path r(d.path());
+  cv::Mat img(32, 32, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::rectangle(img, cv::Rect(3, 5, 4, 7), cv::Scalar(255, 255, 255), cv::FILLED);
+  write_image((r / "sat.png").string(), img);
+  DroneItem drone;
+  drone.image = (r / "sat.png").string();
+  drone.prompt = (r / "sat.png").string();
+  SatelliteItem sat;
+  sat.image = (r / "sat.png").string();
+  TransformOptions t;
+  for (ViewTransformOptions* v : {&t.drone, &t.satellite, &t.prompt}) {
+    v->size = 32;
+    v->interpolation = Interp::Nearest;
+  }
+  t.satellite.hflip = 0.5;
+  t.satellite.rot90 = 0.75;
+  auto differing = [&](bool follows) {
+    t.prompt_follows_satellite = follows;
+    SampleReader reader(t, BadSamplePolicy::Error, nullptr, true);
+    int n = 0;
+    for (uint64_t seed = 0; seed < 24; ++seed) {
+      const TrainSample s = *reader.pair(drone, sat, seed, true);
+      n += torch::equal(s.drone.prompt, s.satellite.image) ? 0 : 1;
+    }
+    return n;
+  };
+  EXPECT_EQ(differing(true), 0);
+  EXPECT_GT(differing(false), 10);  // the satellite really turned, and the prompt did not
+}
+
 TEST(BatchLoader, SameBatchesForAnyWorkerCountAndExactResume) {
   auto make = [](const std::vector<size_t>& idx, int64_t epoch) {
     std::vector<int64_t> out;

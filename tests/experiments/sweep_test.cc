@@ -28,7 +28,10 @@ using test::run_dul;
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // The demo's training config on the tiny synthetic world, a few steps.
-const char* kQuick = "overrides: [train.max_steps=2, train.epochs=1, 'train.loader.batch_size=4', 'hooks=[lr_schedule, checkpoint]']\n";
+const char* kQuick =
+    "overrides: [train.max_steps=2, train.epochs=1, 'train.loader.batch_size=4', 'hooks=[lr_schedule, checkpoint]', "
+    "vae_pretrain.steps=2, vae_pretrain.batch_size=2, vae_pretrain.scale_samples=4, prompt_encoder_pretrain.steps=2, "
+    "prompt_encoder_pretrain.batch_size=2]\n";
 
 TEST(Sweep, TrainsEachVariantTabulatesAndSkipsFinishedOnes) {
   test::TempDir d;
@@ -57,6 +60,11 @@ TEST(Sweep, TrainsEachVariantTabulatesAndSkipsFinishedOnes) {
   for (const auto& e : fs::directory_iterator(out + "/data"))
     if (e.path().filename().string().rfind("prompts-", 0) == 0) ++prompt_dirs;
   EXPECT_EQ(prompt_dirs, 2);
+  // One VAE stand-in, shared by the variants.
+  int vae_dirs = 0;
+  for (const auto& e : fs::directory_iterator(out + "/data"))
+    if (e.path().filename().string().rfind("vae-", 0) == 0 && fs::exists(e.path() / "vae.safetensors")) ++vae_dirs;
+  EXPECT_EQ(vae_dirs, 1);
   // The metrics of a variant are those of its checkpoint.
   const auto j = nlohmann::json::parse(test::read_text(out + "/variants/full/metrics.json"));
   auto e = run_dul({"eval", "--checkpoint", j["run"].get<std::string>(), "--no-report", "--json", d.file("e.json")});
@@ -88,8 +96,12 @@ TEST(Sweep, BadFilesAreErrorsNamingFileAndKey) {
 
 TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   test::TempDir d;
-  auto r = run_dul({"demo", "--out", d.file("demo"), "--synth", "builtin:configs/synth/tiny.yaml", "train.max_steps=3",
-                    "train.loader.batch_size=4"});
+  const std::vector<std::string> quick = {"train.max_steps=3", "train.loader.batch_size=4", "vae_pretrain.steps=3",
+                                          "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=4",
+                                          "prompt_encoder_pretrain.steps=2", "prompt_encoder_pretrain.batch_size=2"};
+  std::vector<std::string> args = {"demo", "--out", d.file("demo"), "--synth", "builtin:configs/synth/tiny.yaml"};
+  args.insert(args.end(), quick.begin(), quick.end());
+  auto r = run_dul(args);
   // 0 when the model beats every baseline, 3 when not: three steps decide nothing here.
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
   for (const char* m : {"| dul (trained, tiny) |", "| untrained model |", "| VAE latents of the UAV image |", "| raw-pixel cosine |"})
@@ -102,12 +114,19 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   EXPECT_EQ(j["methods"].size(), 4u);
   EXPECT_EQ(j["beats_baselines"].get<bool>(), r.exit_code == 0);
   EXPECT_TRUE(fs::exists(d.file("demo/report/report.html")));
-  // A rerun keeps the world, the priors, the prompts and the finished run.
-  auto again = run_dul({"demo", "--out", d.file("demo"), "--synth", "builtin:configs/synth/tiny.yaml", "train.max_steps=3",
-                        "train.loader.batch_size=4"});
+  // The VAE stand-in was trained first, and the run's config points at it.
+  EXPECT_TRUE(contains(r.err, "vae pre-training: 3 steps")) << r.err;
+  const std::string run_config = test::read_text(j["run"].get<std::string>() + "/config.yaml");
+  EXPECT_TRUE(contains(run_config, d.file("demo/vae/vae.safetensors"))) << run_config;
+  EXPECT_TRUE(contains(run_config, d.file("demo/prompt_encoder/prompt_encoder.safetensors"))) << run_config;
+  // A rerun keeps the world, the priors, the prompts, the VAE and the finished run.
+  auto again = run_dul(args);
   EXPECT_EQ(again.exit_code, r.exit_code) << again.err;
   EXPECT_TRUE(contains(again.err, "exists, kept")) << again.err;
   EXPECT_TRUE(contains(again.err, "already done")) << again.err;
+  EXPECT_TRUE(contains(again.err, "the pre-trained stand-in")) << again.err;
+  EXPECT_FALSE(contains(again.err, "vae pre-training:")) << again.err;
+  EXPECT_FALSE(contains(again.err, "prompt encoder pre-training:")) << again.err;
 }
 
 // One token tensor per place: the ablation trains and evaluates on them; a missing place is

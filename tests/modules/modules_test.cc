@@ -51,7 +51,8 @@ TEST(Model, GradientsReachOnlyTheTrainableParameters) {
   int64_t trainable = 0, with_grad = 0;
   for (const auto& p : m->named_parameters()) {
     const bool lora = p.key().find(".lora_") != std::string::npos;
-    const bool expect_train = lora || p.key().rfind("projector.", 0) == 0 || p.key().rfind("cond_encoder.", 0) == 0 ||
+    const bool expect_train = lora || p.key().rfind("controlnet.controlnet_cond_embedding.", 0) == 0 ||
+                              p.key().rfind("projector.", 0) == 0 || p.key().rfind("cond_encoder.", 0) == 0 ||
                               p.key().rfind("latent_head.", 0) == 0 || p.key().rfind("pixel_decoder.", 0) == 0;
     EXPECT_EQ(p.value().requires_grad(), expect_train) << p.key();
     if (!p.value().requires_grad()) {
@@ -67,6 +68,38 @@ TEST(Model, GradientsReachOnlyTheTrainableParameters) {
   int64_t grouped = 0;
   for (const auto& g : m->param_groups()) grouped += static_cast<int64_t>(g.params.size());
   EXPECT_EQ(grouped, trainable);
+}
+
+// The condition embedding's last conv starts at zero; frozen (as it was once) it kept the priors
+// out of the network for good and g_theta never trained. One step opens it.
+TEST(Model, PriorsReachTheControlNetAfterOneStep) {
+  auto m = tiny_model();
+  const Batch x = tiny_batch();
+  auto step = [&] {
+    m->zero_grad();
+    const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, {1, 2});
+    o.pred_latent.pow(2).mean().backward();
+  };
+  auto cond_encoder_grad = [&] {
+    double g = 0;
+    for (const auto& p : m->cond_encoder->parameters()) g += p.grad().defined() ? p.grad().abs().sum().item<double>() : 0.0;
+    return g;
+  };
+  step();
+  EXPECT_EQ(cond_encoder_grad(), 0.0);  // blocked by the zero conv on the first step, as in diffusers
+  {
+    torch::NoGradGuard ng;
+    for (const auto& g : m->param_groups())
+      for (auto p : g.params)
+        if (p.grad().defined()) p.sub_(p.grad(), 0.5);
+  }
+  step();
+  EXPECT_GT(cond_encoder_grad(), 0.0);
+  torch::NoGradGuard ng;
+  const auto with = m->predict_latent(x.uav, x.prompt, x.priors, x.mask);
+  const auto without = m->predict_latent(x.uav, x.prompt, torch::zeros_like(x.priors), x.mask);
+  // Exactly equal while the zero conv blocks the condition; any difference shows it passes now.
+  EXPECT_FALSE(torch::equal(with, without));
 }
 
 TEST(Model, ParameterReportPerComponent) {

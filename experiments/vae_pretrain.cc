@@ -1,0 +1,288 @@
+#include "experiments/vae_pretrain.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "core/runtime.h"
+#include "core/image_io.h"
+#include "core/tensor_io.h"
+#include "datasets/cross_view_dataset.h"
+#include "datasets/sample_reader.h"
+#include "datasets/transforms.h"
+#include "experiments/inference.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+
+namespace {
+
+// One training image: a drone or a satellite view of a training place, augmented as training does.
+struct ImageSource {
+  const DroneItem* drone = nullptr;
+  const SatelliteItem* satellite = nullptr;
+};
+
+torch::Tensor read_view(const SampleReader& reader, const ImageSource& s, uint64_t seed) {
+  if (s.drone) {
+    auto d = reader.drone(*s.drone, seed, true);
+    return d ? d->image : torch::Tensor();
+  }
+  auto v = reader.satellite(*s.satellite, seed, true);
+  return v ? v->image : torch::Tensor();
+}
+
+torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSource>& pool, Rng& rng, int64_t n,
+                         int64_t size) {
+  std::vector<torch::Tensor> xs;
+  while (static_cast<int64_t>(xs.size()) < n) {
+    const auto& s = pool[static_cast<size_t>(rng.next() % pool.size())];
+    torch::Tensor x = read_view(reader, s, rng.next());
+    if (!x.defined()) continue;  // skipped as on_bad_sample says (and counted there)
+    // Drone and satellite views may differ in size: the VAE sees both at the satellite size.
+    if (x.size(1) != size || x.size(2) != size)
+      x = torch::nn::functional::interpolate(
+              x.unsqueeze(0),
+              torch::nn::functional::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false))
+              .squeeze(0);
+    xs.push_back(x);
+  }
+  return torch::stack(xs);
+}
+
+}  // namespace
+
+VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOptions& o, const std::string& out_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  VaePretrainResult res;
+  res.weights = (fs::path(out_dir) / "vae.safetensors").string();
+  const std::string info = (fs::path(out_dir) / "vae.json").string();
+  const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"kl_weight", o.kl_weight},
+                                    {"seed", cfg.run.seed}};
+  nlohmann::json j;
+  if (fs::exists(res.weights) && fs::exists(info)) {
+    std::ifstream in(info);
+    j = nlohmann::json::parse(in, nullptr, false);
+  }
+  if (!j.is_discarded() && j.is_object() && j.value("settings", nlohmann::json()) == settings) {
+    res.scaling_factor = j.at("scaling_factor").get<double>();
+    res.l1_first = j.value("l1_first", 0.0);
+    res.l1_last = j.value("l1_last", 0.0);
+    res.reused = true;
+    return res;
+  }
+  if (o.steps < 1 || o.batch_size < 1) throw Error("vae pre-training: steps and batch_size must be >= 1");
+  fs::create_directories(out_dir);
+
+  BuildContext ctx;
+  auto data = build_component<DatasetFamily>(cfg.data, ctx);
+  std::vector<ImageSource> pool;
+  for (const auto& d : data->train_drone()) pool.push_back({&d, nullptr});
+  for (const auto& s : data->train_satellite()) pool.push_back({nullptr, &s});
+  if (pool.empty()) throw Error("vae pre-training: the dataset at " + data->options().root + " has no training images");
+  const SampleReader reader(data->options().transform, data->options().on_bad_sample, &data->bad_samples(), false);
+  const int64_t size = data->options().transform.satellite.size;
+
+  const c10::Device device = resolve_device(cfg.run.device);
+  DiffusionUavLoc model = build_model(cfg, device);
+  Vae vae = model->vae;
+  for (auto& p : vae->parameters()) p.set_requires_grad(true);
+  torch::optim::Adam opt(vae->parameters(), torch::optim::AdamOptions(o.lr));
+  Rng rng(derive_seed(static_cast<uint64_t>(cfg.run.seed), 0x7661652d70726574ULL /* "vae-pret" */, 0));
+  auto gen = at::detail::createCPUGenerator(static_cast<uint64_t>(cfg.run.seed) + 17);
+
+  std::vector<double> l1s;
+  {
+    Progress bar("vae pre-training", o.steps);
+    for (int64_t step = 0; step < o.steps; ++step) {
+      // Cosine decay after a short warm-up.
+      const double warm = std::min(1.0, static_cast<double>(step + 1) / 20.0);
+      const double lr = o.lr * warm * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(o.steps)));
+      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      const torch::Tensor x = read_batch(reader, pool, rng, o.batch_size, size).to(device);
+      const Posterior post = vae->encode(x);
+      const torch::Tensor eps = at::randn(post.mean.sizes(), gen, post.mean.options().device(torch::kCPU)).to(device);
+      const torch::Tensor z = post.mean + torch::exp(0.5 * post.logvar) * eps;
+      const torch::Tensor l1 = (vae->decode(z) - x).abs().mean();
+      const torch::Tensor kl = 0.5 * (post.mean.pow(2) + post.logvar.exp() - 1 - post.logvar).mean();
+      const torch::Tensor loss = l1 + o.kl_weight * kl;
+      opt.zero_grad();
+      loss.backward();
+      opt.step();
+      l1s.push_back(l1.item<double>());
+      bar.set_values({{"l1", l1s.back()}, {"kl", kl.item<double>()}});
+      bar.advance();
+    }
+  }
+  const size_t tenth = std::max<size_t>(1, l1s.size() / 10);
+  for (size_t i = 0; i < tenth; ++i) {
+    res.l1_first += l1s[i] / static_cast<double>(tenth);
+    res.l1_last += l1s[l1s.size() - 1 - i] / static_cast<double>(tenth);
+  }
+
+  // The scaling factor, as SD's 0.18215 was found: unit variance of the scaled latents.
+  {
+    torch::NoGradGuard ng;
+    std::vector<torch::Tensor> means;
+    for (int64_t n = 0; n < o.scale_samples; n += o.batch_size)
+      means.push_back(vae->encode(read_batch(reader, pool, rng, std::min(o.batch_size, o.scale_samples - n), size).to(device)).mean);
+    res.scaling_factor = 1.0 / torch::cat(means).std().item<double>();
+  }
+  for (auto& p : vae->parameters()) p.set_requires_grad(false);
+
+  NamedTensors tensors;
+  for (const auto& p : vae->named_parameters()) tensors.emplace_back(p.key(), p.value().detach());
+  for (const auto& b : vae->named_buffers()) tensors.emplace_back(b.key(), b.value());
+  save_safetensors(res.weights, tensors, {{"producer", "dul vae pre-training"}});
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j = {{"scaling_factor", res.scaling_factor}, {"l1_first", res.l1_first}, {"l1_last", res.l1_last},
+       {"settings", settings},  {"seconds", res.seconds}};
+  write_file_atomic(info, j.dump(2) + "\n");  // written last: its presence marks a finished file
+  spdlog::info("vae pre-training: {} steps in {:.0f} s, L1 {:.4f} -> {:.4f}, scaling factor {:.4f}", o.steps, res.seconds,
+               res.l1_first, res.l1_last, res.scaling_factor);
+  return res;
+}
+
+namespace {
+
+// The eight flips and rotations of a batch [B, C, H, W], one per sample, drawn from `rng`.
+torch::Tensor dihedral(const torch::Tensor& x, Rng& rng) {
+  std::vector<torch::Tensor> out;
+  for (int64_t i = 0; i < x.size(0); ++i) {
+    const uint64_t k = rng.next() % 8;
+    torch::Tensor t = torch::rot90(x[i], static_cast<int64_t>(k % 4), {1, 2});
+    out.push_back(k >= 4 ? t.flip({2}) : t);
+  }
+  return torch::stack(out);
+}
+
+torch::Tensor resized(const torch::Tensor& x, int64_t size) {
+  if (x.size(2) == size && x.size(3) == size) return x;
+  namespace F = torch::nn::functional;
+  return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false));
+}
+
+}  // namespace
+
+PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg, const PromptEncoderPretrainOptions& o,
+                                                    const std::string& out_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PromptEncoderPretrainResult res;
+  res.weights = (fs::path(out_dir) / "prompt_encoder.safetensors").string();
+  const std::string info = (fs::path(out_dir) / "prompt_encoder.json").string();
+  const ConfigNode* vae_weights = cfg.model.vae.options.find("weights");
+  const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"seed", cfg.run.seed},
+                                   {"vae", vae_weights ? vae_weights->text() : ""}};
+  nlohmann::json j;
+  if (fs::exists(res.weights) && fs::exists(info)) {
+    std::ifstream in(info);
+    j = nlohmann::json::parse(in, nullptr, false);
+  }
+  if (!j.is_discarded() && j.is_object() && j.value("settings", nlohmann::json()) == settings) {
+    res.mse_first = j.value("mse_first", 0.0);
+    res.mse_last = j.value("mse_last", 0.0);
+    res.reused = true;
+    return res;
+  }
+  if (o.steps < 1) throw Error("prompt encoder pre-training: steps must be >= 1");
+  fs::create_directories(out_dir);
+
+  // The training places' satellites and prompts, read once (synthetic worlds are small).
+  BuildContext ctx;
+  auto data = build_component<DatasetFamily>(cfg.data, ctx);
+  const TransformOptions& tr = data->options().transform;
+  const SampleReader reader(tr, data->options().on_bad_sample, &data->bad_samples(), false);
+  std::vector<torch::Tensor> images;
+  for (const auto& sat : data->train_satellite())
+    if (auto v = reader.satellite(sat, 0, false)) images.push_back(resized(v->image.unsqueeze(0), tr.prompt.size).squeeze(0));
+  std::set<std::string> prompts;
+  for (const auto& d : data->train_drone())
+    if (!d.prompt.empty()) prompts.insert(d.prompt);
+  for (const auto& p : prompts) {
+    cv::Mat m = read_image(p, cv::IMREAD_COLOR);
+    cv::resize(m, m, cv::Size(tr.prompt.size, tr.prompt.size), 0, 0, cv_interp(tr.prompt.interpolation));
+    images.push_back(image_to_tensor(m, tr.prompt));
+  }
+  if (images.empty()) throw Error("prompt encoder pre-training: the dataset at " + data->options().root + " has no training images");
+  const torch::Tensor pool = torch::stack(images);
+
+  const c10::Device device = resolve_device(cfg.run.device);
+  DiffusionUavLoc model = build_model(cfg, device);
+  ResNet18 enc = model->prompt_encoder;
+  if (enc.is_empty()) throw Error("prompt encoder pre-training: the model has no prompt encoder (text-prompt ablation?)");
+  Vae vae = model->vae;
+  const double sf = vae->config().scaling_factor;
+  const int64_t feat_res = tr.prompt.size / 32, lat_res = tr.satellite.size / vae->config().downscale();
+  if (feat_res < 1 || lat_res % feat_res != 0)
+    throw Error(fmt::format("prompt encoder pre-training: a {} px prompt gives a {}x{} feature map, which does not divide the "
+                            "{}x{} latent of a {} px satellite",
+                            tr.prompt.size, feat_res, feat_res, lat_res, lat_res, tr.satellite.size));
+  const int64_t up = lat_res / feat_res, lc = vae->config().latent_channels;
+  torch::nn::Conv2d head(torch::nn::Conv2dOptions(enc->feature_dim(), lc * up * up, 1));
+  head->to(device);
+  for (auto& p : enc->parameters()) p.set_requires_grad(true);
+  enc->frozen = false;
+  enc->train(true);
+  std::vector<torch::Tensor> params = enc->parameters();
+  for (auto& p : head->parameters()) params.push_back(p);
+  torch::optim::Adam opt(params, torch::optim::AdamOptions(o.lr));
+  Rng rng(derive_seed(static_cast<uint64_t>(cfg.run.seed), 0x70726f6d70742d70ULL /* "prompt-p" */, 0));
+
+  std::vector<double> mses;
+  {
+    Progress bar("prompt encoder pre-training", o.steps);
+    for (int64_t step = 0; step < o.steps; ++step) {
+      const double warm = std::min(1.0, static_cast<double>(step + 1) / 20.0);
+      const double lr = o.lr * warm * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(o.steps)));
+      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      std::vector<int64_t> idx;
+      for (int64_t i = 0; i < o.batch_size; ++i) idx.push_back(static_cast<int64_t>(rng.next() % static_cast<uint64_t>(pool.size(0))));
+      const torch::Tensor x = dihedral(pool.index_select(0, torch::tensor(idx)), rng).to(device);
+      torch::Tensor target;
+      {
+        torch::NoGradGuard ng;
+        target = vae->encode(resized(x, tr.satellite.size)).mean * sf;
+      }
+      const torch::Tensor pred = torch::pixel_shuffle(head(enc->forward(x).spatial), up);
+      const torch::Tensor mse = (pred - target).pow(2).mean();
+      opt.zero_grad();
+      mse.backward();
+      opt.step();
+      mses.push_back(mse.item<double>());
+      bar.set_values({{"mse", mses.back()}});
+      bar.advance();
+    }
+  }
+  const size_t tenth = std::max<size_t>(1, mses.size() / 10);
+  for (size_t i = 0; i < tenth; ++i) {
+    res.mse_first += mses[i] / static_cast<double>(tenth);
+    res.mse_last += mses[mses.size() - 1 - i] / static_cast<double>(tenth);
+  }
+  enc->train(false);
+  NamedTensors tensors;
+  for (const auto& p : enc->named_parameters()) tensors.emplace_back(p.key(), p.value().detach());
+  for (const auto& b : enc->named_buffers()) tensors.emplace_back(b.key(), b.value());
+  save_safetensors(res.weights, tensors, {{"producer", "dul prompt encoder pre-training"}});
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last}, {"settings", settings}, {"seconds", res.seconds}};
+  write_file_atomic(info, j.dump(2) + "\n");
+  spdlog::info("prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}", o.steps, res.seconds,
+               res.mse_first, res.mse_last);
+  return res;
+}
+
+}  // namespace dul

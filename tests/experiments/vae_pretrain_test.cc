@@ -1,0 +1,79 @@
+// The VAE stand-in: it learns to reconstruct the training images, writes a file the model loads
+// as model.vae.weights with its own scaling factor, and is reused or retrained by its settings.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include "core/tensor_io.h"
+#include "experiments/inference.h"
+#include "experiments/synthetic_data.h"
+#include "experiments/vae_pretrain.h"
+#include "tests/experiments/train_fixture.h"
+#include "tests/test_util.h"
+
+namespace dul {
+namespace {
+
+ExperimentConfig config(const test::TempDir& d, const std::vector<std::string>& overrides) {
+  test::write_text(d.file("t.yaml"), test::tiny_train_config(d.file("runs")));
+  return resolve_experiment(d.file("t.yaml"), overrides).config;
+}
+
+TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
+  test::TempDir d;
+  const std::vector<std::string> on = {"vae_pretrain.steps=40", "vae_pretrain.batch_size=8", "vae_pretrain.scale_samples=16"};
+  const ExperimentConfig cfg = config(d, on);
+  const VaePretrainResult r = pretrain_vae(cfg, cfg.vae_pretrain, d.file("vae"));
+  EXPECT_FALSE(r.reused);
+  EXPECT_LT(r.l1_last, 0.8 * r.l1_first);
+  EXPECT_GT(r.scaling_factor, 0.0);
+
+  // The overrides point a config at it; the built model carries exactly its tensors.
+  const std::vector<std::string> ov = synthetic_vae_overrides(cfg, d.file("vae"));
+  ASSERT_EQ(ov.size(), 2u);
+  EXPECT_EQ(ov[0], "model.vae.weights=" + r.weights);
+  std::vector<std::string> with_ov = on;
+  with_ov.insert(with_ov.end(), ov.begin(), ov.end());
+  const ExperimentConfig with = config(d, with_ov);
+  DiffusionUavLoc m = build_model(with, torch::kCPU);
+  EXPECT_NEAR(m->vae->config().scaling_factor, r.scaling_factor, 1e-5 * r.scaling_factor);
+  for (const auto& [name, t] : load_safetensors(r.weights))
+    EXPECT_TRUE(torch::equal(m->vae->named_parameters(true).contains(name) ? m->vae->named_parameters(true)[name]
+                                                                            : m->vae->named_buffers(true)[name],
+                             t))
+        << name;
+
+  // Same settings: reused. Other settings: trained again.
+  EXPECT_TRUE(pretrain_vae(cfg, cfg.vae_pretrain, d.file("vae")).reused);
+  const ExperimentConfig other = config(d, {"vae_pretrain.steps=2", "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=2"});
+  EXPECT_FALSE(pretrain_vae(other, other.vae_pretrain, d.file("vae")).reused);
+  // Off, or VAE weights of the config's own: no stand-in.
+  EXPECT_TRUE(synthetic_vae_overrides(config(d, {}), d.file("vae")).empty());
+  EXPECT_TRUE(synthetic_vae_overrides(with, d.file("vae")).empty());
+}
+
+// The prompt encoder's stand-in learns the VAE's latent of its input, and the model loads it.
+TEST(PromptEncoderPretrain, LearnsTheLatentOfItsInputAndTheModelLoadsIt) {
+  test::TempDir d;
+  std::vector<std::string> ov = {"vae_pretrain.steps=10", "vae_pretrain.batch_size=4", "vae_pretrain.scale_samples=8"};
+  const std::vector<std::string> vae = synthetic_vae_overrides(config(d, ov), d.file("vae"));
+  ov.insert(ov.end(), vae.begin(), vae.end());
+  ov.insert(ov.end(), {"prompt_encoder_pretrain.steps=60", "prompt_encoder_pretrain.batch_size=8"});
+  const ExperimentConfig cfg = config(d, ov);
+  const PromptEncoderPretrainResult r = pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, d.file("enc"));
+  EXPECT_FALSE(r.reused);
+  EXPECT_LT(r.mse_last, 0.7 * r.mse_first);
+  const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(cfg, d.file("enc"));
+  ASSERT_EQ(enc, std::vector<std::string>{"model.prompt_encoder.weights=" + r.weights});
+  ov.insert(ov.end(), enc.begin(), enc.end());
+  DiffusionUavLoc m = build_model(config(d, ov), torch::kCPU);
+  for (const auto& [name, t] : load_safetensors(r.weights)) {
+    const auto params = m->prompt_encoder->named_parameters(true);
+    const auto buffers = m->prompt_encoder->named_buffers(true);
+    EXPECT_TRUE(torch::equal(params.contains(name) ? params[name] : buffers[name], t)) << name;
+  }
+  EXPECT_TRUE(pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, d.file("enc")).reused);
+}
+
+}  // namespace
+}  // namespace dul
