@@ -59,9 +59,10 @@ DemoOutcome run_demo(const DemoOptions& o) {
   auto t = Clock::now();
   const std::vector<std::string> vae = synthetic_vae_overrides(data_rc.config, (out / "vae").string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), vae.begin(), vae.end());
-  // ... and for the prompt encoder's ImageNet weights (it learns from that VAE).
+  // ... and for the prompt encoder's ImageNet weights (it learns from that VAE and the prompts).
   const std::vector<std::string> enc =
-      synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config, (out / "prompt_encoder").string());
+      synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config,
+                                         (out / (o.colmap ? "prompt_encoder_colmap" : "prompt_encoder")).string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
   const double t_vae = since(t);
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -46,6 +47,60 @@ torch::Tensor read_view(const SampleReader& reader, const ImageSource& s, uint64
   return v ? v->image : torch::Tensor();
 }
 
+// [B, C, H, W] resized (bilinear) to size x size.
+torch::Tensor resized(const torch::Tensor& x, int64_t size) {
+  if (x.size(2) == size && x.size(3) == size) return x;
+  namespace F = torch::nn::functional;
+  return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false));
+}
+
+// The sidecar of a finished file trained with `settings`, or null (absent, unreadable, or made
+// with other settings: then it is trained again).
+nlohmann::json finished(const std::string& weights, const std::string& info, const nlohmann::json& settings) {
+  if (!fs::exists(weights) || !fs::exists(info)) return nullptr;
+  std::ifstream in(info);
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("settings", nlohmann::json()) != settings) return nullptr;
+  return j;
+}
+
+// Cosine decay after a 20-step warm-up, set on every group of `opt`.
+void set_lr(torch::optim::Adam& opt, double base, int64_t step, int64_t steps) {
+  const double warm = std::min(1.0, static_cast<double>(step + 1) / 20.0);
+  const double lr = base * warm * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(steps)));
+  for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+}
+
+// Means of the first and the last tenth of a loss curve.
+std::pair<double, double> ends(const std::vector<double>& v) {
+  const size_t n = std::max<size_t>(1, v.size() / 10);
+  double first = 0, last = 0;
+  for (size_t i = 0; i < n; ++i) {
+    first += v[i] / static_cast<double>(n);
+    last += v[v.size() - 1 - i] / static_cast<double>(n);
+  }
+  return {first, last};
+}
+
+// Every parameter and buffer of `m` under its own name (what load_weights reads back).
+void save_module(torch::nn::Module& m, const std::string& path, const std::string& producer) {
+  NamedTensors tensors;
+  for (const auto& p : m.named_parameters()) tensors.emplace_back(p.key(), p.value().detach());
+  for (const auto& b : m.named_buffers()) tensors.emplace_back(b.key(), b.value());
+  save_safetensors(path, tensors, {{"producer", producer}});
+}
+
+// The eight flips and rotations of a batch [B, C, H, W], one per sample, drawn from `rng`.
+torch::Tensor dihedral(const torch::Tensor& x, Rng& rng) {
+  std::vector<torch::Tensor> out;
+  for (int64_t i = 0; i < x.size(0); ++i) {
+    const uint64_t k = rng.next() % 8;
+    torch::Tensor t = torch::rot90(x[i], static_cast<int64_t>(k % 4), {1, 2});
+    out.push_back(k >= 4 ? t.flip({2}) : t);
+  }
+  return torch::stack(out);
+}
+
 torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSource>& pool, Rng& rng, int64_t n,
                          int64_t size) {
   std::vector<torch::Tensor> xs;
@@ -54,12 +109,7 @@ torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSour
     torch::Tensor x = read_view(reader, s, rng.next());
     if (!x.defined()) continue;  // skipped as on_bad_sample says (and counted there)
     // Drone and satellite views may differ in size: the VAE sees both at the satellite size.
-    if (x.size(1) != size || x.size(2) != size)
-      x = torch::nn::functional::interpolate(
-              x.unsqueeze(0),
-              torch::nn::functional::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false))
-              .squeeze(0);
-    xs.push_back(x);
+    xs.push_back(resized(x.unsqueeze(0), size).squeeze(0));
   }
   return torch::stack(xs);
 }
@@ -73,12 +123,7 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   const std::string info = (fs::path(out_dir) / "vae.json").string();
   const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"kl_weight", o.kl_weight},
                                     {"seed", cfg.run.seed}};
-  nlohmann::json j;
-  if (fs::exists(res.weights) && fs::exists(info)) {
-    std::ifstream in(info);
-    j = nlohmann::json::parse(in, nullptr, false);
-  }
-  if (!j.is_discarded() && j.is_object() && j.value("settings", nlohmann::json()) == settings) {
+  if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null()) {
     res.scaling_factor = j.at("scaling_factor").get<double>();
     res.l1_first = j.value("l1_first", 0.0);
     res.l1_last = j.value("l1_last", 0.0);
@@ -109,10 +154,7 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   {
     Progress bar("vae pre-training", o.steps);
     for (int64_t step = 0; step < o.steps; ++step) {
-      // Cosine decay after a short warm-up.
-      const double warm = std::min(1.0, static_cast<double>(step + 1) / 20.0);
-      const double lr = o.lr * warm * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(o.steps)));
-      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      set_lr(opt, o.lr, step, o.steps);
       const torch::Tensor x = read_batch(reader, pool, rng, o.batch_size, size).to(device);
       const Posterior post = vae->encode(x);
       const torch::Tensor eps = at::randn(post.mean.sizes(), gen, post.mean.options().device(torch::kCPU)).to(device);
@@ -128,11 +170,7 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
       bar.advance();
     }
   }
-  const size_t tenth = std::max<size_t>(1, l1s.size() / 10);
-  for (size_t i = 0; i < tenth; ++i) {
-    res.l1_first += l1s[i] / static_cast<double>(tenth);
-    res.l1_last += l1s[l1s.size() - 1 - i] / static_cast<double>(tenth);
-  }
+  std::tie(res.l1_first, res.l1_last) = ends(l1s);
 
   // The scaling factor, as SD's 0.18215 was found: unit variance of the scaled latents.
   {
@@ -144,39 +182,15 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   }
   for (auto& p : vae->parameters()) p.set_requires_grad(false);
 
-  NamedTensors tensors;
-  for (const auto& p : vae->named_parameters()) tensors.emplace_back(p.key(), p.value().detach());
-  for (const auto& b : vae->named_buffers()) tensors.emplace_back(b.key(), b.value());
-  save_safetensors(res.weights, tensors, {{"producer", "dul vae pre-training"}});
+  save_module(*vae, res.weights, "dul vae pre-training");
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  j = {{"scaling_factor", res.scaling_factor}, {"l1_first", res.l1_first}, {"l1_last", res.l1_last},
+  const nlohmann::json j = {{"scaling_factor", res.scaling_factor}, {"l1_first", res.l1_first}, {"l1_last", res.l1_last},
        {"settings", settings},  {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");  // written last: its presence marks a finished file
   spdlog::info("vae pre-training: {} steps in {:.0f} s, L1 {:.4f} -> {:.4f}, scaling factor {:.4f}", o.steps, res.seconds,
                res.l1_first, res.l1_last, res.scaling_factor);
   return res;
 }
-
-namespace {
-
-// The eight flips and rotations of a batch [B, C, H, W], one per sample, drawn from `rng`.
-torch::Tensor dihedral(const torch::Tensor& x, Rng& rng) {
-  std::vector<torch::Tensor> out;
-  for (int64_t i = 0; i < x.size(0); ++i) {
-    const uint64_t k = rng.next() % 8;
-    torch::Tensor t = torch::rot90(x[i], static_cast<int64_t>(k % 4), {1, 2});
-    out.push_back(k >= 4 ? t.flip({2}) : t);
-  }
-  return torch::stack(out);
-}
-
-torch::Tensor resized(const torch::Tensor& x, int64_t size) {
-  if (x.size(2) == size && x.size(3) == size) return x;
-  namespace F = torch::nn::functional;
-  return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false));
-}
-
-}  // namespace
 
 PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg, const PromptEncoderPretrainOptions& o,
                                                     const std::string& out_dir) {
@@ -185,14 +199,11 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   res.weights = (fs::path(out_dir) / "prompt_encoder.safetensors").string();
   const std::string info = (fs::path(out_dir) / "prompt_encoder.json").string();
   const ConfigNode* vae_weights = cfg.model.vae.options.find("weights");
+  // It learns from the prompts too: other prompts (dul demo --colmap) train it again.
+  const ConfigNode* prompts_root = cfg.data.options.find("prompts_root");
   const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"seed", cfg.run.seed},
-                                   {"vae", vae_weights ? vae_weights->text() : ""}};
-  nlohmann::json j;
-  if (fs::exists(res.weights) && fs::exists(info)) {
-    std::ifstream in(info);
-    j = nlohmann::json::parse(in, nullptr, false);
-  }
-  if (!j.is_discarded() && j.is_object() && j.value("settings", nlohmann::json()) == settings) {
+                                   {"vae", vae_weights ? vae_weights->text() : ""}, {"prompts", prompts_root ? prompts_root->text() : ""}};
+  if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null()) {
     res.mse_first = j.value("mse_first", 0.0);
     res.mse_last = j.value("mse_last", 0.0);
     res.reused = true;
@@ -246,9 +257,7 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   {
     Progress bar("prompt encoder pre-training", o.steps);
     for (int64_t step = 0; step < o.steps; ++step) {
-      const double warm = std::min(1.0, static_cast<double>(step + 1) / 20.0);
-      const double lr = o.lr * warm * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(o.steps)));
-      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      set_lr(opt, o.lr, step, o.steps);
       std::vector<int64_t> idx;
       for (int64_t i = 0; i < o.batch_size; ++i) idx.push_back(static_cast<int64_t>(rng.next() % static_cast<uint64_t>(pool.size(0))));
       const torch::Tensor x = dihedral(pool.index_select(0, torch::tensor(idx)), rng).to(device);
@@ -267,18 +276,11 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
       bar.advance();
     }
   }
-  const size_t tenth = std::max<size_t>(1, mses.size() / 10);
-  for (size_t i = 0; i < tenth; ++i) {
-    res.mse_first += mses[i] / static_cast<double>(tenth);
-    res.mse_last += mses[mses.size() - 1 - i] / static_cast<double>(tenth);
-  }
+  std::tie(res.mse_first, res.mse_last) = ends(mses);
   enc->train(false);
-  NamedTensors tensors;
-  for (const auto& p : enc->named_parameters()) tensors.emplace_back(p.key(), p.value().detach());
-  for (const auto& b : enc->named_buffers()) tensors.emplace_back(b.key(), b.value());
-  save_safetensors(res.weights, tensors, {{"producer", "dul prompt encoder pre-training"}});
+  save_module(*enc, res.weights, "dul prompt encoder pre-training");
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last}, {"settings", settings}, {"seconds", res.seconds}};
+  const nlohmann::json j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last}, {"settings", settings}, {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");
   spdlog::info("prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}", o.steps, res.seconds,
                res.mse_first, res.mse_last);
