@@ -142,14 +142,13 @@ std::optional<SatelliteSample> SampleReader::satellite(const SatelliteItem& item
 
 std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed, bool train) const {
   const uint64_t sat_seed = derive_seed(seed, 3, 0);
-  std::optional<DroneSample> dr;
+  GeometricDraw turn;
   if (train && t_.prompt_follows_satellite) {
     Rng rng(sat_seed);  // the satellite's own draw, as satellite() makes it below
-    const GeometricDraw turn = draw_transform(t_.satellite, train, rng);
-    dr = guarded(d.image, [&] { return read_drone(d, derive_seed(seed, 2, 0), train, &turn); });
-  } else {
-    dr = drone(d, derive_seed(seed, 2, 0), train);
+    turn = draw_transform(t_.satellite, train, rng);
   }
+  const GeometricDraw* prompt_turn = train && t_.prompt_follows_satellite ? &turn : nullptr;
+  auto dr = guarded(d.image, [&] { return read_drone(d, derive_seed(seed, 2, 0), train, prompt_turn); });
   if (!dr) return std::nullopt;
   auto sa = satellite(s, sat_seed, train);
   if (!sa) return std::nullopt;

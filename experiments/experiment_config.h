@@ -10,7 +10,7 @@
 #include "core/config/fields.h"
 #include "experiments/priors_run.h"
 #include "experiments/train_options.h"
-#include "experiments/vae_pretrain_options.h"
+#include "experiments/stand_in_weights_options.h"
 #include "modules/model.h"
 #include "retrieval/dataset_eval.h"
 

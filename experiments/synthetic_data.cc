@@ -13,7 +13,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "datasets/synthetic/world.h"
-#include "experiments/vae_pretrain.h"
+#include "experiments/stand_in_weights.h"
 
 namespace fs = std::filesystem;
 
@@ -81,7 +81,8 @@ std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, co
   if ((w && !w->text().empty()) || cfg.vae_pretrain.steps == 0) return {};
   const VaePretrainResult r = pretrain_vae(cfg, cfg.vae_pretrain, dir);
   if (r.reused) spdlog::info("vae: the pre-trained stand-in in {} (scaling factor {:.4f})", dir, r.scaling_factor);
-  return {"model.vae.weights=" + r.weights, fmt::format("model.vae.scaling_factor={:.6g}", r.scaling_factor)};
+  // "{}": the shortest form that reads back as the same double.
+  return {"model.vae.weights=" + r.weights, fmt::format("model.vae.scaling_factor={}", r.scaling_factor)};
 }
 
 std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConfig& cfg, const std::string& dir) {

@@ -28,7 +28,7 @@ struct SyntheticDataResult {
 // cfg.render) to cfg.data.prompts_root.
 SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const SyntheticDataOptions& o);
 
-// The VAE stand-in (experiments/vae_pretrain.h) for a config whose model.vae has no weights:
+// The VAE stand-in (experiments/stand_in_weights.h) for a config whose model.vae has no weights:
 // trained once into `dir` (reused after), returned as the overrides that point the config at it.
 // None when the config names VAE weights of its own.
 std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, const std::string& dir);

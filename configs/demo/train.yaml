@@ -44,12 +44,12 @@ hooks:
 render:
   finish: {output_size: 128}   # the prompts enter the model at 64 px
 # No SD weights here: the VAE is first trained on the world's training images as SD's was
-# (experiments/vae_pretrain.h), then frozen. With a random frozen VAE the latents that both
+# (experiments/stand_in_weights.h), then frozen. With a random frozen VAE the latents that both
 # descriptors live in retrieved worse than raw pixels, and the trained model stayed at chance.
 vae_pretrain:
   steps: 200
   batch_size: 16
 # Nor ImageNet weights: the ResNet-18 first learns that VAE's latent of the training satellites
-# and prompts (experiments/vae_pretrain.h), then trains on with the method.
+# and prompts (experiments/stand_in_weights.h), then trains on with the method.
 prompt_encoder_pretrain:
   steps: 300

@@ -7,7 +7,7 @@
 #include "core/tensor_io.h"
 #include "experiments/inference.h"
 #include "experiments/synthetic_data.h"
-#include "experiments/vae_pretrain.h"
+#include "experiments/stand_in_weights.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"
 

@@ -1,6 +1,7 @@
-// Self-supervised pre-training of the VAE on a dataset's own training images: what stands in for
-// Stable Diffusion's pretrained VAE where no weights exist (the demo, the tiny preset).
+// Stand-ins for pretrained weights where none exist (the demo, the tiny preset): the VAE and the
+// prompt encoder pre-trained, self-supervised, on a dataset's own training images.
 //
+// The VAE, in place of Stable Diffusion's.
 // Both descriptors live in the VAE's latent space, and the method relies on that space being an
 // image-like code (SD's VAE is an autoencoder trained on images). A randomly initialised,
 // frozen VAE is a scrambled random feature map instead (its mid-block attention mixes all
@@ -17,7 +18,7 @@
 #include <string>
 
 #include "experiments/experiment_config.h"
-#include "experiments/vae_pretrain_options.h"
+#include "experiments/stand_in_weights_options.h"
 
 namespace dul {
 

@@ -1,5 +1,5 @@
 // The `vae_pretrain:` and `prompt_encoder_pretrain:` sections: the self-supervised stand-ins for
-// pretrained weights of experiments/vae_pretrain.h.
+// pretrained weights of experiments/stand_in_weights.h.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "experiments/vae_pretrain.h"
+#include "experiments/stand_in_weights.h"
 
 #include <chrono>
 #include <filesystem>
@@ -8,7 +8,6 @@
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -223,11 +222,9 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   std::set<std::string> prompts;
   for (const auto& d : data->train_drone())
     if (!d.prompt.empty()) prompts.insert(d.prompt);
-  for (const auto& p : prompts) {
-    cv::Mat m = read_image(p, cv::IMREAD_COLOR);
-    cv::resize(m, m, cv::Size(tr.prompt.size, tr.prompt.size), 0, 0, cv_interp(tr.prompt.interpolation));
-    images.push_back(image_to_tensor(m, tr.prompt));
-  }
+  for (const auto& p : prompts)  // resized as the reader resizes prompts (no augmentation: dihedral() below)
+    images.push_back(image_to_tensor(
+        apply_geometry(read_image(p, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
   if (images.empty()) throw Error("prompt encoder pre-training: the dataset at " + data->options().root + " has no training images");
   const torch::Tensor pool = torch::stack(images);
 
