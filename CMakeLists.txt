@@ -21,6 +21,10 @@ else()
   set(_dul_pch_default OFF)
 endif()
 option(DUL_USE_PCH "Precompile the heavy LibTorch headers" ${_dul_pch_default})
+# Measured on 2 cores (clang, -O3): the executable's 126 compile jobs took 9 min; in batches of
+# 8 about 3 min. Developers editing one file may prefer it off (a batch rebuilds as a whole).
+option(DUL_UNITY_BUILD "Compile the sources in unity batches (faster clean builds)" ON)
+set(DUL_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
 set(DUL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
 
 include(cmake/compiler.cmake)

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 
 extern char** environ;
 
@@ -74,7 +75,7 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const std:
     const pid_t w = ::waitpid(pid, &status, WNOHANG);
     if (w == pid) break;
     if (w < 0 && errno != EINTR) break;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double elapsed = seconds_since(t0);
     if (timeout_s > 0 && elapsed > timeout_s) {
       ::kill(-pid, SIGTERM);
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -85,7 +86,7 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const std:
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds = seconds_since(t0);
   if (!r.timed_out && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   return r;
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/config/fields.h"
+#include "core/stopwatch.h"
 
 namespace dul {
 
@@ -81,7 +82,7 @@ class BatchLoader {
     std::unique_lock<std::mutex> lock(mu_);
     if (next_take_ >= total_) return std::nullopt;
     cv_.wait(lock, [&] { return error_ || ready_.count(next_take_); });
-    wait_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wait_s_ += seconds_since(t0);
     if (error_) std::rethrow_exception(error_);
     Batch b = std::move(ready_.at(next_take_));
     ready_.erase(next_take_);

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/runtime.h"
+#include "core/stopwatch.h"
 #include "datasets/cross_view_dataset.h"
 #include "experiments/experiment_config.h"
 #include "experiments/inference.h"
@@ -25,16 +26,12 @@ namespace dul {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
 double r1(const DatasetEvalResult& r, const std::string& direction) { return r.flat().at(direction + "/R@1"); }
 
 }  // namespace
 
 DemoOutcome run_demo(const DemoOptions& o) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   const fs::path out = fs::absolute(o.out);
   fs::create_directories(out);
   // COLMAP prompts go to a folder of their own: a rerun with --colmap must not reuse (skip as
@@ -56,7 +53,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const SyntheticDataResult sd = prepare_synthetic_data(data_rc.config, so);
 
   // 4. The stand-ins for pretrained weights: SD's VAE (unless the config names VAE weights) ...
-  auto t = Clock::now();
+  auto t = SteadyClock::now();
   const std::vector<std::string> vae = synthetic_vae_overrides(data_rc.config, (out / "vae").string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), vae.begin(), vae.end());
   // ... and for the prompt encoder's ImageNet weights (it learns from that VAE and the prompts).
@@ -64,7 +61,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
       synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config,
                                          (out / (o.colmap ? "prompt_encoder_colmap" : "prompt_encoder")).string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
-  const double t_vae = since(t);
+  const double t_vae = seconds_since(t);
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);
   const ExperimentConfig& cfg = rc.config;
   const RenderDatasetSummary& rs = sd.render;
@@ -73,7 +70,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const double t_world = sd.world_s, t_priors = sd.priors_s, t_render = sd.render_s;
 
   // 5. Training (resumes a run the demo started before).
-  t = Clock::now();
+  t = SteadyClock::now();
   TrainInvocation inv;
   inv.config_path = o.config;
   inv.overrides = overrides;
@@ -81,10 +78,10 @@ DemoOutcome run_demo(const DemoOptions& o) {
   inv.resume = "auto";
   const TrainResult tr = run_training(rc, inv);
   if (!tr.completed) throw Error("demo: training stopped by signal " + std::to_string(tr.signal) + "; run dul demo again to resume");
-  const double t_train = since(t);
+  const double t_train = seconds_since(t);
 
   // 6. Evaluation of the trained model and the baselines, on the same sets with the same code.
-  t = Clock::now();
+  t = SteadyClock::now();
   BuildContext ctx;
   auto data = build_component<DatasetFamily>(cfg.data, ctx);
   const auto& sets = data->eval_sets();
@@ -98,7 +95,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const DatasetEvalResult r_untrained = score_sets(extract_sets(d_untrained, *data, sets, eo), eo);
   const DatasetEvalResult r_vae = score_sets(extract_sets(d_vae, *data, sets, eo), eo);
   const DatasetEvalResult r_pixels = score_sets(extract_sets(d_pixels, *data, sets, eo), eo);
-  const double t_eval = since(t);
+  const double t_eval = seconds_since(t);
 
   DemoOutcome res;
   const std::vector<std::pair<std::string, const DatasetEvalResult*>> baselines = {
@@ -123,7 +120,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   j["run"] = tr.run_dir;
   j["stage1"] = {{"geometry", o.colmap ? "colmap" : "synthetic"}, {"paths", rs.paths}, {"reasons", rs.reasons}};
   j["seconds"] = {{"world", t_world}, {"priors", t_priors}, {"stage1", t_render}, {"pretrain", t_vae},
-                  {"train", t_train}, {"eval", t_eval},     {"total", since(t0)}};
+                  {"train", t_train}, {"eval", t_eval},     {"total", seconds_since(t0)}};
   write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
   const std::string md = "# dul demo\n\n" + res.table + "\n## Stage 1, per place\n\n" + stage1;
   write_file_atomic((out / "results.md").string(), md);
@@ -138,7 +135,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
              res.margin_s2d);
   fmt::print(
       "times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, stand-in weights {:.0f} s, training {:.0f} s, evaluation {:.0f} s; total {:.0f} s\n",
-      t_world, t_priors, t_render, t_vae, t_train, t_eval, since(t0));
+      t_world, t_priors, t_render, t_vae, t_train, t_eval, seconds_since(t0));
   fmt::print("results: {}\nreport:  {}\nrun:     {}\n", (out / "results.md").string(), html, tr.run_dir);
   return res;
 }

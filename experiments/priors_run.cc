@@ -20,6 +20,7 @@
 #include "core/paths.h"
 #include "core/prior_kinds.h"
 #include "core/progress.h"
+#include "core/stopwatch.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/folder_scan.h"
 #include "priors/prior_source.h"
@@ -189,7 +190,7 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
   });
   progress.finish();
   std::sort(sum.errors.begin(), sum.errors.end());
-  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.seconds = seconds_since(t0);
   return sum;
 }
 

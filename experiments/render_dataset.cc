@@ -17,6 +17,7 @@
 #include "core/log.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/stopwatch.h"
 #include "datasets/cross_view_dataset.h"
 #include "geometry/finishing.h"
 #include "geometry/renderer.h"
@@ -172,7 +173,7 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
   });
   progress.finish();
   ds->bad_samples().report("render-dataset");
-  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.seconds = seconds_since(t0);
   return sum;
 }
 

@@ -1,6 +1,5 @@
 #include "experiments/stand_in_weights.h"
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -14,11 +13,12 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/image_io.h"
 #include "core/log.h"
 #include "core/progress.h"
 #include "core/rng.h"
 #include "core/runtime.h"
-#include "core/image_io.h"
+#include "core/stopwatch.h"
 #include "core/tensor_io.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/sample_reader.h"
@@ -89,15 +89,14 @@ void save_module(torch::nn::Module& m, const std::string& path, const std::strin
   save_safetensors(path, tensors, {{"producer", producer}});
 }
 
-// The eight flips and rotations of a batch [B, C, H, W], one per sample, drawn from `rng`.
-torch::Tensor dihedral(const torch::Tensor& x, Rng& rng) {
+// The eight flips and rotations of a batch [B, C, H, W]: [8 B, C, H, W], variant-major.
+torch::Tensor dihedral_variants(const torch::Tensor& x) {
   std::vector<torch::Tensor> out;
-  for (int64_t i = 0; i < x.size(0); ++i) {
-    const uint64_t k = rng.next() % 8;
-    torch::Tensor t = torch::rot90(x[i], static_cast<int64_t>(k % 4), {1, 2});
-    out.push_back(k >= 4 ? t.flip({2}) : t);
+  for (int64_t k = 0; k < 8; ++k) {
+    torch::Tensor t = torch::rot90(x, k % 4, {2, 3});
+    out.push_back(k >= 4 ? t.flip({3}) : t);
   }
-  return torch::stack(out);
+  return torch::cat(out);
 }
 
 torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSource>& pool, Rng& rng, int64_t n,
@@ -116,12 +115,15 @@ torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSour
 }  // namespace
 
 VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOptions& o, const std::string& out_dir) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   VaePretrainResult res;
   res.weights = (fs::path(out_dir) / "vae.safetensors").string();
   const std::string info = (fs::path(out_dir) / "vae.json").string();
+  BuildContext ctx;
+  auto data = build_component<DatasetFamily>(cfg.data, ctx);
+  const int64_t size = data->options().transform.satellite.size;
   const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"kl_weight", o.kl_weight},
-                                    {"seed", cfg.run.seed}};
+                                    {"seed", cfg.run.seed}, {"size", size}};
   if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null()) {
     res.scaling_factor = j.at("scaling_factor").get<double>();
     res.l1_first = j.value("l1_first", 0.0);
@@ -132,14 +134,11 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   if (o.steps < 1 || o.batch_size < 1) throw Error("vae pre-training: steps and batch_size must be >= 1");
   fs::create_directories(out_dir);
 
-  BuildContext ctx;
-  auto data = build_component<DatasetFamily>(cfg.data, ctx);
   std::vector<ImageSource> pool;
   for (const auto& d : data->train_drone()) pool.push_back({&d, nullptr});
   for (const auto& s : data->train_satellite()) pool.push_back({nullptr, &s});
   if (pool.empty()) throw Error("vae pre-training: the dataset at " + data->options().root + " has no training images");
   const SampleReader reader(data->options().transform, data->options().on_bad_sample, &data->bad_samples(), false);
-  const int64_t size = data->options().transform.satellite.size;
 
   const c10::Device device = resolve_device(cfg.run.device);
   DiffusionUavLoc model = build_model(cfg, device);
@@ -182,7 +181,7 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   for (auto& p : vae->parameters()) p.set_requires_grad(false);
 
   save_module(*vae, res.weights, "dul vae pre-training");
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.seconds = seconds_since(t0);
   const nlohmann::json j = {{"scaling_factor", res.scaling_factor}, {"l1_first", res.l1_first}, {"l1_last", res.l1_last},
        {"settings", settings},  {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");  // written last: its presence marks a finished file
@@ -193,15 +192,24 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
 
 PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg, const PromptEncoderPretrainOptions& o,
                                                     const std::string& out_dir) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   PromptEncoderPretrainResult res;
   res.weights = (fs::path(out_dir) / "prompt_encoder.safetensors").string();
   const std::string info = (fs::path(out_dir) / "prompt_encoder.json").string();
   const ConfigNode* vae_weights = cfg.model.vae.options.find("weights");
   // It learns from the prompts too: other prompts (dul demo --colmap) train it again.
   const ConfigNode* prompts_root = cfg.data.options.find("prompts_root");
-  const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"seed", cfg.run.seed},
-                                   {"vae", vae_weights ? vae_weights->text() : ""}, {"prompts", prompts_root ? prompts_root->text() : ""}};
+  BuildContext ctx;
+  auto data = build_component<DatasetFamily>(cfg.data, ctx);
+  const TransformOptions& tr = data->options().transform;
+  const nlohmann::json settings = {{"steps", o.steps},
+                                   {"batch_size", o.batch_size},
+                                   {"lr", o.lr},
+                                   {"seed", cfg.run.seed},
+                                   {"vae", vae_weights ? vae_weights->text() : ""},
+                                   {"prompts", prompts_root ? prompts_root->text() : ""},
+                                   {"prompt_size", tr.prompt.size},
+                                   {"satellite_size", tr.satellite.size}};
   if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null()) {
     res.mse_first = j.value("mse_first", 0.0);
     res.mse_last = j.value("mse_last", 0.0);
@@ -212,9 +220,6 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   fs::create_directories(out_dir);
 
   // The training places' satellites and prompts, read once (synthetic worlds are small).
-  BuildContext ctx;
-  auto data = build_component<DatasetFamily>(cfg.data, ctx);
-  const TransformOptions& tr = data->options().transform;
   const SampleReader reader(tr, data->options().on_bad_sample, &data->bad_samples(), false);
   std::vector<torch::Tensor> images;
   for (const auto& sat : data->train_satellite())
@@ -222,11 +227,13 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   std::set<std::string> prompts;
   for (const auto& d : data->train_drone())
     if (!d.prompt.empty()) prompts.insert(d.prompt);
-  for (const auto& p : prompts)  // resized as the reader resizes prompts (no augmentation: dihedral() below)
+  for (const auto& p : prompts)  // resized as the reader resizes prompts (no augmentation: dihedral_variants() below)
     images.push_back(image_to_tensor(
         apply_geometry(read_image(p, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
   if (images.empty()) throw Error("prompt encoder pre-training: the dataset at " + data->options().root + " has no training images");
-  const torch::Tensor pool = torch::stack(images);
+  // Every image under the eight flips and rotations, and the frozen VAE's latent of each, once:
+  // the targets do not change, and encoding them at every step cost most of its time.
+  const torch::Tensor pool = dihedral_variants(torch::stack(images));
 
   const c10::Device device = resolve_device(cfg.run.device);
   DiffusionUavLoc model = build_model(cfg, device);
@@ -240,6 +247,14 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
                             "{}x{} latent of a {} px satellite",
                             tr.prompt.size, feat_res, feat_res, lat_res, lat_res, tr.satellite.size));
   const int64_t up = lat_res / feat_res, lc = vae->config().latent_channels;
+  torch::Tensor targets;
+  {
+    torch::NoGradGuard ng;
+    std::vector<torch::Tensor> chunks;
+    for (int64_t i = 0; i < pool.size(0); i += 64)
+      chunks.push_back(vae->encode(resized(pool.slice(0, i, std::min(i + 64, pool.size(0))).to(device), tr.satellite.size)).mean * sf);
+    targets = torch::cat(chunks);
+  }
   torch::nn::Conv2d head(torch::nn::Conv2dOptions(enc->feature_dim(), lc * up * up, 1));
   head->to(device);
   for (auto& p : enc->parameters()) p.set_requires_grad(true);
@@ -257,12 +272,9 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
       set_lr(opt, o.lr, step, o.steps);
       std::vector<int64_t> idx;
       for (int64_t i = 0; i < o.batch_size; ++i) idx.push_back(static_cast<int64_t>(rng.next() % static_cast<uint64_t>(pool.size(0))));
-      const torch::Tensor x = dihedral(pool.index_select(0, torch::tensor(idx)), rng).to(device);
-      torch::Tensor target;
-      {
-        torch::NoGradGuard ng;
-        target = vae->encode(resized(x, tr.satellite.size)).mean * sf;
-      }
+      const torch::Tensor sel = torch::tensor(idx);
+      const torch::Tensor x = pool.index_select(0, sel).to(device);
+      const torch::Tensor target = targets.index_select(0, sel.to(device));
       const torch::Tensor pred = torch::pixel_shuffle(head(enc->forward(x).spatial), up);
       const torch::Tensor mse = (pred - target).pow(2).mean();
       opt.zero_grad();
@@ -276,7 +288,7 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   std::tie(res.mse_first, res.mse_last) = ends(mses);
   enc->train(false);
   save_module(*enc, res.weights, "dul prompt encoder pre-training");
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.seconds = seconds_since(t0);
   const nlohmann::json j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last}, {"settings", settings}, {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");
   spdlog::info("prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}", o.steps, res.seconds,

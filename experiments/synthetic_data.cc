@@ -12,6 +12,7 @@
 #include "core/config/loader.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/stopwatch.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/stand_in_weights.h"
 
@@ -20,9 +21,6 @@ namespace fs = std::filesystem;
 namespace dul {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string option(const ComponentConfig& data, const char* key) {
   const ConfigNode* n = data.options.find(key);
@@ -50,21 +48,21 @@ void make_world(const std::string& synth_config, const fs::path& root) {
 
 SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const SyntheticDataOptions& o) {
   SyntheticDataResult r;
-  auto t = Clock::now();
+  auto t = SteadyClock::now();
   make_world(o.synth, option(cfg.data, "root"));
-  r.world_s = since(t);
+  r.world_s = seconds_since(t);
 
   // Priors before stage 1: COLMAP's depth fusion reads the depth priors.
-  t = Clock::now();
+  t = SteadyClock::now();
   PriorsRunOptions po;
   po.out = option(cfg.data, "priors_root");
   po.jobs = o.jobs;
   r.priors = run_priors(dataset_prior_jobs(cfg.data), cfg.priors, po);
   spdlog::info("priors: {}", format_summary(r.priors));
   if (r.priors.failed) throw Error(fmt::format("priors failed for {} images (first: {})", r.priors.failed, r.priors.errors.front()));
-  r.priors_s = since(t);
+  r.priors_s = seconds_since(t);
 
-  t = Clock::now();
+  t = SteadyClock::now();
   RenderDatasetOptions ro;
   ro.out = option(cfg.data, "prompts_root");
   ro.source = o.colmap ? GeometrySource::Colmap : GeometrySource::Synthetic;
@@ -72,7 +70,7 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   r.render = render_dataset(cfg.data, cfg.render, ro);
   spdlog::info("stage 1: {}", format_summary(r.render));
   if (r.render.failed) throw Error(fmt::format("stage 1 failed for {} places (see above)", r.render.failed));
-  r.render_s = since(t);
+  r.render_s = seconds_since(t);
   return r;
 }
 

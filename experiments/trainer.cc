@@ -31,6 +31,7 @@
 #include "core/optim/scheduler.h"
 #include "core/rng.h"
 #include "core/runtime.h"
+#include "core/stopwatch.h"
 #include "core/subprocess.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"
@@ -40,20 +41,17 @@
 #include "datasets/batch_loader.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/sample_reader.h"
+#include "experiments/inference.h"
+#include "experiments/model_host.h"
 #include "losses/loss.h"
 #include "modules/model.h"
 #include "modules/weights.h"
-#include "experiments/inference.h"
-#include "experiments/model_host.h"
 
 namespace fs = std::filesystem;
 
 namespace dul {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::string read_all(const fs::path& p) {
   std::ifstream in(p);
@@ -413,7 +411,7 @@ void Trainer::keep_images(const TrainBatch& b, const TrainOutputs& o) {
 
 StepStats Trainer::train_step(std::vector<TrainBatch>& micro) {
   StepStats st;
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);
   // Every step's randomness from (seed, step), each sample's t and noise from (seed, step, its
   // index): a resumed run, and a run on more ranks, draw the same values.
@@ -488,7 +486,7 @@ StepStats Trainer::train_step(std::vector<TrainBatch>& micro) {
   st.loss = loss_sum;
   for (const auto& [k, v] : term_sum) st.terms.emplace_back(k, v);
   st.lr = optim_->param_groups().empty() ? 0 : optim_->param_groups()[0].options().get_lr();
-  st.compute_s = since(t0);
+  st.compute_s = seconds_since(t0);
   want_images_ = false;
   return st;
 }
@@ -506,7 +504,7 @@ TrainResult Trainer::run() {
       loader_->start_epoch(state_.epoch, state_.batch_in_epoch);
       for (auto& h : hooks_) h->before_epoch(*this);
       while (state_.step < total_steps_) {
-        const auto t_data = Clock::now();
+        const auto t_data = SteadyClock::now();
         std::vector<TrainBatch> micro;
         while (static_cast<int64_t>(micro.size()) < acc) {
           auto b = loader_->next();
@@ -514,7 +512,7 @@ TrainResult Trainer::run() {
           micro.push_back(std::move(*b));
         }
         if (static_cast<int64_t>(micro.size()) < acc) break;  // the epoch's tail cannot fill a step
-        const double data_s = since(t_data);
+        const double data_s = seconds_since(t_data);
         for (auto& h : hooks_) h->before_step(*this);
         StepStats st = train_step(micro);
         st.data_s = data_s;

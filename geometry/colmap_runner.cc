@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/stopwatch.h"
 #include "core/subprocess.h"
 
 namespace fs = std::filesystem;
@@ -49,11 +50,11 @@ bool colmap_has_cuda(const std::string& exe) {
 
 ColmapResult run_colmap(const std::vector<std::string>& images, const std::string& work_dir, const ColmapOptions& o) {
   ColmapResult res;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto done = [&](const std::string& reason) {
     res.reason = reason;
     res.ok = reason.empty();
-    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.seconds = seconds_since(t0);
     return res;
   };
   if (find_executable(o.executable).empty()) return done("colmap executable '" + o.executable + "' not found on PATH");
@@ -100,12 +101,15 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
       !e.empty())
     return done(e);
   // The incremental mapper is randomised (RANSAC): a failed attempt is retried from scratch.
+  // COLMAP discards a model of fewer than Mapper.min_model_size (10) views and then fails, so a
+  // place of 10 views with one unregistered failed at random; our own min_registered decides.
   std::string mapper_error;
   for (int attempt = 0; attempt < std::max(1, o.mapper_attempts); ++attempt) {
     fs::remove_all(work / "sparse");
     fs::create_directories(work / "sparse");
     mapper_error = step("mapper", {"--database_path", db, "--image_path", image_dir.string(), "--output_path",
-                                   (work / "sparse").string(), "--Mapper.num_threads", threads});
+                                   (work / "sparse").string(), "--Mapper.num_threads", threads, "--Mapper.min_model_size",
+                                   std::to_string(o.min_registered)});
     if (mapper_error.empty()) break;
     spdlog::info("{} (attempt {} of {})", mapper_error, attempt + 1, o.mapper_attempts);
   }

@@ -13,6 +13,7 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include "core/error.h"
+#include "geometry/robust_stats.h"
 
 namespace dul {
 
@@ -28,13 +29,6 @@ Eigen::Vector3d centroid(const PointCloud& c) {
   Eigen::Vector3d s(0, 0, 0);
   for (const auto& p : c.xyz) s += Eigen::Vector3d(p[0], p[1], p[2]);
   return s / std::max<size_t>(1, c.size());
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
 }
 
 // Skewness sign of the projections: > 0 when the long tail lies along +axis.

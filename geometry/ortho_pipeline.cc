@@ -15,6 +15,8 @@
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/log.h"
+#include "core/stopwatch.h"
+#include "geometry/robust_stats.h"
 
 namespace fs = std::filesystem;
 
@@ -27,23 +29,6 @@ const EnumTable<CenterMode>& enum_table(CenterMode) {
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
 
 // Harmonisation references are loaded once per path (a folder of satellites is costly to scan).
 const ColorStats& reference_stats(const std::string& path) {
@@ -197,7 +182,7 @@ namespace {
 // The fallback; `known` poses (when given) supply each view's pitch, altitude and yaw.
 RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, const FinishOptions& fin,
                               const std::string& reason, const colmap::Model* known) {
-  const auto t0 = Clock::now();
+  const auto t0 = SteadyClock::now();
   if (in.images.empty()) throw Error("render: no images");
   std::map<std::string, std::pair<const colmap::Camera*, const colmap::Image*>> poses;
   if (known)
@@ -225,7 +210,7 @@ RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, 
   res.image = finish(o.image, o.holes, fin, s);
   res.debug["rectified"] = o.image;
   res.debug["holes"] = o.holes;
-  s["timings_s"] = {{"total", since(t0)}};
+  s["timings_s"] = {{"total", seconds_since(t0)}};
   return res;
 }
 
@@ -237,7 +222,7 @@ RenderResult render_perspective(const RenderInput& in, const FallbackOptions& fb
 }
 
 RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
-  const auto t_all = Clock::now();
+  const auto t_all = SteadyClock::now();
   nlohmann::json timings;
   Geometry g;
   auto fallback = [&](const std::string& reason) {
@@ -249,7 +234,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   };
 
   // 1. Geometry.
-  auto t0 = Clock::now();
+  auto t0 = SteadyClock::now();
   nlohmann::json fusion_info;
   if (!in.cloud_path.empty()) {
     g.cloud = read_ply(in.cloud_path);
@@ -319,14 +304,14 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
       }
     }
   }
-  timings["geometry"] = since(t0);
+  timings["geometry"] = seconds_since(t0);
   if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points))
     return fallback("the cloud has " + std::to_string(g.cloud.size()) + " points (need " + std::to_string(o.min_cloud_points) + ")");
 
   // 2. Ground plane and scale. A non-metric cloud is first brought near metres (cameras about
   // `assumed_altitude_m` from the scene) so that the RANSAC threshold means what it says; the
   // fitted plane then gives the exact scale from the cameras' median height above it.
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   double pre = 1.0;
   if (!g.metric && !g.centers.empty()) {
     Eigen::Vector3d c0(0, 0, 0);
@@ -342,7 +327,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   std::vector<Eigen::Vector3d> fit_centers;
   for (const auto& c : g.centers) fit_centers.push_back(c * pre);
   const GroundPlane plane = fit_ground_plane(fit_cloud, o.plane, fit_centers, g.first_right);
-  timings["plane"] = since(t0);
+  timings["plane"] = seconds_since(t0);
   if (!plane.holds)
     return fallback("the ground plane fit does not hold (" + std::to_string(plane.inliers) + " inliers of " +
                     std::to_string(plane.fitted) + " points)");
@@ -358,7 +343,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   RasterOptions raster = o.raster;
 
   // 3. Plane coordinates, centre, extent, resolution.
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   std::vector<Eigen::Vector3f> uvh(g.cloud.size());
   for (size_t i = 0; i < g.cloud.size(); ++i) {
     const auto& p = g.cloud.xyz[i];
@@ -426,17 +411,17 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
 
   // 4. Layers.
   const LayerImages layers = rasterize_layers(uvh, g.cloud.rgb, grid, raster);
-  timings["raster"] = since(t0);
+  timings["raster"] = seconds_since(t0);
   if (layers.hole_fraction > o.max_hole_fraction)
     return fallback("the orthophoto would be " + std::to_string(static_cast<int>(100 * layers.hole_fraction)) + "% holes");
 
   // 5. Finishing.
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   RenderResult res;
   auto& s = res.sidecar;
   res.image = finish(layers.image, layers.holes, o.finish, s);
-  timings["finish"] = since(t0);
-  timings["total"] = since(t_all);
+  timings["finish"] = seconds_since(t0);
+  timings["total"] = seconds_since(t_all);
 
   s["path"] = "ortho_layered";
   s["reason"] = "";

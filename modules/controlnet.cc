@@ -221,14 +221,23 @@ struct ControlNetOptions : ComponentCommon {
   CondEmbeddingTraining cond_embedding = CondEmbeddingTraining::Auto;
   std::string init_from_unet;  // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block
   int64_t cross_attention_dim = 0;  // 0: the preset's
+  std::vector<int64_t> block_out;    // empty: the preset's
   template <class V>
   void visit(V& v) {
     ComponentCommon::visit(v);
     v("init_from_unet", init_from_unet, "a UNet2DConditionModel safetensors file to initialise from (as diffusers' from_unet)");
     v("cross_attention_dim", cross_attention_dim, "width of the prompt tokens; 0 uses the preset's (768 for sd15)");
+    v("block_out", block_out,
+      "channels per down block; empty uses the preset's. Every block but the last has cross-attention, as in SD 1.5; "
+      "the mid feature lies at 1 / 2^(blocks - 1) of the latent");
     v("cond_embedding", cond_embedding,
       "train controlnet_cond_embedding: auto (when `weights` gave no ControlNet checkpoint: its zero-initialised "
       "last conv would otherwise block the condition), train, or freeze");
+  }
+  void validate() const {
+    const int64_t groups = ControlNetConfig::preset(preset).groups;
+    for (int64_t b : block_out)
+      require(b > 0 && b % groups == 0, "block_out", "entries must be positive multiples of {} (the group norm's groups), got {}", groups, b);
   }
 };
 
@@ -237,6 +246,11 @@ const Registration<ModuleFamily, ControlNetOptions> kControlNet(
     [](const ControlNetOptions& o, BuildContext& ctx) {
       ControlNetConfig c = ControlNetConfig::preset(o.preset);
       if (o.cross_attention_dim > 0) c.cross_attention_dim = o.cross_attention_dim;
+      if (!o.block_out.empty()) {
+        c.block_out = o.block_out;
+        c.cross_attention.assign(o.block_out.size(), true);
+        c.cross_attention.back() = false;
+      }
       auto m = std::make_shared<ControlNetImpl>(c);
       if (!o.init_from_unet.empty()) {
         // from_unet: the UNet's conv_in, time_embedding, down_blocks and mid_block; the

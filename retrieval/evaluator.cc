@@ -8,14 +8,11 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "retrieval/topk_metrics.h"
 
 namespace dul {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 void check_matrix(const torch::Tensor& x, const char* what) {
   if (!x.defined()) throw Error(std::string(what) + ": undefined tensor");
@@ -66,7 +63,7 @@ int64_t auto_topk(const LabelIndex& labels, const std::vector<int64_t>& query_la
 
 EvalReport evaluate(const torch::Tensor& query, const std::vector<int64_t>& query_labels, const torch::Tensor& gallery,
                     const std::vector<int64_t>& gallery_labels, Protocol protocol, const EvalOptions& o) {
-  const auto t_start = Clock::now();
+  const auto t_start = SteadyClock::now();
   check_eval_inputs(query, query_labels.size(), gallery, gallery_labels.size());
   EvalReport r;
   r.backend = o.backend;
@@ -75,28 +72,28 @@ EvalReport evaluate(const torch::Tensor& query, const std::vector<int64_t>& quer
   r.device = gallery.device().str();
 
   r.timings_s.emplace_back("check", seconds_since(t_start));
-  auto t0 = Clock::now();
+  auto t0 = SteadyClock::now();
   const LabelIndex labels = build_label_index(query_labels, gallery_labels, protocol);
   const ScoredGallery scored = scored_gallery(gallery, o.scoring.normalize);
   r.timings_s.emplace_back("prepare", seconds_since(t0));
 
   std::vector<QueryResult> results;
   if (o.backend == Backend::matmul) {
-    t0 = Clock::now();
+    t0 = SteadyClock::now();
     results = rank_queries(query, query_labels, scored, labels, o.scoring);
     r.timings_s.emplace_back("score_and_rank", seconds_since(t0));
   } else if (labels.kept.empty()) {
     results.assign(query_labels.size(), QueryResult{});  // nothing but junk: no query has a good item
   } else {
     r.k = o.k > 0 ? std::min<int64_t>(o.k, static_cast<int64_t>(labels.kept.size())) : auto_topk(labels, query_labels);
-    t0 = Clock::now();
+    t0 = SteadyClock::now();
     const torch::Tensor kept = junk_free_gallery(gallery, labels, o.scoring.normalize);
     r.timings_s.emplace_back("junk_free_copy", seconds_since(t0));
     FaissTimings ft;
     const TopK lists = faiss_search(faiss_kind(o.backend), query, kept, r.k, o.faiss, o.scoring, &ft);
     r.timings_s.emplace_back("index_build", ft.build_s);
     r.timings_s.emplace_back("search", ft.search_s);
-    t0 = Clock::now();
+    t0 = SteadyClock::now();
     std::vector<int64_t> incomplete;
     results = results_from_topk(lists, query_labels, labels, &incomplete);
     r.incomplete_queries = static_cast<int64_t>(incomplete.size());
@@ -107,12 +104,12 @@ EvalReport evaluate(const torch::Tensor& query, const std::vector<int64_t>& quer
     }
     r.timings_s.emplace_back("metrics_from_lists", seconds_since(t0));
     if (o.backend != Backend::faiss_flat && o.index_recall) {
-      t0 = Clock::now();
+      t0 = SteadyClock::now();
       r.index_recall = topk_recall(lists, topk_matmul(query, ScoredGallery{kept, {}}, r.k, o.scoring));
       r.timings_s.emplace_back("index_recall", seconds_since(t0));
     }
   }
-  t0 = Clock::now();
+  t0 = SteadyClock::now();
   r.metrics = reduce_results(std::move(results), labels, protocol);
   r.timings_s.emplace_back("reduce", seconds_since(t0));
   r.timings_s.emplace_back("total", seconds_since(t_start));

@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 
 #ifdef DUL_HAVE_FAISS
 #include <faiss/IndexFlat.h>
@@ -35,14 +36,6 @@ int64_t auto_nlist(int64_t n) {
 #ifdef DUL_HAVE_FAISS
 
 bool faiss_available() { return true; }
-
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 TopK faiss_search(FaissIndexKind kind, const torch::Tensor& query, const torch::Tensor& gallery, int64_t k,
                   const FaissOptions& fo, const ScoringOptions& o, FaissTimings* timings) {

@@ -16,9 +16,10 @@ data:
     prompt: {size: 64}
 model:
   preset: tiny
-  # Without ImageNet weights (nothing is downloaded) a frozen random ResNet-18 gives the prompt
-  # tokens little to work with; the demo trains it. With real weights it stays frozen.
-  prompt_encoder: {trainable: true}
+  # The prompt encoder stays frozen, as with ImageNet weights: its stand-in (prompt_encoder_pretrain
+  # below) takes their place. Measured: drone->satellite / satellite->drone R@1 22.57 / 25.00
+  # frozen against 20.14 / 20.83 when it trained on with the method (it memorised the places).
+  prompt_encoder: {trainable: false}
   # Nor SD weights: a frozen random ControlNet is no prior worth keeping, and with only its LoRA
   # adapters training the model stayed near the untrained one (measured: drone->satellite R@1
   # 10.42 against 20.14 with it trained at a quarter of the lr; 13.19 at half).
@@ -49,7 +50,7 @@ render:
 vae_pretrain:
   steps: 200
   batch_size: 16
-# Nor ImageNet weights: the ResNet-18 first learns that VAE's latent of the training satellites
-# and prompts (experiments/stand_in_weights.h), then trains on with the method.
+# Nor ImageNet weights: the ResNet-18 learns that VAE's latent of the training satellites and
+# prompts (experiments/stand_in_weights.h), then stays frozen.
 prompt_encoder_pretrain:
-  steps: 300
+  steps: 600

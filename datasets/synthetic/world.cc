@@ -20,6 +20,7 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "core/stopwatch.h"
 
 namespace fs = std::filesystem;
 
@@ -283,7 +284,7 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
   m["options_yaml"] = emit_yaml(write_options(recorded));
   m["label_names"] = {"ground", "road", "wall", "roof", "tree", "water"};
   write_json((out / "synthetic" / "manifest.json").string(), m);
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.seconds = seconds_since(t0);
   return summary;
 }
 

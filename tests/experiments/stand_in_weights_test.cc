@@ -14,7 +14,7 @@
 namespace dul {
 namespace {
 
-ExperimentConfig config(const test::TempDir& d, const std::vector<std::string>& overrides) {
+ExperimentConfig stand_in_config(const test::TempDir& d, const std::vector<std::string>& overrides) {
   test::write_text(d.file("t.yaml"), test::tiny_train_config(d.file("runs")));
   return resolve_experiment(d.file("t.yaml"), overrides).config;
 }
@@ -22,7 +22,7 @@ ExperimentConfig config(const test::TempDir& d, const std::vector<std::string>& 
 TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
   test::TempDir d;
   const std::vector<std::string> on = {"vae_pretrain.steps=40", "vae_pretrain.batch_size=8", "vae_pretrain.scale_samples=16"};
-  const ExperimentConfig cfg = config(d, on);
+  const ExperimentConfig cfg = stand_in_config(d, on);
   const VaePretrainResult r = pretrain_vae(cfg, cfg.vae_pretrain, d.file("vae"));
   EXPECT_FALSE(r.reused);
   EXPECT_LT(r.l1_last, 0.8 * r.l1_first);
@@ -34,7 +34,7 @@ TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
   EXPECT_EQ(ov[0], "model.vae.weights=" + r.weights);
   std::vector<std::string> with_ov = on;
   with_ov.insert(with_ov.end(), ov.begin(), ov.end());
-  const ExperimentConfig with = config(d, with_ov);
+  const ExperimentConfig with = stand_in_config(d, with_ov);
   DiffusionUavLoc m = build_model(with, torch::kCPU);
   EXPECT_NEAR(m->vae->config().scaling_factor, r.scaling_factor, 1e-5 * r.scaling_factor);
   for (const auto& [name, t] : load_safetensors(r.weights))
@@ -45,10 +45,10 @@ TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
 
   // Same settings: reused. Other settings: trained again.
   EXPECT_TRUE(pretrain_vae(cfg, cfg.vae_pretrain, d.file("vae")).reused);
-  const ExperimentConfig other = config(d, {"vae_pretrain.steps=2", "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=2"});
+  const ExperimentConfig other = stand_in_config(d, {"vae_pretrain.steps=2", "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=2"});
   EXPECT_FALSE(pretrain_vae(other, other.vae_pretrain, d.file("vae")).reused);
   // Off, or VAE weights of the config's own: no stand-in.
-  EXPECT_TRUE(synthetic_vae_overrides(config(d, {}), d.file("vae")).empty());
+  EXPECT_TRUE(synthetic_vae_overrides(stand_in_config(d, {}), d.file("vae")).empty());
   EXPECT_TRUE(synthetic_vae_overrides(with, d.file("vae")).empty());
 }
 
@@ -56,23 +56,26 @@ TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
 TEST(PromptEncoderPretrain, LearnsTheLatentOfItsInputAndTheModelLoadsIt) {
   test::TempDir d;
   std::vector<std::string> ov = {"vae_pretrain.steps=10", "vae_pretrain.batch_size=4", "vae_pretrain.scale_samples=8"};
-  const std::vector<std::string> vae = synthetic_vae_overrides(config(d, ov), d.file("vae"));
+  const std::vector<std::string> vae = synthetic_vae_overrides(stand_in_config(d, ov), d.file("vae"));
   ov.insert(ov.end(), vae.begin(), vae.end());
   ov.insert(ov.end(), {"prompt_encoder_pretrain.steps=60", "prompt_encoder_pretrain.batch_size=8"});
-  const ExperimentConfig cfg = config(d, ov);
+  const ExperimentConfig cfg = stand_in_config(d, ov);
   const PromptEncoderPretrainResult r = pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, d.file("enc"));
   EXPECT_FALSE(r.reused);
   EXPECT_LT(r.mse_last, 0.7 * r.mse_first);
   const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(cfg, d.file("enc"));
   ASSERT_EQ(enc, std::vector<std::string>{"model.prompt_encoder.weights=" + r.weights});
   ov.insert(ov.end(), enc.begin(), enc.end());
-  DiffusionUavLoc m = build_model(config(d, ov), torch::kCPU);
+  DiffusionUavLoc m = build_model(stand_in_config(d, ov), torch::kCPU);
   for (const auto& [name, t] : load_safetensors(r.weights)) {
     const auto params = m->prompt_encoder->named_parameters(true);
     const auto buffers = m->prompt_encoder->named_buffers(true);
     EXPECT_TRUE(torch::equal(params.contains(name) ? params[name] : buffers[name], t)) << name;
   }
   EXPECT_TRUE(pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, d.file("enc")).reused);
+  // The prompts at another size: trained again (the same settings otherwise).
+  ov.push_back("data.transform.prompt.size=128");
+  EXPECT_FALSE(pretrain_prompt_encoder(stand_in_config(d, ov), cfg.prompt_encoder_pretrain, d.file("enc")).reused);
 }
 
 }  // namespace

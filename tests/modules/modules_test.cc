@@ -43,6 +43,19 @@ TEST(Model, TinyShapes) {
   EXPECT_TRUE(torch::allclose(one[0], m->predict_latent(x.uav, x.prompt, x.priors, x.mask)[1], 1e-5, 1e-5));
 }
 
+TEST(Model, ControlNetBlocksSetWhereTheMidFeatureLies) {
+  // Two down blocks: the mid feature at half the latent's side; the heads follow.
+  auto m = tiny_model("controlnet: {block_out: [32, 64]}\n");
+  const Batch x = tiny_batch();
+  const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, {1, 2});
+  EXPECT_EQ(o.pred_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
+  EXPECT_EQ(o.pred_image.sizes(), (std::vector<int64_t>{2, 3, 64, 64}));
+  const ControlNetOutput f = m->controlnet(torch::zeros({1, 4, 8, 8}), torch::zeros({1}, torch::kLong),
+                                           torch::zeros({1, 77, 64}), torch::zeros({1, 3, 64, 64}));
+  EXPECT_EQ(f.mid_feature.sizes(), (std::vector<int64_t>{1, 64, 4, 4}));
+  EXPECT_THROW(tiny_model("controlnet: {block_out: [32, 60]}\n"), ConfigError);
+}
+
 TEST(Model, GradientsReachOnlyTheTrainableParameters) {
   auto m = tiny_model();
   const Batch x = tiny_batch();

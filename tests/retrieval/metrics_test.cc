@@ -113,7 +113,7 @@ void expect_matches(const RetrievalMetrics& m, const Reference& ref, const std::
 
 // ---- random benchmarks with the real structure -----------------------------------------------
 
-struct Problem {
+struct RankingProblem {
   torch::Tensor q, g;
   std::vector<int64_t> ql, gl;
 };
@@ -121,11 +121,11 @@ struct Problem {
 // Places with queries and gallery items, distractor places (gallery only), query places without
 // gallery items (no positives), items labelled -1. integer: small integer coordinates (exact
 // scores without normalisation, many exact ties, duplicated gallery rows).
-Problem make_problem(int64_t places, int64_t per_place_q, int64_t per_place_g, int64_t distractors, int64_t d,
+RankingProblem make_ranking_problem(int64_t places, int64_t per_place_q, int64_t per_place_g, int64_t distractors, int64_t d,
                      bool integer, uint64_t seed) {
   torch::manual_seed(seed);
   Rng rng(seed);
-  Problem p;
+  RankingProblem p;
   const int64_t total = places + distractors + 3;
   torch::Tensor centers = torch::randn({total, d});
   std::vector<torch::Tensor> qs, gs;
@@ -169,7 +169,7 @@ Problem make_problem(int64_t places, int64_t per_place_q, int64_t per_place_g, i
   return p;
 }
 
-torch::Tensor reference_scores(const Problem& p, bool normalize) {
+torch::Tensor reference_scores(const RankingProblem& p, bool normalize) {
   if (!normalize) return torch::mm(p.q, p.g.t());
   return torch::mm(l2_normalize(p.q), l2_normalize(p.g).t());
 }
@@ -177,7 +177,7 @@ torch::Tensor reference_scores(const Problem& p, bool normalize) {
 TEST(Metrics, FastPathEqualsTheReferenceOnIntegerDescriptorsWithExactTies) {
   struct Size { int64_t places, per_q, per_g, distractors, d; };
   for (const Size& s : {Size{3, 2, 1, 1, 2}, Size{10, 5, 1, 4, 3}, Size{12, 1, 6, 5, 4}, Size{40, 6, 3, 15, 6}, Size{60, 3, 20, 20, 8}}) {
-    Problem p = make_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/true, 7 + static_cast<uint64_t>(s.d));
+    RankingProblem p = make_ranking_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/true, 7 + static_cast<uint64_t>(s.d));
     const torch::Tensor S = reference_scores(p, false);
     // The problem must really hold ties between good and other items.
     for (Protocol protocol : {Protocol::official, Protocol::sample4geo}) {
@@ -198,7 +198,7 @@ TEST(Metrics, FastPathEqualsTheReferenceOnIntegerDescriptorsWithExactTies) {
 }
 
 TEST(Metrics, IntegerProblemsReallyHoldExactTies) {
-  Problem p = make_problem(10, 5, 1, 4, 3, true, 10);
+  RankingProblem p = make_ranking_problem(10, 5, 1, 4, 3, true, 10);
   const torch::Tensor S = reference_scores(p, false);
   int64_t ties = 0;
   for (int64_t q = 0; q < S.size(0); ++q) {
@@ -211,7 +211,7 @@ TEST(Metrics, IntegerProblemsReallyHoldExactTies) {
 TEST(Metrics, FastPathEqualsTheReferenceOnNormalisedFloatDescriptors) {
   struct Size { int64_t places, per_q, per_g, distractors, d; };
   for (const Size& s : {Size{5, 3, 1, 2, 8}, Size{50, 10, 1, 18, 32}, Size{30, 1, 30, 10, 16}, Size{100, 4, 5, 30, 64}}) {
-    Problem p = make_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/false, 100 + static_cast<uint64_t>(s.places));
+    RankingProblem p = make_ranking_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/false, 100 + static_cast<uint64_t>(s.places));
     const torch::Tensor S = reference_scores(p, true);
     for (Protocol protocol : {Protocol::official, Protocol::sample4geo}) {
       const Reference ref = reference_eval(S, p.ql, p.gl, protocol);
@@ -227,7 +227,7 @@ TEST(Metrics, FastPathEqualsTheReferenceOnNormalisedFloatDescriptors) {
 }
 
 TEST(Metrics, Float64InputsAndLabelTensorsGoThroughTheMetricPlugins) {
-  Problem p = make_problem(20, 3, 2, 6, 16, false, 5);
+  RankingProblem p = make_ranking_problem(20, 3, 2, 6, 16, false, 5);
   for (const char* name : {"official", "sample4geo"}) {
     ComponentConfig spec("metric", "official");
     Field<ComponentConfig>::read(parse_yaml(std::string("type: ") + name + "\nmemory_mib: 1\nthreads: 2\n", "t.yaml"), spec, "metric");
