@@ -17,8 +17,9 @@ data:
 model:
   preset: tiny
   # The prompt encoder stays frozen, as with ImageNet weights: its stand-in (prompt_encoder_pretrain
-  # below) takes their place. Measured: drone->satellite / satellite->drone R@1 22.57 / 25.00
-  # frozen against 20.14 / 20.83 when it trained on with the method (it memorised the places).
+  # below) takes their place. Measured with a 300-step stand-in: drone->satellite /
+  # satellite->drone R@1 22.57 / 25.00 frozen against 20.14 / 20.83 when it trained on with the
+  # method (it memorised the places); 600 steps gave 35.42 / 29.17 frozen.
   prompt_encoder: {trainable: false}
   # Nor SD weights: a frozen random ControlNet is no prior worth keeping, and with only its LoRA
   # adapters training the model stayed near the untrained one (measured: drone->satellite R@1
@@ -51,6 +52,7 @@ vae_pretrain:
   steps: 200
   batch_size: 16
 # Nor ImageNet weights: the ResNet-18 learns that VAE's latent of the training satellites and
-# prompts (experiments/stand_in_weights.h), then stays frozen.
+# prompts (experiments/stand_in_weights.h), then stays frozen. 1200 steps fitted better (MSE
+# 0.024 against 0.065) but retrieved no better (28.12 / 29.17).
 prompt_encoder_pretrain:
   steps: 600
