@@ -61,7 +61,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
       synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config,
                                          (out / (o.colmap ? "prompt_encoder_colmap" : "prompt_encoder")).string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
-  const double t_vae = seconds_since(t);
+  const double t_stand_ins = seconds_since(t);
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);
   const ExperimentConfig& cfg = rc.config;
   const RenderDatasetSummary& rs = sd.render;
@@ -119,7 +119,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   j["beats_baselines"] = res.beats_baselines;
   j["run"] = tr.run_dir;
   j["stage1"] = {{"geometry", o.colmap ? "colmap" : "synthetic"}, {"paths", rs.paths}, {"reasons", rs.reasons}};
-  j["seconds"] = {{"world", t_world}, {"priors", t_priors}, {"stage1", t_render}, {"pretrain", t_vae},
+  j["seconds"] = {{"world", t_world}, {"priors", t_priors}, {"stage1", t_render}, {"pretrain", t_stand_ins},
                   {"train", t_train}, {"eval", t_eval},     {"total", seconds_since(t0)}};
   write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
   const std::string md = "# dul demo\n\n" + res.table + "\n## Stage 1, per place\n\n" + stage1;
@@ -135,7 +135,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
              res.margin_s2d);
   fmt::print(
       "times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, stand-in weights {:.0f} s, training {:.0f} s, evaluation {:.0f} s; total {:.0f} s\n",
-      t_world, t_priors, t_render, t_vae, t_train, t_eval, seconds_since(t0));
+      t_world, t_priors, t_render, t_stand_ins, t_train, t_eval, seconds_since(t0));
   fmt::print("results: {}\nreport:  {}\nrun:     {}\n", (out / "results.md").string(), html, tr.run_dir);
   return res;
 }

@@ -45,9 +45,15 @@ std::string relative_to(const std::string& file, const std::string& p) {
   return (fs::absolute(file).parent_path() / p).lexically_normal().string();
 }
 
-// A short name of a config section: variants with equal sections share the data made from it.
-std::string section_hash(const ConfigNode& resolved, const char* key) {
-  const ConfigNode* n = resolved.find(key);
+// A short name of a config section (a dotted path, e.g. data.transform): variants with equal
+// sections share the data made from it.
+std::string section_hash(const ConfigNode& resolved, const std::string& path) {
+  const ConfigNode* n = &resolved;
+  for (size_t start = 0; n && start <= path.size();) {
+    const size_t dot = std::min(path.find('.', start), path.size());
+    n = n->find(path.substr(start, dot - start));
+    start = dot + 1;
+  }
   return fmt::format("{:08x}", std::hash<std::string>{}(n ? emit_yaml(*n) : "") & 0xffffffffu);
 }
 
@@ -181,8 +187,9 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
         so.synth = relative_to(sweep_file, s.synthetic_world);
         so.jobs = ro.jobs;
         prepare_synthetic_data(rc.config, so);
-        // The VAE stand-in, shared by the variants that train it alike.
-        const std::string vae_dir = (data / ("vae-" + section_hash(rc.resolved(), "vae_pretrain"))).string();
+        // The VAE stand-in, shared by the variants that train it alike (on images of one size).
+        const std::string vae_dir = (data / ("vae-" + section_hash(rc.resolved(), "vae_pretrain") + "-" +
+                                             section_hash(rc.resolved(), "data.transform"))).string();
         const std::vector<std::string> vae = synthetic_vae_overrides(rc.config, vae_dir);
         if (!vae.empty()) {
           ov.insert(ov.end(), vae.begin(), vae.end());
@@ -191,8 +198,8 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
         // It learns from the prompts too: keyed by what makes them as well.
         const ConfigNode res = rc.resolved();
         const std::string enc_dir = (data / ("prompt_encoder-" + section_hash(res, "prompt_encoder_pretrain") + "-" +
-                                             section_hash(res, "vae_pretrain") + "-" + section_hash(res, "render") + "-" +
-                                             section_hash(res, "priors"))).string();
+                                             section_hash(res, "vae_pretrain") + "-" + section_hash(res, "data.transform") +
+                                             "-" + section_hash(res, "render") + "-" + section_hash(res, "priors"))).string();
         const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(rc.config, enc_dir);
         if (!enc.empty()) {
           ov.insert(ov.end(), enc.begin(), enc.end());
