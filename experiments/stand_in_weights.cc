@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <tuple>
 
@@ -209,7 +210,8 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
                                    {"vae", vae_weights ? vae_weights->text() : ""},
                                    {"prompts", prompts_root ? prompts_root->text() : ""},
                                    {"prompt_size", tr.prompt.size},
-                                   {"satellite_size", tr.satellite.size}};
+                                   {"satellite_size", tr.satellite.size},
+                                   {"uav_images", o.uav_images}};
   if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null()) {
     res.mse_first = j.value("mse_first", 0.0);
     res.mse_last = j.value("mse_last", 0.0);
@@ -230,6 +232,10 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   for (const auto& p : prompts)  // resized as the reader resizes prompts (no augmentation: dihedral_variants() below)
     images.push_back(image_to_tensor(
         apply_geometry(read_image(p, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
+  if (o.uav_images)
+    for (const auto& d : data->train_drone())
+      images.push_back(image_to_tensor(
+          apply_geometry(read_image(d.image, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
   if (images.empty()) throw Error("prompt encoder pre-training: the dataset at " + data->options().root + " has no training images");
   // Every image under the eight flips and rotations, and the frozen VAE's latent of each, once:
   // the targets do not change, and encoding them at every step cost most of its time.
@@ -287,12 +293,47 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   }
   std::tie(res.mse_first, res.mse_last) = ends(mses);
   enc->train(false);
+
+  // How well it generalises: the evaluation places' prompts (never trained on), their predicted
+  // latent against their satellite's, as MSE and as prompt->satellite R@1 over those places.
+  {
+    torch::NoGradGuard ng;
+    std::map<std::string, std::string> prompt_of;
+    std::map<std::string, const SatelliteItem*> sat_of;
+    for (const auto& set : data->eval_sets()) {
+      for (const auto& d : set.query_drone)
+        if (!d.prompt.empty()) prompt_of[d.place] = d.prompt;
+      for (const auto& g : set.gallery_satellite) sat_of[g.place] = &g;
+    }
+    std::vector<torch::Tensor> ps, ss;
+    for (const auto& [place, prompt] : prompt_of) {
+      auto it = sat_of.find(place);
+      if (it == sat_of.end()) continue;
+      auto v = reader.satellite(*it->second, 0, false);
+      if (!v) continue;
+      ps.push_back(image_to_tensor(
+          apply_geometry(read_image(prompt, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
+      ss.push_back(resized(v->image.unsqueeze(0), tr.satellite.size).squeeze(0));
+    }
+    if (!ps.empty()) {
+      const torch::Tensor pred = torch::pixel_shuffle(head(enc->forward(torch::stack(ps).to(device)).spatial), up);
+      const torch::Tensor target = vae->encode(torch::stack(ss).to(device)).mean * sf;
+      res.heldout_mse = (pred - target).pow(2).mean().item<double>();
+      const torch::Tensor sim = torch::mm(torch::nn::functional::normalize(pred.flatten(1), torch::nn::functional::NormalizeFuncOptions().dim(1)),
+                                          torch::nn::functional::normalize(target.flatten(1), torch::nn::functional::NormalizeFuncOptions().dim(1)).t());
+      res.heldout_r1 = 100.0 * sim.argmax(1).eq(torch::arange(sim.size(0), sim.options().dtype(torch::kLong))).to(torch::kDouble).mean().item<double>();
+      res.heldout_places = static_cast<int64_t>(ps.size());
+    }
+  }
   save_module(*enc, res.weights, "dul prompt encoder pre-training");
   res.seconds = seconds_since(t0);
-  const nlohmann::json j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last}, {"settings", settings}, {"seconds", res.seconds}};
+  const nlohmann::json j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last},   {"heldout_mse", res.heldout_mse},
+                            {"heldout_r1", res.heldout_r1}, {"heldout_places", res.heldout_places}, {"settings", settings},
+                            {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");
-  spdlog::info("prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}", o.steps, res.seconds,
-               res.mse_first, res.mse_last);
+  spdlog::info("prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}; on {} evaluation places' "
+               "prompts: MSE {:.4f}, prompt->satellite R@1 {:.2f}",
+               o.steps, res.seconds, res.mse_first, res.mse_last, res.heldout_places, res.heldout_mse, res.heldout_r1);
   return res;
 }
 

@@ -45,6 +45,8 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
 struct PromptEncoderPretrainResult {
   std::string weights;
   double mse_first = 0, mse_last = 0;
+  double heldout_mse = 0, heldout_r1 = 0;  // on the evaluation places' prompts (never trained on)
+  int64_t heldout_places = 0;
   double seconds = 0;
   bool reused = false;
 };

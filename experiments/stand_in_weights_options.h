@@ -39,6 +39,7 @@ struct PromptEncoderPretrainOptions {
   int64_t steps = 0;  // 0: off
   int64_t batch_size = 32;
   double lr = 2e-3;
+  bool uav_images = false;  // the training UAV images join the satellites and prompts
 
   template <class V>
   void visit(V& v) {
@@ -48,6 +49,9 @@ struct PromptEncoderPretrainOptions {
       "weights; 0: off");
     v("batch_size", batch_size, "images per step");
     v("lr", lr, "Adam learning rate (cosine decay after a 20-step warm-up)");
+    v("uav_images", uav_images,
+      "learn from the training places' UAV images too (resized as prompts): more, and more varied, images than the "
+      "satellites and prompts alone");
   }
   void validate() const {
     require(steps >= 0, "steps", "must be >= 0, got {}", steps);

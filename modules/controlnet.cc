@@ -86,8 +86,8 @@ TORCH_MODULE(CondEmbedding);
 // UNetMidBlock2DCrossAttn: resnet, transformer, resnet (attentions registered first).
 class MidBlockImpl : public torch::nn::Module {
  public:
-  MidBlockImpl(int64_t c, int64_t temb, int64_t heads, int64_t cross, int64_t groups) {
-    attn = Transformer2D(c, heads, cross, groups);
+  MidBlockImpl(int64_t c, int64_t temb, int64_t heads, int64_t cross, int64_t groups, bool query_positions) {
+    attn = Transformer2D(c, heads, cross, groups, query_positions);
     attentions->push_back(attn);
     register_module("attentions", attentions);
     r0 = ResnetBlock(c, c, temb, groups, 1e-5);
@@ -115,7 +115,7 @@ class ControlNetImpl::DownBlockImpl : public torch::nn::Module {
   DownBlockImpl(int64_t in, int64_t out, int64_t temb, int64_t layers, bool cross, bool down, const ControlNetConfig& c) {
     if (cross) {
       for (int64_t l = 0; l < layers; ++l) {
-        attns.push_back(Transformer2D(out, c.heads, c.cross_attention_dim, c.groups));
+        attns.push_back(Transformer2D(out, c.heads, c.cross_attention_dim, c.groups, c.query_positions));
         attentions->push_back(attns.back());
       }
       register_module("attentions", attentions);
@@ -175,7 +175,7 @@ ControlNetImpl::ControlNetImpl(ControlNetConfig c) : c_(std::move(c)) {
   }
   register_module("controlnet_down_blocks", controlnet_down_blocks);
   controlnet_mid_block = register_module("controlnet_mid_block", zero_conv(prev, prev));
-  mid_block_ = register_module("mid_block", MidBlock(prev, temb, c_.heads, c_.cross_attention_dim, c_.groups).ptr());
+  mid_block_ = register_module("mid_block", MidBlock(prev, temb, c_.heads, c_.cross_attention_dim, c_.groups, c_.query_positions).ptr());
 }
 
 std::vector<int64_t> ControlNetImpl::feature_channels() const {
@@ -222,6 +222,7 @@ struct ControlNetOptions : ComponentCommon {
   std::string init_from_unet;  // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block
   int64_t cross_attention_dim = 0;  // 0: the preset's
   std::vector<int64_t> block_out;    // empty: the preset's
+  bool query_positions = false;
   template <class V>
   void visit(V& v) {
     ComponentCommon::visit(v);
@@ -230,6 +231,9 @@ struct ControlNetOptions : ComponentCommon {
     v("block_out", block_out,
       "channels per down block; empty uses the preset's. Every block but the last has cross-attention, as in SD 1.5; "
       "the mid feature lies at 1 / 2^(blocks - 1) of the latent");
+    v("query_positions", query_positions,
+      "add 2-D position codes to every cross-attention query (parameter-free, not in SD 1.5): the prediction lies in "
+      "the satellite's frame, and a query can then look up its own place in the prompt's tokens");
     v("cond_embedding", cond_embedding,
       "train controlnet_cond_embedding: auto (when `weights` gave no ControlNet checkpoint: its zero-initialised "
       "last conv would otherwise block the condition), train, or freeze");
@@ -246,6 +250,7 @@ const Registration<ModuleFamily, ControlNetOptions> kControlNet(
     [](const ControlNetOptions& o, BuildContext& ctx) {
       ControlNetConfig c = ControlNetConfig::preset(o.preset);
       if (o.cross_attention_dim > 0) c.cross_attention_dim = o.cross_attention_dim;
+      c.query_positions = o.query_positions;
       if (!o.block_out.empty()) {
         c.block_out = o.block_out;
         c.cross_attention.assign(o.block_out.size(), true);

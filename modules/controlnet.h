@@ -28,6 +28,7 @@ struct ControlNetConfig {
   int64_t cross_attention_dim = 768;
   int64_t heads = 8;  // SD 1.5's attention_head_dim = 8 is a head count (diffusers' naming quirk)
   int64_t groups = 32;
+  bool query_positions = false;  // position codes on the cross-attention queries (Transformer2D)
   static ControlNetConfig preset(Preset p);
   int64_t time_embed_dim() const { return block_out[0] * 4; }
   int64_t num_down_residuals() const;

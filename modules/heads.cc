@@ -15,27 +15,6 @@ const EnumTable<ProjectorKind>& enum_table(ProjectorKind) {
   return t;
 }
 
-namespace {
-
-// 2-D sinusoidal codes [h*w, C]: the first half of the channels encode the row, the second the
-// column, at geometric frequencies (attention over a bag of tokens is otherwise blind to where
-// in the prompt a feature was).
-torch::Tensor position_codes(int64_t h, int64_t w, int64_t c, const torch::TensorOptions& opts) {
-  const int64_t half = c / 2, quarter = std::max<int64_t>(1, half / 2);
-  const torch::Tensor freq = torch::exp(torch::arange(quarter, opts) * (-std::log(100.0) / static_cast<double>(quarter)));
-  auto axis = [&](int64_t n) {
-    const torch::Tensor a = torch::arange(n, opts).unsqueeze(1) * freq.unsqueeze(0) * 3.14159265 / 2;
-    return torch::cat({torch::sin(a), torch::cos(a)}, 1).narrow(1, 0, std::min<int64_t>(half, 2 * quarter));  // [n, <= half]
-  };
-  const torch::Tensor ry = axis(h), rx = axis(w);
-  torch::Tensor pe = torch::zeros({h, w, c}, opts);
-  pe.narrow(2, 0, ry.size(1)).copy_(ry.unsqueeze(1).expand({h, w, ry.size(1)}));
-  pe.narrow(2, half, rx.size(1)).copy_(rx.unsqueeze(0).expand({h, w, rx.size(1)}));
-  return pe.view({h * w, c});
-}
-
-}  // namespace
-
 ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden,
                              int64_t layers, int64_t heads, bool positional)
     : kind_(kind), tokens_(tokens), dim_(dim), positional_(positional) {

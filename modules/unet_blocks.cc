@@ -103,13 +103,14 @@ TransformerBlockImpl::TransformerBlockImpl(int64_t dim, int64_t heads, int64_t d
   ff = register_module("ff", FeedForward(dim));
 }
 
-torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& context) {
+torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& context, const torch::Tensor& query_codes) {
   torch::Tensor h = attn1(norm1(x)) + x;
-  h = attn2(norm2(h), context) + h;
+  h = attn2(query_codes.defined() ? norm2(h) + query_codes : norm2(h), context) + h;
   return ff(norm3(h)) + h;
 }
 
-Transformer2DImpl::Transformer2DImpl(int64_t c, int64_t heads, int64_t cross_dim, int64_t groups) {
+Transformer2DImpl::Transformer2DImpl(int64_t c, int64_t heads, int64_t cross_dim, int64_t groups, bool query_positions)
+    : query_positions_(query_positions) {
   norm = register_module("norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups, c).eps(1e-6)));
   proj_in = register_module("proj_in", LoraConv2d(c, c, 1, 1, 0));
   block = TransformerBlock(c, heads, c / heads, cross_dim);
@@ -122,9 +123,26 @@ torch::Tensor Transformer2DImpl::forward(const torch::Tensor& x, const torch::Te
   const int64_t B = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3);
   torch::Tensor h = proj_in(norm(x));
   h = h.permute({0, 2, 3, 1}).reshape({B, H * W, C});
-  h = block(h, context);
+  h = block(h, context, query_positions_ ? position_codes(H, W, C, h.options()).unsqueeze(0) : torch::Tensor());
   h = h.reshape({B, H, W, C}).permute({0, 3, 1, 2}).contiguous();
   return proj_out(h) + x;
+}
+
+torch::Tensor position_codes(int64_t h, int64_t w, int64_t c, const torch::TensorOptions& opts) {
+  // Coordinates are fractions of the grid ((i + 0.5) / n), so a query of the 8x8 level and a
+  // token of the 2x2 prompt feature map at the same place in the image get similar codes.
+  const int64_t half = c / 2, quarter = std::max<int64_t>(1, half / 2);
+  const torch::Tensor freq = torch::exp(torch::arange(quarter, opts) * (std::log(16.0) / static_cast<double>(quarter)));  // 1 .. 16
+  auto axis = [&](int64_t n) {
+    const torch::Tensor u = (torch::arange(n, opts) + 0.5) / static_cast<double>(n);
+    const torch::Tensor a = u.unsqueeze(1) * freq.unsqueeze(0) * 3.14159265;
+    return torch::cat({torch::sin(a), torch::cos(a)}, 1).narrow(1, 0, std::min<int64_t>(half, 2 * quarter));  // [n, <= half]
+  };
+  const torch::Tensor ry = axis(h), rx = axis(w);
+  torch::Tensor pe = torch::zeros({h, w, c}, opts);
+  pe.narrow(2, 0, ry.size(1)).copy_(ry.unsqueeze(1).expand({h, w, ry.size(1)}));
+  pe.narrow(2, half, rx.size(1)).copy_(rx.unsqueeze(0).expand({h, w, rx.size(1)}));
+  return pe.view({h * w, c});
 }
 
 torch::Tensor timestep_embedding(const torch::Tensor& t, int64_t dim) {

@@ -100,12 +100,18 @@ class FeedForwardImpl : public torch::nn::Module {
 };
 TORCH_MODULE(FeedForward);
 
+// 2-D sinusoidal codes [h*w, c]: the first half of the channels encode the row, the second the
+// column, at geometric frequencies (attention over a bag of tokens is otherwise blind to where a
+// token or a query lies).
+torch::Tensor position_codes(int64_t h, int64_t w, int64_t c, const torch::TensorOptions& opts);
+
 // BasicTransformerBlock: self-attention, cross-attention to the prompt tokens, feed-forward,
 // each after a LayerNorm and with a residual.
 class TransformerBlockImpl : public torch::nn::Module {
  public:
   TransformerBlockImpl(int64_t dim, int64_t heads, int64_t dim_head, int64_t cross_dim);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& context);
+  // query_codes ([1, N, dim], optional): added to the cross-attention's queries only.
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& context, const torch::Tensor& query_codes = {});
 
  private:
   torch::nn::LayerNorm norm1{nullptr}, norm2{nullptr}, norm3{nullptr};
@@ -115,14 +121,18 @@ class TransformerBlockImpl : public torch::nn::Module {
 TORCH_MODULE(TransformerBlock);
 
 // Transformer2DModel with a 1x1 conv proj_in / proj_out (SD 1.5's use_linear_projection=False).
+// With query_positions the cross-attention's queries also carry position_codes() of their pixel
+// (parameter-free; SD has none): a query can then find the prompt token of its own place in the
+// prompt, which lies in the satellite's frame, not the UAV image's.
 class Transformer2DImpl : public torch::nn::Module {
  public:
-  Transformer2DImpl(int64_t channels, int64_t heads, int64_t cross_dim, int64_t groups);
+  Transformer2DImpl(int64_t channels, int64_t heads, int64_t cross_dim, int64_t groups, bool query_positions = false);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& context);
 
  private:
   torch::nn::GroupNorm norm{nullptr};
   LoraConv2d proj_in{nullptr}, proj_out{nullptr};
+  bool query_positions_ = false;
   torch::nn::ModuleList transformer_blocks;
   TransformerBlock block{nullptr};
 };

@@ -24,7 +24,10 @@ model:
   # Nor SD weights: a frozen random ControlNet is no prior worth keeping, and with only its LoRA
   # adapters training the model stayed near the untrained one (measured: drone->satellite R@1
   # 10.42 against 20.14 with it trained at a quarter of the lr; 13.19 at half).
-  controlnet: {trainable: true}
+  # query_positions: position codes on the cross-attention queries. The prediction lies in the
+  # satellite's frame, the UAV features do not: with the codes each query can look up its own
+  # place in the prompt (measured, 120 places, 180 steps: 25.35 / 45.83 R@1 against 16.67 / 29.17).
+  controlnet: {trainable: true, query_positions: true}
   lr_scale: {controlnet: 0.25}
 optim:
   type: adamw
@@ -34,9 +37,14 @@ sched:
   type: cosine
   warmup_steps: 20
 train:
-  epochs: 6
+  epochs: 3                  # 270 steps over the 120 training places' 1440 pairs
   clip_grad_norm: 0.0        # the tiny model's gradients are small; clipping slowed it (measured)
   loader: {batch_size: 16, workers: 2}
+# The VGG-16 here is random (no ImageNet weights): its deeper taps carried ~1e-5 of the loss
+# (relu3_3 3.5e-4, relu4_3 2e-5 against relu1_2 0.033) and cost 0.35 s of a 1.25 s step.
+# Measured with relu1_2 alone: 38.19 / 66.67 against 37.50 / 66.67 with relu1_2 and relu2_2.
+losses:
+  perceptual: {layers: [relu1_2]}
 hooks:
   - lr_schedule
   - {type: checkpoint, every_epochs: 1, every_steps: 0, keep_last: 2}

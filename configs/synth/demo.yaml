@@ -1,5 +1,8 @@
-# `dul synth --preset demo`: the demo's world (about a minute on 2 cores).
-train_places: 40
+# `dul synth --preset demo`: the demo's world (about a minute on 2 cores). 120 training places:
+# with 40 the model had 40 prompt/satellite pairs to learn the prompt path from and memorised
+# them (train accuracy 1.0 by step 100; test R@1 22.22 / 8.33 against 38.19 / 66.67 with 120,
+# measured with the shipped train config).
+train_places: 120
 test_places: 24
 distractor_places: 12
 scenes: 40           # SUES-200 layout

@@ -63,6 +63,11 @@ TEST(PromptEncoderPretrain, LearnsTheLatentOfItsInputAndTheModelLoadsIt) {
   const PromptEncoderPretrainResult r = pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, d.file("enc"));
   EXPECT_FALSE(r.reused);
   EXPECT_LT(r.mse_last, 0.7 * r.mse_first);
+  // Its held-out check ran on the evaluation places' prompts.
+  EXPECT_GT(r.heldout_places, 0);
+  EXPECT_GT(r.heldout_mse, 0.0);
+  EXPECT_GE(r.heldout_r1, 0.0);
+  EXPECT_LE(r.heldout_r1, 100.0);
   const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(cfg, d.file("enc"));
   ASSERT_EQ(enc, std::vector<std::string>{"model.prompt_encoder.weights=" + r.weights});
   ov.insert(ov.end(), enc.begin(), enc.end());
@@ -76,6 +81,11 @@ TEST(PromptEncoderPretrain, LearnsTheLatentOfItsInputAndTheModelLoadsIt) {
   // The prompts at another size: trained again (the same settings otherwise).
   ov.push_back("data.transform.prompt.size=128");
   EXPECT_FALSE(pretrain_prompt_encoder(stand_in_config(d, ov), cfg.prompt_encoder_pretrain, d.file("enc")).reused);
+  // With the UAV images as well: trained again, on more images.
+  ov.pop_back();
+  ov.push_back("prompt_encoder_pretrain.uav_images=true");
+  const ExperimentConfig with_uav = stand_in_config(d, ov);
+  EXPECT_FALSE(pretrain_prompt_encoder(with_uav, with_uav.prompt_encoder_pretrain, d.file("enc")).reused);
 }
 
 }  // namespace

@@ -242,6 +242,30 @@ TEST(Blocks, TimestepEmbeddingMatchesDiffusers) {
   EXPECT_NEAR(e[0][162].item<float>(), 0.7779f, 1e-4);
 }
 
+// A spatially constant feature map asks the same question everywhere: without position codes
+// every pixel gets the same answer from the tokens, with them each pixel can ask for its own part.
+TEST(Blocks, QueryPositionsLetEachPixelAttendToItsOwnTokens) {
+  torch::manual_seed(3);
+  const torch::Tensor x = torch::randn({1, 32, 1, 1}).expand({1, 32, 4, 4}).contiguous();
+  const torch::Tensor tokens = torch::randn({1, 5, 16});
+  auto spread = [&](bool positions) {
+    torch::manual_seed(4);  // the same weights for both
+    Transformer2D t(32, 4, 16, 8, positions);
+    torch::NoGradGuard ng;
+    const torch::Tensor y = t(x, tokens).flatten(2);  // [1, C, 16]
+    return (y - y.mean(2, true)).abs().max().item<double>();
+  };
+  EXPECT_LT(spread(false), 1e-5);
+  EXPECT_GT(spread(true), 1e-3);
+  // Codes are in fractions of the grid: the 4x4 code nearest to a 2x2 cell's lies in that cell.
+  const torch::Tensor c2 = position_codes(2, 2, 16, torch::kFloat), c4 = position_codes(4, 4, 16, torch::kFloat);
+  ASSERT_EQ(c2.sizes(), (torch::IntArrayRef{4, 16}));
+  for (int64_t k = 0; k < 4; ++k) {
+    const int64_t near = (c4 - c2[k]).pow(2).sum(1).argmin().item<int64_t>();
+    EXPECT_EQ((near / 4) / 2 * 2 + (near % 4) / 2, k) << "2x2 cell " << k << ", nearest 4x4 cell " << near;
+  }
+}
+
 TEST(Parity, PromptEncoderEqualsTorchvisionResNet18) {
   if (!test::have_python_torch()) GTEST_SKIP() << "Debian's python3-torch and python3-torchvision are not installed";
   test::TempDir d;
