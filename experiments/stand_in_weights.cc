@@ -226,16 +226,17 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   std::vector<torch::Tensor> images;
   for (const auto& sat : data->train_satellite())
     if (auto v = reader.satellite(sat, 0, false)) images.push_back(resized(v->image.unsqueeze(0), tr.prompt.size).squeeze(0));
+  // An image as the reader reads prompts (no augmentation: dihedral_variants() below).
+  auto as_prompt = [&](const std::string& path) {
+    return image_to_tensor(apply_geometry(read_image(path, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation),
+                           tr.prompt);
+  };
   std::set<std::string> prompts;
   for (const auto& d : data->train_drone())
     if (!d.prompt.empty()) prompts.insert(d.prompt);
-  for (const auto& p : prompts)  // resized as the reader resizes prompts (no augmentation: dihedral_variants() below)
-    images.push_back(image_to_tensor(
-        apply_geometry(read_image(p, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
+  for (const auto& p : prompts) images.push_back(as_prompt(p));
   if (o.uav_images)
-    for (const auto& d : data->train_drone())
-      images.push_back(image_to_tensor(
-          apply_geometry(read_image(d.image, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
+    for (const auto& d : data->train_drone()) images.push_back(as_prompt(d.image));
   if (images.empty()) throw Error("prompt encoder pre-training: the dataset at " + data->options().root + " has no training images");
   // Every image under the eight flips and rotations, and the frozen VAE's latent of each, once:
   // the targets do not change, and encoding them at every step cost most of its time.
@@ -311,17 +312,18 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
       if (it == sat_of.end()) continue;
       auto v = reader.satellite(*it->second, 0, false);
       if (!v) continue;
-      ps.push_back(image_to_tensor(
-          apply_geometry(read_image(prompt, cv::IMREAD_COLOR), tr.prompt, GeometricDraw{}, false, tr.prompt.interpolation), tr.prompt));
+      ps.push_back(as_prompt(prompt));
       ss.push_back(resized(v->image.unsqueeze(0), tr.satellite.size).squeeze(0));
     }
     if (!ps.empty()) {
       const torch::Tensor pred = torch::pixel_shuffle(head(enc->forward(torch::stack(ps).to(device)).spatial), up);
       const torch::Tensor target = vae->encode(torch::stack(ss).to(device)).mean * sf;
       res.heldout_mse = (pred - target).pow(2).mean().item<double>();
-      const torch::Tensor sim = torch::mm(torch::nn::functional::normalize(pred.flatten(1), torch::nn::functional::NormalizeFuncOptions().dim(1)),
-                                          torch::nn::functional::normalize(target.flatten(1), torch::nn::functional::NormalizeFuncOptions().dim(1)).t());
-      res.heldout_r1 = 100.0 * sim.argmax(1).eq(torch::arange(sim.size(0), sim.options().dtype(torch::kLong))).to(torch::kDouble).mean().item<double>();
+      namespace F = torch::nn::functional;
+      const auto unit = F::NormalizeFuncOptions().dim(1);
+      const torch::Tensor sim = torch::mm(F::normalize(pred.flatten(1), unit), F::normalize(target.flatten(1), unit).t());
+      const torch::Tensor hit = sim.argmax(1).eq(torch::arange(sim.size(0), sim.options().dtype(torch::kLong)));
+      res.heldout_r1 = 100.0 * hit.to(torch::kDouble).mean().item<double>();
       res.heldout_places = static_cast<int64_t>(ps.size());
     }
   }
