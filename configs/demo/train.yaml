@@ -26,7 +26,8 @@ model:
   # 10.42 against 20.14 with it trained at a quarter of the lr; 13.19 at half).
   # query_positions: position codes on the cross-attention queries. The prediction lies in the
   # satellite's frame, the UAV features do not: with the codes each query can look up its own
-  # place in the prompt (measured, 120 places, 180 steps: 25.35 / 45.83 R@1 against 16.67 / 29.17).
+  # place in the prompt (measured, 120 places: 25.35 / 45.83 R@1 against 16.67 / 29.17 at 180
+  # steps, 38.19 / 66.67 against 36.46 / 45.83 at 270).
   controlnet: {trainable: true, query_positions: true}
   lr_scale: {controlnet: 0.25}
 optim:
