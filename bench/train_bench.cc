@@ -4,6 +4,8 @@
 // from the trainer's own per-step record (metrics.jsonl: data_s, compute_s); the first step of
 // each run (allocator and oneDNN warm-up) is left out.
 //   train_bench [--tiny-steps N] [--sd15-steps N] [--no-sd15]
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 #include <filesystem>

@@ -9,6 +9,10 @@ if(DUL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 set(DUL_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+option(DUL_WERROR "Treat warnings of dul's own sources as errors (the strict preset)" OFF)
+if(DUL_WERROR)
+  list(APPEND DUL_WARNINGS -Werror)
+endif()
 
 if(DUL_SANITIZE)
   string(REPLACE ";" "," _dul_san "${DUL_SANITIZE}")

@@ -10,6 +10,7 @@
 #include <torch/version.h>
 
 #include "core/error.h"
+#include "core/torch_compat.h"
 
 namespace dul {
 
@@ -52,9 +53,14 @@ c10::ScalarType parse_float_dtype(const std::string& name) {
 }
 
 std::string runtime_summary() {
-  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}", TORCH_VERSION, at::get_num_threads(),
+  const compat::OneDnnConvCheck& onednn = compat::onednn_conv_check();
+  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}", TORCH_VERSION,
+                     at::get_num_threads(),
                      torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
-                                                 : std::string("no"));
+                                                 : std::string("no"),
+                     !onednn.available ? std::string("absent")
+                     : onednn.passed   ? std::string("on")
+                                       : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error));
 }
 
 }  // namespace dul

@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <ATen/CPUGeneratorImpl.h>
-#include <ATen/autocast_mode.h>
 #include <torch/cuda.h>
 #include <torch/torch.h>
 #include <torch/version.h>
@@ -32,6 +31,7 @@
 #include "core/rng.h"
 #include "core/runtime.h"
 #include "core/stopwatch.h"
+#include "core/torch_compat.h"
 #include "core/subprocess.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"
@@ -65,27 +65,14 @@ std::string timestamp() {
   return buf;
 }
 
-// CUDA autocast for the forward pass (the API moved in LibTorch 2.4).
+// CUDA autocast for the forward pass, off again when the pass ends.
 class Autocast {
  public:
   Autocast(bool on, c10::ScalarType dtype) : on_(on) {
-    if (!on_) return;
-#if (TORCH_VERSION_MAJOR > 2) || (TORCH_VERSION_MAJOR == 2 && TORCH_VERSION_MINOR >= 4)
-    at::autocast::set_autocast_enabled(at::kCUDA, true);
-    at::autocast::set_autocast_dtype(at::kCUDA, dtype);
-#else
-    at::autocast::set_enabled(true);
-    at::autocast::set_autocast_gpu_dtype(dtype);
-#endif
+    if (on_) compat::set_cuda_autocast(true, dtype);
   }
   ~Autocast() {
-    if (!on_) return;
-#if (TORCH_VERSION_MAJOR > 2) || (TORCH_VERSION_MAJOR == 2 && TORCH_VERSION_MINOR >= 4)
-    at::autocast::set_autocast_enabled(at::kCUDA, false);
-#else
-    at::autocast::set_enabled(false);
-#endif
-    at::autocast::clear_cache();
+    if (on_) compat::set_cuda_autocast(false, c10::ScalarType::Float);
   }
 
  private:

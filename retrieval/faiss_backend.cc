@@ -83,7 +83,7 @@ TopK faiss_search(FaissIndexKind kind, const torch::Tensor& query, const torch::
 
     t0 = std::chrono::steady_clock::now();
     const int64_t rows = query_chunk_rows(nq, d + 3 * k, o);  // a normalised query, k scores, k ids
-    std::vector<faiss::Index::idx_t> ids;
+    std::vector<int64_t> ids;  // faiss's idx_t: Index::idx_t in 1.7, faiss::idx_t from 1.7.4
     for (int64_t q0 = 0; q0 < nq; q0 += rows) {
       const int64_t q1 = std::min(nq, q0 + rows);
       torch::Tensor qc = query.slice(0, q0, q1).to(torch::kCPU);

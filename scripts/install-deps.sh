@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package dul needs to build, test and run, and nothing else.
+# Installs every Debian package dul needs (the same names on Debian 12 and 13) to build, test and run, and nothing else.
 # Idempotent and non-interactive; run as root or through sudo.
 #   scripts/install-deps.sh            # build + run + test dependencies
 #   DUL_DEPS_MINIMAL=1 scripts/...     # skip the Python reference packages used by parity tests
 set -euo pipefail
 
 packages=(
-  # toolchain (a minimal Debian 12 may lack these). The presets build with clang: its
+  # toolchain (a minimal Debian may lack these). The presets build with clang: its
   # precompiled LibTorch header cuts a torch source's compile from ~22 s (g++) to ~4 s.
   g++ clang libomp-dev cmake ninja-build git ccache pkg-config ca-certificates
   # libraries the build links against

@@ -21,3 +21,10 @@ dul_folder_tests(losses)
 dul_folder_tests(retrieval)
 dul_folder_tests(experiments TIMEOUT 900)
 dul_folder_tests(apps)
+
+# The GPU check (scripts/gpu-check.sh): skips on a machine without CUDA; it trains on the tiny
+# world, hence the experiments fixture.
+dul_add_test(gpu_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gpu/gpu_check_test.cc
+             ${CMAKE_CURRENT_SOURCE_DIR}/experiments/train_fixture.cc ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cc
+             LABELS gpu TIMEOUT 600)
+add_dependencies(gpu_tests dul)

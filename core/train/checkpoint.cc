@@ -20,24 +20,13 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/torch_compat.h"
 
 namespace fs = std::filesystem;
 
 namespace dul {
 
 namespace {
-
-// The optimizer's state map is keyed by the parameter's TensorImpl: as a string in LibTorch
-// 1.x, as a pointer in 2.x. Pick the key type the installed LibTorch uses.
-template <class Map>
-typename Map::key_type state_key(const torch::Tensor& p) {
-  using Key = typename Map::key_type;
-  if constexpr (std::is_same_v<Key, std::string>) {
-    return c10::guts::to_string(p.unsafeGetTensorImpl());
-  } else {
-    return p.unsafeGetTensorImpl();
-  }
-}
 
 void fsync_dir(const fs::path& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
@@ -132,7 +121,7 @@ NamedTensors optimizer_state(torch::optim::Optimizer& opt) {
   for (size_t g = 0; g < groups.size(); ++g) {
     for (size_t i = 0; i < groups[g].params().size(); ++i) {
       const auto& p = groups[g].params()[i];
-      auto it = state.find(state_key<Map>(p));
+      auto it = state.find(compat::optimizer_state_key<Map>(p));
       if (it == state.end()) continue;
       const std::string pre = fmt::format("group{}.param{}.", g, i);
       if (auto* a = dynamic_cast<torch::optim::AdamParamState*>(it->second.get())) {
@@ -182,7 +171,7 @@ void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& name
           s->exp_avg(get("exp_avg"));
           s->exp_avg_sq(get("exp_avg_sq"));
           if (torch::Tensor m = get("max_exp_avg_sq"); m.defined()) s->max_exp_avg_sq(m);
-          state[state_key<Map>(p)] = std::move(s);
+          state[compat::optimizer_state_key<Map>(p)] = std::move(s);
         };
         if (adam)
           fill(std::make_unique<torch::optim::AdamParamState>());
@@ -193,7 +182,7 @@ void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& name
         if (!m.defined()) continue;
         auto s = std::make_unique<torch::optim::SGDParamState>();
         s->momentum_buffer(m);
-        state[state_key<Map>(p)] = std::move(s);
+        state[compat::optimizer_state_key<Map>(p)] = std::move(s);
       }
     }
   }

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "core/torch_compat.h"
 
 namespace dul {
 
@@ -41,11 +42,12 @@ DistEnv DistEnv::from_environment() {
 
 struct Distributed::Impl {
   c10::intrusive_ptr<c10d::Store> store;
-  c10::intrusive_ptr<c10d::ProcessGroup> pg;
+  c10::intrusive_ptr<compat::C10dGroup> pg;
 };
 
-Distributed::Distributed(const DistEnv& env, const std::string& backend, double timeout_s) : env_(env) {
-  if (env_.world <= 1) return;
+Distributed::Distributed(const DistEnv& env, const std::string& backend, double timeout_s, bool even_alone)
+    : env_(env) {
+  if (env_.world <= 1 && !even_alone) return;
   impl_ = std::make_unique<Impl>();
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
   c10d::TCPStoreOptions so;
@@ -53,6 +55,7 @@ Distributed::Distributed(const DistEnv& env, const std::string& backend, double 
   so.isServer = env_.rank == 0;
   so.numWorkers = static_cast<std::size_t>(env_.world);
   so.timeout = timeout;
+  compat::use_classic_tcp_store(so);
   impl_->store = c10::make_intrusive<c10d::TCPStore>(env_.master_addr, so);
   const bool nccl = backend == "nccl" || (backend == "auto" && torch::cuda::is_available());
   if (nccl) {

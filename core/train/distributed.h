@@ -21,12 +21,13 @@ struct DistEnv {
 
 class Distributed {
  public:
-  // backend: "auto" (nccl on CUDA, gloo otherwise), "gloo" or "nccl".
-  Distributed(const DistEnv& env, const std::string& backend, double timeout_s);
+  // backend: "auto" (nccl on CUDA, gloo otherwise), "gloo" or "nccl". One rank makes no process
+  // group unless `even_alone` (the GPU check runs NCCL with one rank).
+  Distributed(const DistEnv& env, const std::string& backend, double timeout_s, bool even_alone = false);
   ~Distributed();
   int rank() const { return env_.rank; }
   int world() const { return env_.world; }
-  bool active() const { return env_.world > 1; }
+  bool active() const { return impl_ != nullptr; }
   bool is_main() const { return env_.rank == 0; }
   // Averages the gradients of `params` over the ranks (one flattened all-reduce).
   void average_gradients(const std::vector<torch::Tensor>& params);
