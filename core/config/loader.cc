@@ -1,8 +1,8 @@
 #include "core/config/loader.h"
 
-#include <filesystem>
-
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
 
 #include "core/config/embedded.h"
 #include "core/config/yaml_io.h"
