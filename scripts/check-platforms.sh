@@ -6,6 +6,7 @@
 #   scripts/check-platforms.sh trixie           # one: bookworm (Debian 12) or trixie (Debian 13)
 # Debian 13 builds with the `strict` preset (no precompiled header, no unity batches, -Werror):
 # its libstdc++ 14 includes less transitively, so a missing #include shows there first.
+# DUL_CHECK_STRICT=0 builds Debian 13 with `release` instead (about half the build time).
 # FRESH_BASE (default /var/tmp/dul-fresh) keeps each suite's debootstrapped base root between runs;
 # the logs go to $FRESH_BASE/<suite>.log. Exit 0 when every platform passed. Needs root.
 set -uo pipefail
@@ -19,7 +20,7 @@ status=0
 for suite in "${suites[@]}"; do
   case $suite in
     bookworm) name="Debian 12"; cmd="./dul test" ;;
-    trixie) name="Debian 13"; cmd="DUL_PRESET=strict ./dul test" ;;
+    trixie) name="Debian 13"; cmd="DUL_PRESET=$([[ ${DUL_CHECK_STRICT:-1} == 0 ]] && echo release || echo strict) ./dul test" ;;
     *) echo "check-platforms: unknown suite '$suite' (bookworm or trixie)"; exit 2 ;;
   esac
   mkdir -p "$base/$suite"
