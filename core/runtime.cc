@@ -10,6 +10,7 @@
 #include <torch/version.h>
 
 #include "core/error.h"
+#include "core/memory_policy.h"
 #include "core/torch_compat.h"
 
 namespace dul {
@@ -54,13 +55,14 @@ c10::ScalarType parse_float_dtype(const std::string& name) {
 
 std::string runtime_summary() {
   const compat::OneDnnConvCheck& onednn = compat::onednn_conv_check();
-  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}", TORCH_VERSION,
+  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}", TORCH_VERSION,
                      at::get_num_threads(),
                      torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
                                                  : std::string("no"),
                      !onednn.available ? std::string("absent")
                      : onednn.passed   ? std::string("on")
-                                       : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error));
+                                       : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error),
+                     keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)");
 }
 
 }  // namespace dul

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include "datasets/cross_view_dataset.h"
 #include "experiments/experiment_config.h"
 #include "experiments/inference.h"
+#include "experiments/stand_in_weights.h"
 #include "experiments/synthetic_data.h"
 #include "experiments/trainer.h"
 #include "retrieval/baselines.h"
@@ -57,9 +59,8 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const std::vector<std::string> vae = synthetic_vae_overrides(data_rc.config, (out / "vae").string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), vae.begin(), vae.end());
   // ... and for the prompt encoder's ImageNet weights (it learns from that VAE and the prompts).
-  const std::vector<std::string> enc =
-      synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config,
-                                         (out / (o.colmap ? "prompt_encoder_colmap" : "prompt_encoder")).string());
+  const fs::path enc_dir = out / (o.colmap ? "prompt_encoder_colmap" : "prompt_encoder");
+  const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config, enc_dir.string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
   const double t_stand_ins = seconds_since(t);
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);
@@ -88,25 +89,48 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const DatasetEvalOptions& eo = cfg.eval;
   DiffusionUavLoc trained = load_trained_model(cfg, tr.run_dir);
   DiffusionUavLoc untrained = build_model(cfg, resolve_device(cfg.run.device));
-  ModelDescriber d_trained(trained, eo.descriptors), d_untrained(untrained, eo.descriptors);
-  VaeLatentDescriber d_vae(untrained, data->options().transform.satellite.size);
-  RawPixelDescriber d_pixels;
-  const DatasetEvalResult r_trained = score_sets(extract_sets(d_trained, *data, sets, eo), eo);
-  const DatasetEvalResult r_untrained = score_sets(extract_sets(d_untrained, *data, sets, eo), eo);
-  const DatasetEvalResult r_vae = score_sets(extract_sets(d_vae, *data, sets, eo), eo);
-  const DatasetEvalResult r_pixels = score_sets(extract_sets(d_pixels, *data, sets, eo), eo);
+  const int64_t sat_side = data->options().transform.satellite.size;
+  // Every row through the same descriptor loop and metric code. The prompt rows are stage 1's
+  // own output against the satellite: what stage 2 receives, so what it must improve on.
+  std::vector<std::pair<std::string, std::unique_ptr<Describer>>> describers;
+  describers.emplace_back("dul (trained, tiny)", std::make_unique<ModelDescriber>(trained, eo.descriptors));
+  describers.emplace_back("visual prompt, raw-pixel cosine (16 px)", std::make_unique<RawPixelDescriber>(16, BaselineInput::Prompt));
+  describers.emplace_back("visual prompt, raw-pixel cosine (32 px)", std::make_unique<RawPixelDescriber>(32, BaselineInput::Prompt));
+  describers.emplace_back("visual prompt, VAE latent", std::make_unique<VaeLatentDescriber>(untrained, sat_side, BaselineInput::Prompt));
+  if (fs::exists(enc_dir / "prompt_encoder_probe.safetensors")) {
+    PromptEncoderProbe probe = load_prompt_encoder_probe(enc_dir.string(), untrained->vae->config().latent_channels);
+    probe.conv->to(resolve_device(cfg.run.device));
+    describers.emplace_back("prompt encoder alone (its pre-training probe)",
+                            std::make_unique<PromptEncoderProbeDescriber>(untrained, probe.conv, probe.up, sat_side));
+  }
+  describers.emplace_back("untrained model", std::make_unique<ModelDescriber>(untrained, eo.descriptors));
+  describers.emplace_back("VAE latents of the UAV image", std::make_unique<VaeLatentDescriber>(untrained, sat_side));
+  describers.emplace_back("UAV image, raw-pixel cosine (32 px)", std::make_unique<RawPixelDescriber>(32));
+  std::vector<DatasetEvalResult> scores;
+  for (auto& [name, d] : describers) scores.push_back(score_sets(extract_sets(*d, *data, sets, eo), eo));
+  const DatasetEvalResult& r_trained = scores.front();
+  // Diagnostics, not baselines: the trained model with one input blanked shows what its
+  // retrieval owes to each input (docs/demo-findings.md).
+  const std::vector<std::pair<std::string, InputAblation>> ablations = {
+      {"dul, prompt blanked", InputAblation::Prompt}, {"dul, priors absent", InputAblation::Priors}, {"dul, UAV image blanked", InputAblation::Uav}};
+  std::vector<DatasetEvalResult> ablated;
+  for (const auto& [name, a] : ablations) {
+    ModelDescriber d(trained, eo.descriptors, a);
+    ablated.push_back(score_sets(extract_sets(d, *data, sets, eo), eo));
+  }
   const double t_eval = seconds_since(t);
 
   DemoOutcome res;
-  const std::vector<std::pair<std::string, const DatasetEvalResult*>> baselines = {
-      {"untrained model", &r_untrained}, {"VAE latents of the UAV image", &r_vae}, {"raw-pixel cosine", &r_pixels}};
-  std::vector<std::pair<std::string, const DatasetEvalResult*>> methods = {{"dul (trained, tiny)", &r_trained}};
-  methods.insert(methods.end(), baselines.begin(), baselines.end());
+  std::vector<std::pair<std::string, const DatasetEvalResult*>> methods;
+  for (size_t i = 0; i < describers.size(); ++i) methods.emplace_back(describers[i].first, &scores[i]);
   res.table = markdown_table(methods);
+  std::vector<std::pair<std::string, const DatasetEvalResult*>> diagnostics = {methods.front()};
+  for (size_t i = 0; i < ablations.size(); ++i) diagnostics.emplace_back(ablations[i].first, &ablated[i]);
+  const std::string diagnostics_table = markdown_table(diagnostics);
   double best_d2s = 0, best_s2d = 0;
-  for (const auto& [name, r] : baselines) {
-    best_d2s = std::max(best_d2s, r1(*r, "drone->satellite"));
-    best_s2d = std::max(best_s2d, r1(*r, "satellite->drone"));
+  for (size_t i = 1; i < methods.size(); ++i) {
+    best_d2s = std::max(best_d2s, r1(*methods[i].second, "drone->satellite"));
+    best_s2d = std::max(best_s2d, r1(*methods[i].second, "satellite->drone"));
   }
   res.margin_d2s = r1(r_trained, "drone->satellite") - best_d2s;
   res.margin_s2d = r1(r_trained, "satellite->drone") - best_s2d;
@@ -115,6 +139,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   // 7. What it wrote.
   nlohmann::json j;
   for (const auto& [name, r] : methods) j["methods"][name] = r->json();
+  for (size_t i = 1; i < diagnostics.size(); ++i) j["diagnostics"][diagnostics[i].first] = diagnostics[i].second->json();
   j["margin_r1_points"] = {{"drone->satellite", res.margin_d2s}, {"satellite->drone", res.margin_s2d}};
   j["beats_baselines"] = res.beats_baselines;
   j["run"] = tr.run_dir;
@@ -122,7 +147,8 @@ DemoOutcome run_demo(const DemoOptions& o) {
   j["seconds"] = {{"world", t_world}, {"priors", t_priors}, {"stage1", t_render}, {"pretrain", t_stand_ins},
                   {"train", t_train}, {"eval", t_eval},     {"total", seconds_since(t0)}};
   write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
-  const std::string md = "# dul demo\n\n" + res.table + "\n## Stage 1, per place\n\n" + stage1;
+  const std::string md = "# dul demo\n\n" + res.table + "\n## The trained model with one input blanked\n\n" + diagnostics_table +
+                         "\n## Stage 1, per place\n\n" + stage1;
   write_file_atomic((out / "results.md").string(), md);
   ReportOptions rep;
   rep.title = "dul demo: the tiny model on the synthetic world";

@@ -1,5 +1,7 @@
 #include "experiments/stand_in_weights.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -25,6 +27,7 @@
 #include "datasets/sample_reader.h"
 #include "datasets/transforms.h"
 #include "experiments/inference.h"
+#include "modules/weights.h"
 
 namespace fs = std::filesystem;
 
@@ -196,6 +199,7 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   const auto t0 = SteadyClock::now();
   PromptEncoderPretrainResult res;
   res.weights = (fs::path(out_dir) / "prompt_encoder.safetensors").string();
+  res.probe = (fs::path(out_dir) / "prompt_encoder_probe.safetensors").string();
   const std::string info = (fs::path(out_dir) / "prompt_encoder.json").string();
   const ConfigNode* vae_weights = cfg.model.vae.options.find("weights");
   // It learns from the prompts too: other prompts (dul demo --colmap) train it again.
@@ -212,7 +216,7 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
                                    {"prompt_size", tr.prompt.size},
                                    {"satellite_size", tr.satellite.size},
                                    {"uav_images", o.uav_images}};
-  if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null()) {
+  if (const nlohmann::json j = finished(res.weights, info, settings); !j.is_null() && fs::exists(res.probe)) {
     res.mse_first = j.value("mse_first", 0.0);
     res.mse_last = j.value("mse_last", 0.0);
     res.reused = true;
@@ -328,6 +332,7 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
     }
   }
   save_module(*enc, res.weights, "dul prompt encoder pre-training");
+  save_module(*head, res.probe, "dul prompt encoder pre-training (probe)");
   res.seconds = seconds_since(t0);
   const nlohmann::json j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last},   {"heldout_mse", res.heldout_mse},
                             {"heldout_r1", res.heldout_r1}, {"heldout_places", res.heldout_places}, {"settings", settings},
@@ -337,6 +342,22 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
                "prompts: MSE {:.4f}, prompt->satellite R@1 {:.2f}",
                o.steps, res.seconds, res.mse_first, res.mse_last, res.heldout_places, res.heldout_mse, res.heldout_r1);
   return res;
+}
+
+PromptEncoderProbe load_prompt_encoder_probe(const std::string& out_dir, int64_t latent_channels) {
+  const std::string path = (fs::path(out_dir) / "prompt_encoder_probe.safetensors").string();
+  const NamedTensors t = load_safetensors(path);
+  auto weight = std::find_if(t.begin(), t.end(), [](const auto& e) { return e.first == "weight"; });
+  if (weight == t.end() || weight->second.dim() != 4) throw FormatError(path + ": no 4-d tensor 'weight' (a 1x1 convolution)");
+  const int64_t out = weight->second.size(0), in = weight->second.size(1);
+  const auto up = static_cast<int64_t>(std::lround(std::sqrt(static_cast<double>(out) / static_cast<double>(latent_channels))));
+  if (up < 1 || up * up * latent_channels != out)
+    throw FormatError(fmt::format("{}: {} output channels are not {} latent channels times a square", path, out, latent_channels));
+  PromptEncoderProbe p;
+  p.conv = torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 1));
+  load_weights(*p.conv, path);
+  p.up = up;
+  return p;
 }
 
 }  // namespace dul

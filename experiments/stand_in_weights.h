@@ -17,6 +17,8 @@
 #include <cstdint>
 #include <string>
 
+#include <torch/nn/modules/conv.h>
+
 #include "experiments/experiment_config.h"
 #include "experiments/stand_in_weights_options.h"
 
@@ -41,9 +43,11 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
 // and rotations; MSE on the scaled latents. The VAE encoder is a local, place-independent
 // image -> latent map, so features that carry it generalise beyond the few training places,
 // where the retrieval objective alone let the from-scratch encoder memorise them.
-// Writes `out_dir`/prompt_encoder.safetensors (torchvision names) and prompt_encoder.json.
+// Writes `out_dir`/prompt_encoder.safetensors (torchvision names), the probe (the 1x1 conv) as
+// prompt_encoder_probe.safetensors, and prompt_encoder.json.
 struct PromptEncoderPretrainResult {
   std::string weights;
+  std::string probe;
   double mse_first = 0, mse_last = 0;
   double heldout_mse = 0, heldout_r1 = 0;  // on the evaluation places' prompts (never trained on)
   int64_t heldout_places = 0;
@@ -52,5 +56,13 @@ struct PromptEncoderPretrainResult {
 };
 PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg, const PromptEncoderPretrainOptions& o,
                                                     const std::string& out_dir);
+
+// The probe that pretrain_prompt_encoder wrote to `out_dir`, for the prompt-encoder-alone
+// baseline: the 1x1 conv (its shape from the file) and the pixel-shuffle factor.
+struct PromptEncoderProbe {
+  torch::nn::Conv2d conv{nullptr};
+  int64_t up = 1;
+};
+PromptEncoderProbe load_prompt_encoder_probe(const std::string& out_dir, int64_t latent_channels);
 
 }  // namespace dul

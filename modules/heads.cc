@@ -11,7 +11,7 @@ namespace dul {
 namespace F = torch::nn::functional;
 
 const EnumTable<ProjectorKind>& enum_table(ProjectorKind) {
-  static const EnumTable<ProjectorKind> t = {{"mlp", ProjectorKind::Mlp}, {"query", ProjectorKind::Query}};
+  static const EnumTable<ProjectorKind> t = {{"mlp", ProjectorKind::Mlp}, {"query", ProjectorKind::Query}, {"spatial", ProjectorKind::Spatial}};
   return t;
 }
 
@@ -21,6 +21,8 @@ ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t to
   if (kind == ProjectorKind::Mlp) {
     fc1 = register_module("fc1", torch::nn::Linear(feature_dim, hidden));
     fc2 = register_module("fc2", torch::nn::Linear(hidden, tokens * dim));
+  } else if (kind == ProjectorKind::Spatial) {
+    kv_proj = register_module("kv_proj", torch::nn::Linear(feature_dim, dim));
   } else {
     if (dim % heads != 0) throw Error("projector: dim " + std::to_string(dim) + " is not divisible by heads " + std::to_string(heads));
     queries = register_parameter("queries", torch::randn({tokens, dim}) * 0.02);
@@ -43,6 +45,14 @@ ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t to
 torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
   const int64_t B = f.global.size(0);
   if (kind_ == ProjectorKind::Mlp) return norm(fc2(F::gelu(fc1(f.global))).view({B, tokens_, dim_}));
+  if (kind_ == ProjectorKind::Spatial) {
+    // One token per cell of the feature map, then the global one. The position codes go on after
+    // the norm, so that they stay as sharp as those of the ControlNet's queries
+    // (controlnet.query_positions), which then find their own cell by the codes' dot product.
+    torch::Tensor cells = norm(kv_proj(f.spatial.flatten(2).transpose(1, 2)));
+    if (positional_) cells = cells + position_codes(f.spatial.size(2), f.spatial.size(3), dim_, cells.options()).unsqueeze(0);
+    return torch::cat({cells, norm(kv_proj(f.global)).unsqueeze(1)}, 1);
+  }
   // Spatial tokens [B, h*w, C] plus the global one.
   torch::Tensor kv = f.spatial.flatten(2).transpose(1, 2);
   if (positional_) kv = kv + position_codes(f.spatial.size(2), f.spatial.size(3), kv.size(2), kv.options()).unsqueeze(0);
@@ -109,8 +119,10 @@ struct ProjectorOptions : ComponentCommon {
   template <class V>
   void visit(V& v) {
     ComponentCommon::visit(v);
-    v("kind", kind, "mlp (linear layers, reshape, LayerNorm) or query (learned queries attending to the feature map)");
-    v("tokens", tokens, "N: tokens that replace the text embedding");
+    v("kind", kind,
+      "mlp (linear layers, reshape, LayerNorm), query (learned queries attending to the feature map) or spatial (one "
+      "token per feature-map cell with its position code, plus the global one: h*w + 1 tokens, `tokens` unused)");
+    v("tokens", tokens, "N: tokens that replace the text embedding (mlp, query)");
     v("dim", dim, "D: token width; 0 takes the ControlNet's cross_attention_dim");
     v("hidden", hidden, "mlp: hidden width");
     v("layers", layers, "query: cross-attention layers");

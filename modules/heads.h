@@ -20,7 +20,7 @@
 
 namespace dul {
 
-enum class ProjectorKind { Mlp, Query };
+enum class ProjectorKind { Mlp, Query, Spatial };
 const EnumTable<ProjectorKind>& enum_table(ProjectorKind);
 
 class ProjectorImpl : public torch::nn::Module {
@@ -28,7 +28,7 @@ class ProjectorImpl : public torch::nn::Module {
   ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden, int64_t layers, int64_t heads,
                 bool positional = true);
   torch::Tensor forward(const PromptFeatures& f);  // -> [B, tokens, dim]
-  int64_t tokens() const { return tokens_; }
+  int64_t tokens() const { return kind_ == ProjectorKind::Spatial ? 0 : tokens_; }  // 0: spatial, h * w + 1
   int64_t dim() const { return dim_; }
 
  private:
@@ -37,7 +37,7 @@ class ProjectorImpl : public torch::nn::Module {
   bool positional_;
   // mlp
   torch::nn::Linear fc1{nullptr}, fc2{nullptr};
-  // query transformer: learned queries attend to the spatial feature map
+  // query transformer: learned queries attend to the spatial feature map; spatial: kv_proj alone
   torch::Tensor queries;
   torch::nn::Linear kv_proj{nullptr};
   std::vector<Attention> cross_;

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "core/error.h"
+
 namespace dul {
 
 namespace {
@@ -14,11 +16,13 @@ torch::Tensor area_resize(const torch::Tensor& x, int64_t side) {
 
 }  // namespace
 
-torch::Tensor RawPixelDescriber::drone(const DroneBatch& b) { return area_resize(b.image, side_).flatten(1); }
+torch::Tensor RawPixelDescriber::drone(const DroneBatch& b) {
+  return area_resize(in_ == BaselineInput::Prompt ? b.prompt : b.image, side_).flatten(1);
+}
 torch::Tensor RawPixelDescriber::satellite(const SatelliteBatch& b) { return area_resize(b.image, side_).flatten(1); }
 
-VaeLatentDescriber::VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_side)
-    : model_(std::move(model)), device_(model_->parameters().front().device()), side_(satellite_side) {
+VaeLatentDescriber::VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_side, BaselineInput in)
+    : model_(std::move(model)), device_(model_->parameters().front().device()), side_(satellite_side), in_(in) {
   model_->eval();
 }
 
@@ -31,6 +35,18 @@ torch::Tensor VaeLatentDescriber::encode(const torch::Tensor& image) {
 
 torch::Tensor VaeLatentDescriber::satellite(const SatelliteBatch& b) { return encode(b.image); }
 
-torch::Tensor VaeLatentDescriber::drone(const DroneBatch& b) { return encode(b.image); }
+torch::Tensor VaeLatentDescriber::drone(const DroneBatch& b) { return encode(in_ == BaselineInput::Prompt ? b.prompt : b.image); }
+
+PromptEncoderProbeDescriber::PromptEncoderProbeDescriber(DiffusionUavLoc model, torch::nn::Conv2d probe, int64_t up,
+                                                         int64_t satellite_side)
+    : model_(model), probe_(std::move(probe)), up_(up), vae_(model, satellite_side) {
+  if (model_->prompt_encoder.is_empty()) throw Error("prompt encoder baseline: the model has no prompt encoder");
+  probe_->eval();
+}
+
+torch::Tensor PromptEncoderProbeDescriber::drone(const DroneBatch& b) {
+  const torch::Tensor x = b.prompt.to(model_->parameters().front().device());
+  return torch::pixel_shuffle(probe_(model_->prompt_encoder(x).spatial), up_).flatten(1);
+}
 
 }  // namespace dul

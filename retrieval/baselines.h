@@ -3,35 +3,64 @@
 //   raw_pixels:  the normalised image itself, area-resized to side x side, flattened;
 //   vae_latents: the VAE posterior mean of the UAV image, against that of the satellite image,
 //                both flattened: the latent space without the diffusion path;
+//   either of them from the query's visual prompt instead of its UAV image (BaselineInput::Prompt):
+//                stage 1's orthophoto alone against the satellite, the input stage 2 must beat;
+//   prompt_encoder_probe: the prompt encoder alone, its feature map through the linear probe it
+//                was pre-trained with (prompt -> satellite latent), against the satellite latent;
 //   the untrained model is a ModelDescriber of a freshly built model (experiments/inference.h).
 #pragma once
+
+#include <torch/nn/modules/conv.h>
 
 #include "retrieval/descriptors.h"
 
 namespace dul {
 
+// Which image of a query a baseline describes: the UAV image or the place's visual prompt.
+enum class BaselineInput { Uav, Prompt };
+
 class RawPixelDescriber : public Describer {
  public:
-  explicit RawPixelDescriber(int64_t side = 32) : side_(side) {}
+  explicit RawPixelDescriber(int64_t side = 32, BaselineInput in = BaselineInput::Uav) : side_(side), in_(in) {}
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override;
+  bool needs_prompt() const override { return in_ == BaselineInput::Prompt; }
 
  private:
   int64_t side_;
+  BaselineInput in_;
 };
 
 class VaeLatentDescriber : public Describer {
  public:
   // `satellite_side`: the satellites' input size; UAV images are resized to it so the latents compare.
-  VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_side);
+  VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_side, BaselineInput in = BaselineInput::Uav);
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override;
+  bool needs_prompt() const override { return in_ == BaselineInput::Prompt; }
 
  private:
   torch::Tensor encode(const torch::Tensor& image);
   DiffusionUavLoc model_;
   torch::Device device_;
   int64_t side_;
+  BaselineInput in_;
+};
+
+// The prompt encoder alone: pixel_shuffle(probe(E(prompt).spatial), up) against the satellite's
+// VAE latent. `probe` is the 1x1 convolution the encoder was pre-trained with, `up` its shuffle.
+class PromptEncoderProbeDescriber : public Describer {
+ public:
+  PromptEncoderProbeDescriber(DiffusionUavLoc model, torch::nn::Conv2d probe, int64_t up, int64_t satellite_side);
+  torch::Tensor drone(const DroneBatch& b) override;
+  torch::Tensor satellite(const SatelliteBatch& b) override { return vae_.satellite(b); }
+  bool needs_prompt() const override { return true; }
+
+ private:
+  DiffusionUavLoc model_;
+  torch::nn::Conv2d probe_;
+  int64_t up_;
+  VaeLatentDescriber vae_;
 };
 
 }  // namespace dul

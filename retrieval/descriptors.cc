@@ -83,15 +83,17 @@ DescriptorSet describe_all(const std::vector<Item>& items, const DescriptorOptio
 
 }  // namespace
 
-ModelDescriber::ModelDescriber(DiffusionUavLoc model, DescriptorOptions o)
-    : model_(std::move(model)), o_(o), device_(device_of(model_)) {
+ModelDescriber::ModelDescriber(DiffusionUavLoc model, DescriptorOptions o, InputAblation ablate)
+    : model_(std::move(model)), o_(o), device_(device_of(model_)), ablate_(ablate) {
   model_->eval();
 }
 
 torch::Tensor ModelDescriber::drone(const DroneBatch& b) {
-  return apply_readout(model_->predict_latent(b.image.to(device_), b.prompt.to(device_), b.priors.to(device_),
-                                              b.prior_mask.to(device_), o_.t_star),
-                       o_);
+  auto blank = [](const torch::Tensor& x, bool on) { return on ? torch::zeros_like(x) : x; };
+  const torch::Tensor uav = blank(b.image, ablate_ == InputAblation::Uav);
+  const torch::Tensor prompt = blank(b.prompt, ablate_ == InputAblation::Prompt);
+  const torch::Tensor mask = blank(b.prior_mask, ablate_ == InputAblation::Priors);
+  return apply_readout(model_->predict_latent(uav.to(device_), prompt.to(device_), b.priors.to(device_), mask.to(device_), o_.t_star), o_);
 }
 
 torch::Tensor ModelDescriber::satellite(const SatelliteBatch& b) { return apply_readout(model_->satellite_latent(b.image.to(device_)), o_); }

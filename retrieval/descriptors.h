@@ -65,10 +65,14 @@ class Describer {
   virtual bool needs_prompt() const { return false; }
 };
 
+// Which input of the model a diagnostic blanks (to mid-grey, or marks the priors absent): what
+// the model's retrieval owes to each input.
+enum class InputAblation { None, Prompt, Priors, Uav };
+
 // The method: z^_s at t* for UAV images, mu_s for satellites, through the readout.
 class ModelDescriber : public Describer {
  public:
-  ModelDescriber(DiffusionUavLoc model, DescriptorOptions o);
+  ModelDescriber(DiffusionUavLoc model, DescriptorOptions o, InputAblation ablate = InputAblation::None);
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override;
   bool needs_prompt() const override { return true; }
@@ -77,6 +81,7 @@ class ModelDescriber : public Describer {
   DiffusionUavLoc model_;
   DescriptorOptions o_;
   torch::Device device_;
+  InputAblation ablate_;
 };
 
 // Batched, with the options' flip TTA, normalised.

@@ -13,9 +13,17 @@ data:
   transform:
     drone: {size: 64}
     satellite: {size: 64}
-    prompt: {size: 64}
+    # 128 px: the ResNet-18 (stride 32) gives a 4x4 map, the grid of the ControlNet's mid feature
+    # below (at 64 px: 2x2, and its pre-training probe reached 66.67 held-out R@1 against 79.17).
+    prompt: {size: 128}
 model:
   preset: tiny
+  # One token per cell of the prompt's 4x4 feature map, with its position code (plus the global
+  # token), in place of learned queries: the ControlNet's queries carry the same codes and so
+  # find their own cell. With the mid feature on the same 4x4 grid (block_out below), measured on
+  # seed 0 (docs/demo-findings.md): R@1 59.38 / 70.83 against 38.54 / 45.83 with the query
+  # projector, 64 px prompts and the preset's three levels; either change alone was worse.
+  projector: {kind: spatial}
   # The prompt encoder stays frozen, as with ImageNet weights: its stand-in (prompt_encoder_pretrain
   # below) takes their place. Measured with a 300-step stand-in: drone->satellite /
   # satellite->drone R@1 22.57 / 25.00 frozen against 20.14 / 20.83 when it trained on with the
@@ -28,7 +36,9 @@ model:
   # satellite's frame, the UAV features do not: with the codes each query can look up its own
   # place in the prompt (measured, 120 places: 25.35 / 45.83 R@1 against 16.67 / 29.17 at 180
   # steps, 38.19 / 66.67 against 36.46 / 45.83 at 270).
-  controlnet: {trainable: true, query_positions: true}
+  # block_out: two levels (8x8 with cross-attention, 4x4), so the mid feature, which the latent
+  # head reads, lies on the prompt map's 4x4 grid; the preset's three end at 2x2.
+  controlnet: {trainable: true, query_positions: true, block_out: [32, 64]}
   lr_scale: {controlnet: 0.25}
 optim:
   type: adamw
@@ -38,7 +48,10 @@ sched:
   type: cosine
   warmup_steps: 20
 train:
-  epochs: 3                  # 270 steps over the 120 training places' 1440 pairs
+  # 360 steps over the 120 training places' 1440 pairs. Measured on seed 0 with this config:
+  # 76.39 / 75.00 R@1 against 59.38 / 70.83 at 3 epochs (270 steps), the best baseline being
+  # the prompt's own pixels at 75.00 / 70.83 (docs/demo-findings.md).
+  epochs: 4
   clip_grad_norm: 0.0        # the tiny model's gradients are small; clipping slowed it (measured)
   loader: {batch_size: 16, workers: 2}
 # The VGG-16 here is random (no ImageNet weights): its deeper taps carried ~1e-5 of the loss

@@ -104,14 +104,23 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   auto r = run_dul(args);
   // 0 when the model beats every baseline, 3 when not: three steps decide nothing here.
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
-  for (const char* m : {"| dul (trained, tiny) |", "| untrained model |", "| VAE latents of the UAV image |", "| raw-pixel cosine |"})
-    EXPECT_TRUE(contains(r.out, m)) << m << "\n" << r.out;
+  // Stage 1's own output against the satellite (the prompt rows) stands beside the UAV baselines.
+  const std::vector<std::string> rows = {"dul (trained, tiny)",
+                                         "visual prompt, raw-pixel cosine (16 px)",
+                                         "visual prompt, raw-pixel cosine (32 px)",
+                                         "visual prompt, VAE latent",
+                                         "prompt encoder alone (its pre-training probe)",
+                                         "untrained model",
+                                         "VAE latents of the UAV image",
+                                         "UAV image, raw-pixel cosine (32 px)"};
+  for (const auto& m : rows) EXPECT_TRUE(contains(r.out, "| " + m + " |")) << m << "\n" << r.out;
   EXPECT_TRUE(contains(r.out, "R@1 over the best baseline"));
   const std::string stage1 = test::read_text(d.file("demo/stage1.md"));
   EXPECT_TRUE(contains(stage1, "| Place | Geometry | Path | Note |"));
   EXPECT_TRUE(contains(stage1, "known poses + depth | ortho_layered"));
   const auto j = nlohmann::json::parse(test::read_text(d.file("demo/results.json")));
-  EXPECT_EQ(j["methods"].size(), 4u);
+  EXPECT_EQ(j["methods"].size(), rows.size());
+  for (const char* a : {"dul, prompt blanked", "dul, priors absent", "dul, UAV image blanked"}) EXPECT_TRUE(j["diagnostics"].contains(a)) << a;
   EXPECT_EQ(j["beats_baselines"].get<bool>(), r.exit_code == 0);
   EXPECT_TRUE(fs::exists(d.file("demo/report/report.html")));
   // The VAE stand-in was trained first, and the run's config points at it.

@@ -284,3 +284,35 @@ TEST(Parity, PromptEncoderEqualsTorchvisionResNet18) {
 
 }  // namespace
 }  // namespace dul
+
+namespace dul {
+namespace {
+
+// The spatial projector: one token per feature-map cell (in raster order) plus the global one,
+// each cell's token carrying that cell's position code, so a query with the same code finds it.
+TEST(Modules, SpatialProjectorGivesOneTokenPerCellPlusTheGlobalOne) {
+  torch::manual_seed(0);
+  ProjectorImpl p(ProjectorKind::Spatial, 8, 77, 16, 32, 2, 2, true);
+  PromptFeatures f;
+  f.spatial = torch::randn({2, 8, 4, 4});
+  f.global = f.spatial.mean({2, 3});
+  torch::NoGradGuard ng;
+  const torch::Tensor t = p.forward(f);
+  ASSERT_EQ(t.sizes(), (torch::IntArrayRef{2, 17, 16}));
+  EXPECT_EQ(p.tokens(), 0);
+  // Moving one cell's feature changes that cell's token only (and no other cell's).
+  PromptFeatures g = f;
+  g.spatial = f.spatial.clone();
+  g.spatial.index_put_({0, torch::indexing::Slice(), 1, 2}, torch::randn({8}));
+  const torch::Tensor changed = (p.forward(g) - t).abs().sum(2)[0];
+  for (int64_t k = 0; k < 16; ++k) EXPECT_EQ(changed[k].item<double>() > 0, k == 1 * 4 + 2) << "cell " << k;
+  // The codes: cell tokens minus their normalised features are the 4x4 position codes.
+  ProjectorImpl plain(ProjectorKind::Spatial, 8, 77, 16, 32, 2, 2, false);
+  torch::NoGradGuard ng2;
+  for (size_t i = 0; i < p.parameters().size(); ++i) plain.parameters()[i].copy_(p.parameters()[i]);
+  const torch::Tensor codes = (t - plain.forward(f)).narrow(1, 0, 16)[0];
+  EXPECT_TRUE(torch::allclose(codes, position_codes(4, 4, 16, torch::kFloat), 1e-5, 1e-5));
+}
+
+}  // namespace
+}  // namespace dul

@@ -1,0 +1,46 @@
+#include "core/memory_policy.h"
+
+#include <cstdlib>
+#include <cstring>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace dul {
+
+namespace {
+
+bool g_keep = false;
+
+bool wanted_from_env() {
+  const char* v = std::getenv("DUL_KEEP_FREED_MEMORY");
+  return !(v && (std::strcmp(v, "0") == 0 || std::strcmp(v, "off") == 0 || std::strcmp(v, "false") == 0));
+}
+
+}  // namespace
+
+bool keeps_freed_memory() { return g_keep; }
+
+void set_keep_freed_memory(bool on) {
+  if (!on && !g_keep) return;  // never turned on: glibc's own (dynamic) thresholds stay untouched
+#if defined(__GLIBC__)
+  // glibc's defaults: mmap above 128 KiB (a dynamic threshold), up to 65,536 mappings, trim
+  // the heap's top above 128 KiB.
+  mallopt(M_MMAP_MAX, on ? 0 : 65536);
+  mallopt(M_TRIM_THRESHOLD, on ? 1 << 30 : 128 * 1024);
+  mallopt(M_TOP_PAD, on ? 64 << 20 : 0);
+  if (!on) malloc_trim(0);  // what was kept goes back now, so that later blocks take the defaults' path
+  g_keep = on;
+#else
+  g_keep = false;  // other C libraries keep their own policy
+  (void)on;
+#endif
+}
+
+namespace {
+// Before main: every process that links dul starts with the policy the environment asks for.
+[[maybe_unused]] const bool kApplied = (set_keep_freed_memory(wanted_from_env()), true);
+}  // namespace
+
+}  // namespace dul

@@ -1,0 +1,19 @@
+// How the process treats freed memory. On the virtual machines dul runs on, the first touch of a
+// fresh page costs about 20 us (0.2 GB/s); glibc hands every freed block above its mmap
+// threshold back to the kernel, so each forward pass faults its activations in again (measured:
+// 90,376 minor faults, 353 MiB, per sd15 forward at 256 px). Keeping freed memory in the heap
+// for reuse removes those faults; the price is that the resident size stays at its high-water
+// mark. On by default in every process that links dul (tools, tests, benchmarks);
+// DUL_KEEP_FREED_MEMORY=0 in the environment turns it off (the glibc defaults).
+#pragma once
+
+namespace dul {
+
+// Whether this process keeps freed memory (the setting applied at start-up).
+bool keeps_freed_memory();
+
+// Applies the policy now (start-up does this once): true keeps freed memory in the heap
+// (no mmap for large blocks, no trimming), false restores glibc's defaults.
+void set_keep_freed_memory(bool on);
+
+}  // namespace dul

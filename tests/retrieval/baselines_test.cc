@@ -1,0 +1,37 @@
+#include "retrieval/baselines.h"
+
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+namespace dul {
+namespace {
+
+namespace F = torch::nn::functional;
+
+DroneBatch batch() {
+  DroneBatch b;
+  b.image = torch::rand({2, 3, 64, 64}) * 2 - 1;
+  b.prompt = torch::rand({2, 3, 64, 64}) * 2 - 1;
+  b.label = torch::tensor({0, 1});
+  return b;
+}
+
+// The prompt rows describe the query's visual prompt, through the same code as the UAV rows.
+TEST(Baselines, PromptRawPixelsDescribeThePromptNotTheUavImage) {
+  const DroneBatch b = batch();
+  RawPixelDescriber uav(16), prompt(16, BaselineInput::Prompt);
+  EXPECT_FALSE(uav.needs_prompt());
+  EXPECT_TRUE(prompt.needs_prompt());
+  const torch::Tensor want = F::adaptive_avg_pool2d(b.prompt, F::AdaptiveAvgPool2dFuncOptions({16, 16})).flatten(1);
+  EXPECT_TRUE(torch::allclose(prompt.drone(b), want));
+  EXPECT_TRUE(torch::allclose(uav.drone(b), F::adaptive_avg_pool2d(b.image, F::AdaptiveAvgPool2dFuncOptions({16, 16})).flatten(1)));
+  SatelliteBatch s;
+  s.image = b.image;
+  s.label = b.label;
+  EXPECT_TRUE(torch::allclose(prompt.satellite(s), uav.satellite(s)));  // satellites are described alike
+  EXPECT_EQ(prompt.drone(b).size(1), 3 * 16 * 16);
+}
+
+}  // namespace
+}  // namespace dul
