@@ -94,8 +94,9 @@ DemoOutcome run_demo(const DemoOptions& o) {
   // own output against the satellite: what stage 2 receives, so what it must improve on.
   std::vector<std::pair<std::string, std::unique_ptr<Describer>>> describers;
   describers.emplace_back("dul (trained, tiny)", std::make_unique<ModelDescriber>(trained, eo.descriptors));
-  describers.emplace_back("visual prompt, raw-pixel cosine (16 px)", std::make_unique<RawPixelDescriber>(16, BaselineInput::Prompt));
-  describers.emplace_back("visual prompt, raw-pixel cosine (32 px)", std::make_unique<RawPixelDescriber>(32, BaselineInput::Prompt));
+  for (int64_t side : {8, 16, 32})
+    describers.emplace_back(fmt::format("visual prompt, raw-pixel cosine ({} px)", side),
+                            std::make_unique<RawPixelDescriber>(side, BaselineInput::Prompt));
   describers.emplace_back("visual prompt, VAE latent", std::make_unique<VaeLatentDescriber>(untrained, sat_side, BaselineInput::Prompt));
   if (fs::exists(enc_dir / "prompt_encoder_probe.safetensors")) {
     PromptEncoderProbe probe = load_prompt_encoder_probe(enc_dir.string(), untrained->vae->config().latent_channels);

@@ -106,6 +106,7 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
   // Stage 1's own output against the satellite (the prompt rows) stands beside the UAV baselines.
   const std::vector<std::string> rows = {"dul (trained, tiny)",
+                                         "visual prompt, raw-pixel cosine (8 px)",
                                          "visual prompt, raw-pixel cosine (16 px)",
                                          "visual prompt, raw-pixel cosine (32 px)",
                                          "visual prompt, VAE latent",
