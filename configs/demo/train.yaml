@@ -48,10 +48,11 @@ sched:
   type: cosine
   warmup_steps: 20
 train:
-  # 360 steps over the 120 training places' 1440 pairs. Measured on seed 0 with this config:
-  # 76.39 / 75.00 R@1 against 59.38 / 70.83 at 3 epochs (270 steps), the best baseline being
-  # the prompt's own pixels at 75.00 / 70.83 (docs/demo-findings.md).
-  epochs: 4
+  # 540 steps over the 120 training places' 1440 pairs. Measured with this config, R@1 drone->
+  # satellite / satellite->drone (docs/demo-findings.md): seed 0 76.39 / 75.00 at 4 epochs, 81.60
+  # / 83.33 at 6, 70.49 / 87.50 at 8; seed 2 64.58 / 66.67 at 4, 72.92 / 79.17 at 6. The prompt's
+  # own 8 px pixels give 83.33 / 70.83 on this world.
+  epochs: 6
   clip_grad_norm: 0.0        # the tiny model's gradients are small; clipping slowed it (measured)
   loader: {batch_size: 16, workers: 2}
 # The VGG-16 here is random (no ImageNet weights): its deeper taps carried ~1e-5 of the loss
