@@ -53,7 +53,7 @@ torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
     if (positional_) cells = cells + position_codes(f.spatial.size(2), f.spatial.size(3), dim_, cells.options()).unsqueeze(0);
     return torch::cat({cells, norm(kv_proj(f.global)).unsqueeze(1)}, 1);
   }
-  // Spatial tokens [B, h*w, C] plus the global one.
+  // query: the feature map as keys and values, [B, h*w, C] plus the global token.
   torch::Tensor kv = f.spatial.flatten(2).transpose(1, 2);
   if (positional_) kv = kv + position_codes(f.spatial.size(2), f.spatial.size(3), kv.size(2), kv.options()).unsqueeze(0);
   kv = kv_proj(torch::cat({kv, f.global.unsqueeze(1)}, 1));
