@@ -17,6 +17,9 @@ Runner setup_demo(CLI::App& sub) {
   sub.add_option("--config", o->config, "training config")->capture_default_str();
   sub.add_option("--synth", o->synth, "synthetic world options")->capture_default_str();
   sub.add_flag("--colmap", o->colmap, "stage 1 from COLMAP reconstructions of each place (slower; the fallback takes over where it fails)");
+  sub.add_option("--colmap-view-size", o->colmap_view_size,
+                 "with --colmap: px of the views COLMAP reconstructs from, rendered again from the same cameras (0: the world's own)")
+      ->capture_default_str();
   sub.add_option("--jobs", o->jobs, "places / images processed in parallel (0: every core)");
   return [o] {
     const DemoOutcome r = run_demo(*o);

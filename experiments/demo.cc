@@ -51,6 +51,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   SyntheticDataOptions so;
   so.synth = o.synth;
   so.colmap = o.colmap;
+  so.colmap_view_size = o.colmap_view_size;
   so.jobs = o.jobs;
   const SyntheticDataResult sd = prepare_synthetic_data(data_rc.config, so);
 
@@ -66,8 +67,8 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);
   const ExperimentConfig& cfg = rc.config;
   const RenderDatasetSummary& rs = sd.render;
-  const std::string stage1 = stage1_table(prompts.string(), o.colmap);
-  write_file_atomic((out / "stage1.md").string(), stage1);
+  const Stage1Report stage1 = stage1_report(prompts.string(), o.colmap);
+  write_file_atomic((out / "stage1.md").string(), stage1.markdown);
   const double t_world = sd.world_s, t_priors = sd.priors_s, t_render = sd.render_s;
 
   // 5. Training (resumes a run the demo started before).
@@ -144,12 +145,14 @@ DemoOutcome run_demo(const DemoOptions& o) {
   j["margin_r1_points"] = {{"drone->satellite", res.margin_d2s}, {"satellite->drone", res.margin_s2d}};
   j["beats_baselines"] = res.beats_baselines;
   j["run"] = tr.run_dir;
-  j["stage1"] = {{"geometry", o.colmap ? "colmap" : "synthetic"}, {"paths", rs.paths}, {"reasons", rs.reasons}};
+  // Per path over every prompt (a resumed run rendered only some); the reasons are this run's.
+  j["stage1"] = {{"geometry", o.colmap ? "colmap" : "synthetic"}, {"places", stage1.paths}, {"reasons", rs.reasons}};
+  if (o.colmap) j["stage1"]["view_size_px"] = o.colmap_view_size;
   j["seconds"] = {{"world", t_world}, {"priors", t_priors}, {"stage1", t_render}, {"pretrain", t_stand_ins},
                   {"train", t_train}, {"eval", t_eval},     {"total", seconds_since(t0)}};
   write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
   const std::string md = "# dul demo\n\n" + res.table + "\n## The trained model with one input blanked\n\n" + diagnostics_table +
-                         "\n## Stage 1, per place\n\n" + stage1;
+                         "\n## Stage 1, per place\n\n" + stage1.markdown;
   write_file_atomic((out / "results.md").string(), md);
   ReportOptions rep;
   rep.title = "dul demo: the tiny model on the synthetic world";
@@ -158,6 +161,10 @@ DemoOutcome run_demo(const DemoOptions& o) {
 
   fmt::print("\n{}\n", res.table);
   fmt::print("stage 1: {} ({} places; per place in {})\n", format_summary(rs), rs.places, (out / "stage1.md").string());
+  if (o.colmap)
+    fmt::print("stage 1: COLMAP reconstructed {} of {} places; {} took the perspective fallback\n",
+               stage1.paths.count("ortho_layered") ? stage1.paths.at("ortho_layered") : 0, rs.places,
+               stage1.paths.count("perspective") ? stage1.paths.at("perspective") : 0);
   fmt::print("R@1 over the best baseline: drone->satellite {:+.2f}, satellite->drone {:+.2f} points\n", res.margin_d2s,
              res.margin_s2d);
   fmt::print(

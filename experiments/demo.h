@@ -2,12 +2,13 @@
 //   world    dul synth --preset demo (University-1652 layout, appearance shift between views)
 //   priors   the config's prior sources for every UAV image
 //   prompts  stage 1 through the layered rasterizer: from the world's known poses and depth by
-//            default, or COLMAP on each place's images (--colmap; the perspective fallback takes
-//            over where it fails); stage1.md lists the path every place took
+//            default, or COLMAP on each place's views rendered again at --colmap-view-size
+//            (--colmap; the perspective fallback takes over where it fails); stage1.md lists the
+//            path every place took
 //   train    the tiny model (configs/demo/train.yaml)
-//   eval     both directions on the test split, the trained model beside the baselines (the
-//            untrained model, VAE latents of the UAV image, raw pixels), results.md/json and
-//            the visual report
+//   eval     both directions on the test split, the trained model beside the baselines (stage
+//            1's prompt alone, the prompt encoder alone, the untrained model, the UAV image),
+//            results.md/json and the visual report
 #pragma once
 
 #include <string>
@@ -21,6 +22,7 @@ struct DemoOptions {
   std::string synth = "builtin:configs/synth/demo.yaml";
   std::vector<std::string> overrides;  // on the training config (after the demo's own)
   bool colmap = false;
+  int colmap_view_size = 384;  // px of the views COLMAP reconstructs from (the model keeps the world's)
   int jobs = 0;  // 0: every core
 };
 

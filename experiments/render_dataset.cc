@@ -137,6 +137,9 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
       in.depth_png_scale_m = 0.01;
     } else {
       for (const DroneItem* d : g.items) in.depth_maps.push_back(d->priors[kPriorDepth]);
+      // Depth fusion resizes each prior to its view, so the larger views keep the same priors.
+      if (!o.views_folder.empty() && fs::is_directory(gt / o.views_folder))
+        for (auto& img : in.images) img = (gt / o.views_folder / fs::path(img).filename()).string();
     }
     in.work_dir = (work / (g.altitude ? std::to_string(g.altitude) + "_" + g.place : g.place)).string();
     in.debug = o.debug;

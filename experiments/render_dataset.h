@@ -27,6 +27,9 @@ struct RenderDatasetOptions {
   int jobs = 1;
   bool debug = false;
   bool keep_geometry = false;  // keep each place's cloud and poses in <work>/<key>/geometry/ (for the geometry prior)
+  // Reconstruct from synthetic/<id>[/<h>]/<views_folder>/ where a place has it (the same views,
+  // rendered larger for structure from motion: datasets/synthetic/stage1_views.h); "": the images.
+  std::string views_folder;
 };
 
 struct RenderDatasetSummary {

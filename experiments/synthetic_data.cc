@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/stopwatch.h"
+#include "datasets/synthetic/stage1_views.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/stand_in_weights.h"
 
@@ -66,6 +67,11 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   RenderDatasetOptions ro;
   ro.out = option(cfg.data, "prompts_root");
   ro.source = o.colmap ? GeometrySource::Colmap : GeometrySource::Synthetic;
+  if (o.colmap && o.colmap_view_size > 0) {
+    r.stage1_views = synth::write_stage1_views(option(cfg.data, "root"), o.colmap_view_size, o.jobs);
+    ro.views_folder = synth::stage1_views_folder(o.colmap_view_size);
+    spdlog::info("stage 1: COLMAP reads {}x{} px views ({} rendered now)", o.colmap_view_size, o.colmap_view_size, r.stage1_views);
+  }
   ro.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   r.render = render_dataset(cfg.data, cfg.render, ro);
   spdlog::info("stage 1: {}", format_summary(r.render));
@@ -92,8 +98,10 @@ std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConf
   return {"model.prompt_encoder.weights=" + r.weights};
 }
 
-std::string stage1_table(const std::string& prompts_root, bool colmap) {
-  std::string md = "| Place | Geometry | Path | Note |\n|---|---|---|---|\n";
+Stage1Report stage1_report(const std::string& prompts_root, bool colmap) {
+  Stage1Report rep;
+  std::string& md = rep.markdown;
+  md = "| Place | Geometry | Path | Note |\n|---|---|---|---|\n";
   std::vector<fs::path> sidecars;
   for (const auto& e : fs::directory_iterator(prompts_root))
     if (e.path().extension() == ".json" && e.path().filename() != "harmonization.json") sidecars.push_back(e.path());
@@ -103,10 +111,11 @@ std::string stage1_table(const std::string& prompts_root, bool colmap) {
     nlohmann::json j;
     in >> j;
     const std::string path = j.value("path", "?");
+    ++rep.paths[path];
     const std::string geometry = path == "perspective" ? "none (fallback)" : (colmap ? "COLMAP" : "known poses + depth");
     md += fmt::format("| {} | {} | {} | {} |\n", j.value("place", p.stem().string()), geometry, path, j.value("reason", ""));
   }
-  return md;
+  return rep;
 }
 
 }  // namespace dul

@@ -3,6 +3,7 @@
 // and `dul sweep` (sweeps with a synthetic_world) share it.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,12 +16,14 @@ namespace dul {
 struct SyntheticDataOptions {
   std::string synth = "builtin:configs/synth/demo.yaml";  // synth options file
   bool colmap = false;                                     // stage 1 from COLMAP instead of the known poses
+  int colmap_view_size = 384;  // COLMAP reads the views rendered again at this size (0: the world's own)
   int jobs = 0;                                            // 0: every core
 };
 
 struct SyntheticDataResult {
   PriorsSummary priors;
   RenderDatasetSummary render;
+  int stage1_views = 0;  // views rendered for COLMAP this run
   double world_s = 0, priors_s = 0, render_s = 0;
 };
 
@@ -35,7 +38,12 @@ std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, co
 // The same for the prompt encoder's stand-in (cfg must already carry the VAE's overrides).
 std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConfig& cfg, const std::string& dir);
 
-// One row per place: which geometry and which rendering path gave its visual prompt.
-std::string stage1_table(const std::string& prompts_root, bool colmap);
+// One row per place: which geometry and which rendering path gave its visual prompt; and the
+// number of places per path, over every prompt on disk (a resumed run rendered only some).
+struct Stage1Report {
+  std::string markdown;
+  std::map<std::string, int> paths;  // "ortho_layered" (reconstructed), "perspective" (the fallback)
+};
+Stage1Report stage1_report(const std::string& prompts_root, bool colmap);
 
 }  // namespace dul

@@ -170,6 +170,10 @@ std::vector<PinholeCamera> sues_cameras(const SynthOptions& o, const Scene& sc, 
   return orbit(o, sc, altitude_name * o.sues_altitude_scale, o.sues_pitch_deg, 0.0);
 }
 
+uint64_t place_seed(int64_t world_seed, const std::string& id) {
+  return mix_seed(static_cast<uint64_t>(world_seed), static_cast<uint64_t>(std::stoi(id)) + 1);
+}
+
 WorldIds world_ids(const SynthOptions& o) {
   WorldIds ids;
   Rng rng(mix_seed(static_cast<uint64_t>(o.seed), 0x1d5));
@@ -227,14 +231,14 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
   Progress progress("synth " + o.format, static_cast<int64_t>(jobs.size()), {10.0, 0.1, 24, "place"});
   parallel_for(static_cast<int64_t>(jobs.size()), o.jobs, [&](int64_t k) {
     const PlaceJob& job = jobs[static_cast<size_t>(k)];
-    const uint64_t place_seed = mix_seed(static_cast<uint64_t>(o.seed), static_cast<uint64_t>(std::stoi(job.id)) + 1);
-    const Scene sc = generate_scene(o.scene, palette, place_seed);
+    const uint64_t seed = place_seed(o.seed, job.id);
+    const Scene sc = generate_scene(o.scene, palette, seed);
     const std::vector<uint8_t> lit_drone = compute_shadows(sc, o.drone_light);
     const bool same_sun = o.drone_light.azimuth_deg == o.satellite_light.azimuth_deg &&
                           o.drone_light.elevation_deg == o.satellite_light.elevation_deg;
     const std::vector<uint8_t> lit_sat = same_sun ? lit_drone : compute_shadows(sc, o.satellite_light);
     const cv::Mat sat = render_satellite(sc, lit_sat, o.satellite_light, o.appearance, o.satellite_extent_m,
-                                         o.satellite_size, o.supersample, place_seed);
+                                         o.satellite_size, o.supersample, seed);
     write_image(job.satellite_files.front().string(), sat, o.jpeg_quality);
     for (size_t s = 1; s < job.satellite_files.size(); ++s) link_or_copy(job.satellite_files.front(), job.satellite_files[s]);
 

@@ -100,6 +100,9 @@ SynthSummary write_world(const SynthOptions& opts, const std::string& out);
 std::vector<PinholeCamera> university_cameras(const SynthOptions& opts, const Scene& scene);
 std::vector<PinholeCamera> sues_cameras(const SynthOptions& opts, const Scene& scene, int altitude_name);
 
+// The seed of one place's scene (and of its satellite's noise).
+uint64_t place_seed(int64_t world_seed, const std::string& id);
+
 // Ids of each split, as written (sorted).
 struct WorldIds {
   std::vector<std::string> train, test, distractors;  // SUES-200: distractors stay empty
