@@ -46,7 +46,10 @@ Runner setup_data(CLI::App& sub) {
     }
     BuildContext ctx;
     auto ds = build_component<DatasetFamily>(spec, ctx);
-    DataCheckReport rep = check_dataset(*ds, {!a->quick, a->jobs});
+    DataCheckOptions o;
+    o.decode = !a->quick;
+    o.jobs = a->jobs;
+    DataCheckReport rep = check_dataset(*ds, o);
     fmt::print("{} dataset at {}\n{}", ds->format(), ds->options().root, format_report(rep));
     return rep.errors.empty() ? 0 : 1;
   };

@@ -1,6 +1,7 @@
 // dul demo [--out DIR] [--colmap] [key=value ...]: the method end to end on the embedded
 // synthetic world (experiments/demo.h). Exit 0 when the trained model beats every baseline on
-// R@1 in both directions, 3 when it does not (the table says by how much).
+// R@1 in both directions, 3 when it does not (the table says by how much), 1 on an error, 128+N
+// when a signal N stopped its training (a rerun resumes from the checkpoint).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -23,6 +24,7 @@ Runner setup_demo(CLI::App& sub) {
   sub.add_option("--jobs", o->jobs, "places / images processed in parallel (0: every core)");
   return [o] {
     const DemoOutcome r = run_demo(*o);
+    if (r.signal) return 128 + r.signal;
     if (r.beats_baselines) {
       fmt::print("the trained model beats every baseline on R@1 in both directions\n");
       return 0;

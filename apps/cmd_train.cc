@@ -1,4 +1,6 @@
 // dul train CFG.yaml [key.path=value ...] [--resume auto|PATH] [--nproc N]
+// Exit status: 0 finished, 1 error, 128+N stopped by signal N (SIGINT 130, SIGTERM 143) after
+// writing its checkpoint.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -16,6 +18,9 @@ Runner setup_train(CLI::App& sub) {
     int nproc = 0;
   };
   auto a = std::make_shared<Args>();
+  sub.footer(
+      "Exit status: 0 finished; 1 error (the message names the file, key or option); 128+N stopped by signal N "
+      "(SIGINT 130, SIGTERM 143) after writing a checkpoint: rerun with --resume auto to continue.");
   sub.add_option("config", a->config, "experiment config (YAML)")->required();
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. optim.lr=1e-4 train.epochs=2");
   sub.add_option("--resume", a->resume, "auto (the newest run of this name, from its last checkpoint) or a run / checkpoint folder");
@@ -37,7 +42,8 @@ Runner setup_train(CLI::App& sub) {
     if (!a->resume.empty()) inv.command_line += " --resume " + a->resume;
     const TrainResult r = run_training(rc, inv);
     fmt::print("{} at step {} (epoch {}): {}\n", r.completed ? "finished" : "stopped", r.state.step, r.state.epoch, r.run_dir);
-    return 0;
+    // A scheduler tells a preempted run from a finished one by this, as a shell reports a signal.
+    return r.completed ? 0 : 128 + r.signal;
   };
 }
 

@@ -1,4 +1,6 @@
 // dul: one executable, a table of subcommands (apps/commands.cc), one file per subcommand.
+#include <filesystem>
+
 #include <CLI/CLI.hpp>
 
 #include "apps/command.h"
@@ -35,6 +37,13 @@ int main(int argc, char** argv) {
       if (sub->parsed()) return run();
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Read-only folders, full disks, missing paths: the user's environment, not a bug.
+    // what(): "filesystem error: cannot create directories: Permission denied [/runs/x]".
+    std::string what = e.what();
+    if (what.rfind("filesystem error: ", 0) == 0) what = what.substr(18);
+    spdlog::error("{}", what);
     return 1;
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());

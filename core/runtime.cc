@@ -9,6 +9,7 @@
 #include <torch/cuda.h>
 #include <torch/version.h>
 
+#include "core/denormals.h"
 #include "core/error.h"
 #include "core/memory_policy.h"
 #include "core/torch_compat.h"
@@ -55,14 +56,16 @@ c10::ScalarType parse_float_dtype(const std::string& name) {
 
 std::string runtime_summary() {
   const compat::OneDnnConvCheck& onednn = compat::onednn_conv_check();
-  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}", TORCH_VERSION,
+  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}, subnormals {}",
+                     TORCH_VERSION,
                      at::get_num_threads(),
                      torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
                                                  : std::string("no"),
                      !onednn.available ? std::string("absent")
                      : onednn.passed   ? std::string("on")
                                        : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error),
-                     keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)");
+                     keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)",
+                     flushes_denormals() ? "flushed to zero" : "kept (DUL_FLUSH_DENORMALS=0)");
 }
 
 }  // namespace dul

@@ -207,7 +207,8 @@ void SafetensorsFile::parse(const uint8_t* bytes, size_t size) {
         throw FormatError(T + ": shape must hold non-negative integers, found " + d.dump());
       const uint64_t dim = d.get<uint64_t>();
       info.shape.push_back(static_cast<int64_t>(dim));
-      overflow |= __builtin_mul_overflow(elems, dim, &elems);
+      // Every partial product must fit in int64 (numel's type), even when a later 0 empties the tensor.
+      overflow |= __builtin_mul_overflow(elems, dim, &elems) || elems > static_cast<uint64_t>(INT64_MAX);
     }
     uint64_t expected = 0;
     overflow |= __builtin_mul_overflow(elems, dtype_size(info.dtype), &expected);

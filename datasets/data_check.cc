@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 
@@ -10,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/image_io.h"
+#include "core/log.h"
 #include "core/parallel.h"
 #include "core/progress.h"
 
@@ -81,16 +83,18 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
     rep.notes.push_back(std::string("training split unavailable: ") + e.what());
   }
   try {
-    for (const EvalSet& s : ds.eval_sets()) {
-      const int h = s.name.empty() ? 0 : std::stoi(s.name);
-      rep.rows.push_back(count("test", "query_drone", h, s.query_drone));
-      rep.rows.push_back(count("test", "gallery_drone", h, s.gallery_drone));
-      rep.rows.push_back(count("test", "query_satellite", h, s.query_satellite));
-      rep.rows.push_back(count("test", "gallery_satellite", h, s.gallery_satellite));
-      add_drone(s.query_drone);
-      add_drone(s.gallery_drone);
-      add_sat(s.query_satellite);
-      add_sat(s.gallery_satellite);
+    if (opts.test_split) {
+      for (const EvalSet& s : ds.eval_sets()) {
+        const int h = s.name.empty() ? 0 : std::stoi(s.name);
+        rep.rows.push_back(count("test", "query_drone", h, s.query_drone));
+        rep.rows.push_back(count("test", "gallery_drone", h, s.gallery_drone));
+        rep.rows.push_back(count("test", "query_satellite", h, s.query_satellite));
+        rep.rows.push_back(count("test", "gallery_satellite", h, s.gallery_satellite));
+        add_drone(s.query_drone);
+        add_drone(s.gallery_drone);
+        add_sat(s.query_satellite);
+        add_sat(s.gallery_satellite);
+      }
     }
   } catch (const FormatError& e) {
     rep.notes.push_back(std::string("test split unavailable: ") + e.what());
@@ -103,15 +107,16 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
     if (seen.insert(f.path).second) unique.push_back(std::move(f));
 
   std::mutex mu;
-  Progress progress("data check", static_cast<int64_t>(unique.size()), {10.0, 0.1, 24, "file"});
+  std::unique_ptr<Progress> progress;
+  if (opts.progress) progress = std::make_unique<Progress>("data check", static_cast<int64_t>(unique.size()), ProgressOptions{10.0, 0.1, 24, "file"});
   parallel_for(static_cast<int64_t>(unique.size()), opts.jobs, [&](int64_t k) {
     const FileCheck& f = unique[static_cast<size_t>(k)];
     try {
       if (!fs::exists(f.path)) {
         if (f.required) throw FormatError(f.path + ": missing");
-      } else if (opts.decode || !f.size_of.empty()) {
+      } else if (opts.decode || (opts.prior_sizes && !f.size_of.empty())) {
         const cv::Mat m = read_image(f.path, cv::IMREAD_UNCHANGED);
-        if (!f.size_of.empty()) {
+        if (opts.prior_sizes && !f.size_of.empty()) {
           const cv::Mat ref = read_image(f.size_of, cv::IMREAD_UNCHANGED);
           if (m.size() != ref.size())
             throw FormatError(f.path + ": prior is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
@@ -125,12 +130,34 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
       std::lock_guard<std::mutex> lock(mu);
       rep.errors.push_back(e.what());
     }
-    progress.advance();
+    if (progress) progress->advance();
   });
-  progress.finish();
+  if (progress) progress->finish();
   std::sort(rep.errors.begin(), rep.errors.end());
   rep.files_checked = static_cast<int64_t>(unique.size());
   return rep;
+}
+
+int64_t check_training_files(CrossViewDataset& ds, int jobs) {
+  DataCheckOptions o;
+  o.decode = false;
+  o.prior_sizes = false;
+  o.test_split = false;
+  o.progress = false;
+  o.jobs = jobs;
+  const DataCheckReport rep = check_dataset(ds, o);
+  if (rep.errors.empty()) return 0;
+  if (ds.options().on_bad_sample == BadSamplePolicy::Error) {
+    std::string msg = fmt::format("{} of {} training files are unreadable (data.on_bad_sample: skip drops them instead):",
+                                  rep.errors.size(), rep.files_checked);
+    for (size_t k = 0; k < std::min<size_t>(rep.errors.size(), 20); ++k) msg += "\n  " + rep.errors[k];
+    if (rep.errors.size() > 20) msg += fmt::format("\n  ... and {} more (dul data check lists them all)", rep.errors.size() - 20);
+    throw FormatError(msg);
+  }
+  for (const auto& e : rep.errors) spdlog::warn("data: skipping {}", e);
+  spdlog::warn("data: {} of {} training files unreadable, their samples skipped (data.on_bad_sample: skip)", rep.errors.size(),
+               rep.files_checked);
+  return static_cast<int64_t>(rep.errors.size());
 }
 
 std::string format_report(const DataCheckReport& r) {

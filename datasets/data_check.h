@@ -10,8 +10,11 @@
 namespace dul {
 
 struct DataCheckOptions {
-  bool decode = true;  // decode every image (else only check markers)
-  int jobs = 0;        // threads (0: every core)
+  bool decode = true;       // decode every image (else only check markers)
+  bool prior_sizes = true;  // decode each prior and its image to compare their sizes
+  bool test_split = true;   // the test split's files too (training checks only its own)
+  bool progress = true;
+  int jobs = 0;             // threads (0: every core)
 };
 
 struct CountRow {
@@ -28,6 +31,11 @@ struct DataCheckReport {
 };
 
 DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts);
+
+// The check `dul train` runs before its first step: every training file exists and carries its
+// format's markers (no decoding). With on_bad_sample: error it throws FormatError naming the
+// files; with skip it logs every one and returns their count (the loader then drops them).
+int64_t check_training_files(CrossViewDataset& ds, int jobs);
 std::string format_report(const DataCheckReport& r);
 
 }  // namespace dul

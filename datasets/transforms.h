@@ -30,8 +30,9 @@ struct ColorJitterOptions {
     v("saturation", saturation, "saturation factor drawn from [1 - s, 1 + s]");
   }
   void validate() const {
-    require(brightness >= 0 && brightness < 1 && contrast >= 0 && contrast < 1 && saturation >= 0 && saturation < 1,
-            "brightness", "jitter amounts must lie in [0, 1)");
+    require(brightness >= 0 && brightness < 1, "brightness", "must lie in [0, 1), got {}", brightness);
+    require(contrast >= 0 && contrast < 1, "contrast", "must lie in [0, 1), got {}", contrast);
+    require(saturation >= 0 && saturation < 1, "saturation", "must lie in [0, 1), got {}", saturation);
   }
 };
 

@@ -79,7 +79,12 @@ DemoOutcome run_demo(const DemoOptions& o) {
   inv.command_line = "dul demo --out " + o.out;
   inv.resume = "auto";
   const TrainResult tr = run_training(rc, inv);
-  if (!tr.completed) throw Error("demo: training stopped by signal " + std::to_string(tr.signal) + "; run dul demo again to resume");
+  if (!tr.completed) {
+    spdlog::warn("demo: training stopped by signal {} after its checkpoint; run dul demo again to resume", tr.signal);
+    DemoOutcome stopped;
+    stopped.signal = tr.signal;
+    return stopped;
+  }
   const double t_train = seconds_since(t);
 
   // 6. Evaluation of the trained model and the baselines, on the same sets with the same code.

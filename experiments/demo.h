@@ -30,6 +30,7 @@ struct DemoOutcome {
   std::string table;        // markdown, every method
   bool beats_baselines = false;
   double margin_d2s = 0, margin_s2d = 0;  // R@1 points over the best baseline, per direction
+  int signal = 0;  // training was stopped by this signal (nothing evaluated; a rerun resumes)
 };
 
 DemoOutcome run_demo(const DemoOptions& o);

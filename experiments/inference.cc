@@ -39,7 +39,7 @@ std::string resolve_checkpoint(const std::string& path) {
 
 std::string config_of_checkpoint(const std::string& checkpoint) {
   const fs::path p = fs::path(resolve_checkpoint(checkpoint)) / ".." / ".." / "config.yaml";
-  if (!fs::exists(p)) throw Error(checkpoint + ": no run config beside this checkpoint (" + p.lexically_normal().string() + "); pass --config");
+  if (!fs::exists(p)) throw Error(checkpoint + ": no run config beside this checkpoint (" + p.lexically_normal().string() + "); give the config as the first argument, e.g. dul eval CFG.yaml --checkpoint ...");
   return p.lexically_normal().string();
 }
 

@@ -40,6 +40,7 @@
 #include "core/version.h"
 #include "datasets/batch_loader.h"
 #include "datasets/cross_view_dataset.h"
+#include "datasets/data_check.h"
 #include "datasets/sample_reader.h"
 #include "experiments/inference.h"
 #include "experiments/model_host.h"
@@ -224,6 +225,8 @@ void Trainer::setup() {
   data_ = build_component<DatasetFamily>(cfg_.data, dctx);
   const auto& pairs = data_->train_pairs();
   if (pairs.empty()) throw Error("train: the dataset has no training pairs");
+  // Before step 1, not mid-way through a long run: one bad file among thousands stops here.
+  check_training_files(*data_, 0);
   reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), true,
                                            data_->text_prompts());
   const uint64_t seed = static_cast<uint64_t>(cfg_.run.seed);

@@ -49,6 +49,11 @@ struct ColmapOptions {
   void validate() const {
     require(timeout_s > 0, "timeout_s", "must be > 0");
     require(min_registered >= 2, "min_registered", "must be >= 2");
+    require(max_image_size >= 16, "max_image_size", "must be >= 16, got {}", max_image_size);
+    require(max_num_features >= 1, "max_num_features", "must be >= 1, got {}", max_num_features);
+    require(threads >= 0, "threads", "must be >= 0 (0: every core), got {}", threads);
+    require(min_points >= 0, "min_points", "must be >= 0, got {}", min_points);
+    require(mapper_attempts >= 1, "mapper_attempts", "must be >= 1, got {}", mapper_attempts);
   }
 };
 

@@ -41,7 +41,11 @@ struct DepthFusionOptions {
     v("min_sparse_points", min_sparse_points, "views observing fewer SfM points are not fused");
   }
   void validate() const {
-    require(stride >= 0, "stride", "must be >= 0");
+    require(stride >= 0, "stride", "must be >= 0 (0: about 256 samples per side), got {}", stride);
+    require(min_consistent >= 0, "min_consistent", "must be >= 0 (0: no check), got {}", min_consistent);
+    require(neighbors >= 1, "neighbors", "must be >= 1, got {}", neighbors);
+    require(ransac_iterations >= 1, "ransac_iterations", "must be >= 1, got {}", ransac_iterations);
+    require(min_sparse_points >= 0, "min_sparse_points", "must be >= 0, got {}", min_sparse_points);
     require(consistency > 0, "consistency", "must be > 0");
     require(ransac_threshold > 0, "ransac_threshold", "must be > 0");
   }

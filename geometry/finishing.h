@@ -44,6 +44,7 @@ struct FinishOptions {
     require(crop_fraction >= 0 && crop_fraction < 1, "crop_fraction", "must lie in [0, 1)");
     require(output_size >= 8, "output_size", "must be >= 8");
     require(strength >= 0 && strength <= 1, "strength", "must lie in [0, 1]");
+    require(inpaint_radius_px > 0, "inpaint_radius_px", "must be > 0, got {}", inpaint_radius_px);
     require(inpaint != InpaintMethod::TorchScript || !inpaint_model.empty(), "inpaint_model",
             "inpaint: torchscript needs a model file");
   }

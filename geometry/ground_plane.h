@@ -34,6 +34,8 @@ struct PlaneFitOptions {
     require(distance_threshold_m > 0, "distance_threshold_m", "must be > 0");
     require(max_iterations > 0, "max_iterations", "must be > 0");
     require(lower_fraction > 0 && lower_fraction <= 1, "lower_fraction", "must lie in (0, 1]");
+    require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1, "min_inlier_fraction", "must lie in [0, 1], got {}",
+            min_inlier_fraction);
   }
 };
 

@@ -10,6 +10,7 @@ namespace dul {
 
 void RasterOptions::validate() const {
   require(roof_band_m > 0, "roof_band_m", "must be > 0");
+  require(tau_m >= 0, "tau_m", "must be >= 0 (0: Delta / 2), got {}", tau_m);
   require(splat_radius_px >= 0.5 && splat_radius_px <= 16, "splat_radius_px", "must lie in [0.5, 16]");
   require(min_hits >= 1, "min_hits", "must be >= 1");
   require(ground_band_m > 0, "ground_band_m", "must be > 0");

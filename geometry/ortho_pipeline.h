@@ -77,6 +77,9 @@ struct OrthoOptions {
   void validate() const {
     require(assumed_altitude_m > 0, "assumed_altitude_m", "must be > 0");
     require(extent_m >= 0, "extent_m", "must be >= 0");
+    require(orbit_extent_factor > 0, "orbit_extent_factor", "must be > 0, got {}", orbit_extent_factor);
+    require(densify_max_gap_px >= 0, "densify_max_gap_px", "must be >= 0, got {}", densify_max_gap_px);
+    require(min_cloud_points >= 0, "min_cloud_points", "must be >= 0, got {}", min_cloud_points);
     require(max_hole_fraction > 0 && max_hole_fraction <= 1, "max_hole_fraction", "must lie in (0, 1]");
   }
 };

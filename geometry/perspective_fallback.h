@@ -31,8 +31,10 @@ struct FallbackOptions {
   }
   void validate() const {
     require(pitch_deg > 5 && pitch_deg <= 90, "pitch_deg", "must lie in (5, 90]");
-    require(altitude_m > 0 && fov_deg > 1 && fov_deg < 170, "altitude_m", "altitude and fov must be positive");
+    require(altitude_m > 0, "altitude_m", "must be > 0, got {}", altitude_m);
+    require(fov_deg > 1 && fov_deg < 170, "fov_deg", "must lie in (1, 170), got {}", fov_deg);
     require(size_px >= 16, "size_px", "must be >= 16");
+    require(extent_factor > 0, "extent_factor", "must be > 0, got {}", extent_factor);
   }
 };
 

@@ -50,6 +50,7 @@ struct LatentLossOptions : LossCommon {
     v("mask_same_label", mask_same_label, "infonce: do not use other samples of the same place (equal labels) as negatives");
   }
   void validate() const {
+    LossCommon::validate();
     require(min_temperature > 0 && min_temperature <= max_temperature, "min_temperature",
             "needs 0 < min_temperature <= max_temperature, got {} and {}", min_temperature, max_temperature);
     require(temperature >= min_temperature && temperature <= max_temperature, "temperature",

@@ -64,6 +64,8 @@ struct LossCommon {
   void visit(V& v) {
     v("weight", weight, "multiplier of this term when no combiner (uncertainty) is configured");
   }
+  // A negative weight would maximise its term. Options with a validate() of their own call it.
+  void validate() const { require(weight >= 0, "weight", "must be >= 0, got {}", weight); }
 };
 
 // Image terms: throws Error naming `term` unless pred_image and target_image are defined,

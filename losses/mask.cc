@@ -46,6 +46,7 @@ struct MaskLossOptions : LossCommon {
     v("depth_dilation", depth_dilation, "depth mask: dilation radius (px) of the discontinuities");
   }
   void validate() const {
+    LossCommon::validate();
     require(!masks.empty(), "masks", "needs at least one of edge, semantic, depth");
     for (const auto& [name, lambda] : masks) {
       require(name == "edge" || name == "semantic" || name == "depth", "masks",
@@ -57,6 +58,7 @@ struct MaskLossOptions : LossCommon {
     require(depth_dilation >= 0, "depth_dilation", "must be >= 0, got {}", depth_dilation);
     require(semantic_tolerance >= 0, "semantic_tolerance", "must be >= 0, got {}", semantic_tolerance);
     require(depth_threshold >= 0, "depth_threshold", "must be >= 0, got {}", depth_threshold);
+    require(edge_threshold >= 0, "edge_threshold", "must be >= 0, got {}", edge_threshold);
   }
 };
 

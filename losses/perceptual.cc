@@ -56,6 +56,7 @@ std::string strip_prefixes(std::string key) {
 }  // namespace
 
 void PerceptualOptions::validate() const {
+  LossCommon::validate();
   require(!layers.empty(), "layers", "needs at least one layer");
   for (const auto& l : layers)
     require(layer_table().count(l) != 0, "layers", "unknown VGG-16 layer '{}' (use convX_Y, reluX_Y or poolX)", l);

@@ -117,6 +117,7 @@ struct SwtLossOptions : LossCommon {
     v("mean_one", mean_one, "learnable only: rescale the learned weights to mean 1, so training can move emphasis between levels but cannot shrink the term to zero");
   }
   void validate() const {
+    LossCommon::validate();
     require(levels >= 1 && levels <= 10, "levels", "must lie in [1, 10], got {}", levels);
     require(level_weights.empty() || static_cast<int>(level_weights.size()) == levels, "level_weights",
             "needs one weight per level ({}), got {}", levels, level_weights.size());

@@ -27,6 +27,7 @@ struct UncertaintyOptions : LossCommon {
     LossCommon::visit(v);
     v("init_s", init_s, "initial s_i = log sigma_i^2 of every term (0: effective weight 1)");
   }
+  void validate() const { LossCommon::validate(); }
 };
 
 class UncertaintyLoss final : public Loss {

@@ -242,6 +242,7 @@ struct ControlNetOptions : ComponentCommon {
     const int64_t groups = ControlNetConfig::preset(preset).groups;
     for (int64_t b : block_out)
       require(b > 0 && b % groups == 0, "block_out", "entries must be positive multiples of {} (the group norm's groups), got {}", groups, b);
+    require(cross_attention_dim >= 0, "cross_attention_dim", "must be >= 0 (0: the preset's), got {}", cross_attention_dim);
   }
 };
 

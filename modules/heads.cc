@@ -1,5 +1,6 @@
 #include "modules/heads.h"
 
+#include <fmt/format.h>
 #include <torch/nn/functional.h>
 #include <torch/torch.h>
 
@@ -129,6 +130,13 @@ struct ProjectorOptions : ComponentCommon {
     v("heads", heads, "query: attention heads");
     v("positional", positional, "query: add 2-D sinusoidal position codes to the feature map's tokens");
   }
+  void validate() const {
+    require(tokens >= 1, "tokens", "must be >= 1, got {}", tokens);
+    require(dim >= 0, "dim", "must be >= 0 (0: the ControlNet's cross_attention_dim), got {}", dim);
+    require(hidden >= 1, "hidden", "must be >= 1, got {}", hidden);
+    require(layers >= 1, "layers", "must be >= 1, got {}", layers);
+    require(heads >= 1, "heads", "must be >= 1, got {}", heads);
+  }
 };
 
 struct CondEncoderOptions : ComponentCommon {
@@ -141,6 +149,10 @@ struct CondEncoderOptions : ComponentCommon {
     v("width", width, "channels of the hidden convs");
     v("layers", layers, "hidden 3x3 convs");
   }
+  void validate() const {
+    require(width >= 1, "width", "must be >= 1, got {}", width);
+    require(layers >= 0, "layers", "must be >= 0, got {}", layers);
+  }
 };
 
 struct LatentHeadOptions : ComponentCommon {
@@ -151,6 +163,7 @@ struct LatentHeadOptions : ComponentCommon {
     ComponentCommon::visit(v);
     v("width", width, "channels; 0 uses the preset's (256 sd15, 32 tiny)");
   }
+  void validate() const { require(width >= 0, "width", "must be >= 0 (0: the preset's), got {}", width); }
 };
 
 template <class M>
@@ -165,7 +178,10 @@ const Registration<ModuleFamily, ProjectorOptions> kProjector(
     [](const ProjectorOptions& o, BuildContext& ctx) {
       const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
       const int64_t feat = ctx.get_int("prompt_feature_dim", o.preset == Preset::Sd15 ? 512 : 64);
-      const int64_t heads = dim % o.heads == 0 ? o.heads : 1;
+      if (dim % o.heads != 0)
+        throw ConfigError(fmt::format("projector.heads: {} heads do not divide the token width {} (projector.dim, or the "
+                                      "ControlNet's cross_attention_dim when it is 0)", o.heads, dim));
+      const int64_t heads = o.heads;
       ctx.ints["prompt_tokens"] = o.tokens;
       return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads, o.positional), o);
     });

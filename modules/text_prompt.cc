@@ -38,6 +38,10 @@ struct TextPromptOptions : ComponentCommon {
     v("dim", dim, "token width; 0 uses the ControlNet's cross_attention_dim (768 for sd15)");
     v("adapter", adapter, "a trainable D x D linear map on the tokens, initialised to the identity");
   }
+  void validate() const {
+    require(tokens >= 1, "tokens", "must be >= 1, got {}", tokens);
+    require(dim >= 0, "dim", "must be >= 0 (0: the ControlNet's cross_attention_dim), got {}", dim);
+  }
 };
 
 const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(

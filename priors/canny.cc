@@ -25,6 +25,8 @@ struct CannyOptions {
   void validate() const {
     require(aperture == 3 || aperture == 5 || aperture == 7, "aperture", "must be 3, 5 or 7, got {}", aperture);
     require(low >= 0 && high >= low, "high", "needs 0 <= low <= high");
+    require(sigma >= 0, "sigma", "must be >= 0, got {}", sigma);
+    require(blur_sigma >= 0, "blur_sigma", "must be >= 0 (0: none), got {}", blur_sigma);
   }
 };
 

@@ -27,6 +27,7 @@ struct DatasetEvalOptions {
     v("protocol", protocol, "official (the benchmarks' code) or sample4geo (gallery places without queries are junk)");
     v("max_queries", max_queries, "evaluate an evenly spaced subset of this many drone queries (0: all)");
   }
+  void validate() const { require(max_queries >= 0, "max_queries", "must be >= 0 (0: all), got {}", max_queries); }
 };
 
 struct DirectionResult {

@@ -1,9 +1,8 @@
 #include "retrieval/descriptor_io.h"
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <regex>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -23,46 +22,6 @@ bool is_npy(const std::string& path) {
   return in.gcount() == 6 && std::memcmp(magic, "\x93NUMPY", 6) == 0;
 }
 
-struct NpyHeader {
-  std::string descr;
-  std::vector<int64_t> shape;
-};
-
-// Leaves `in` at the first data byte.
-NpyHeader read_header(std::ifstream& in, const std::string& path) {
-  char magic[8];
-  in.read(magic, 8);
-  if (!in || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw FormatError(path + ": not a .npy file (bad magic)");
-  const int major = static_cast<uint8_t>(magic[6]);
-  uint32_t hlen = 0;
-  uint8_t b[4] = {};
-  if (major == 1) {
-    in.read(reinterpret_cast<char*>(b), 2);
-    hlen = b[0] | (b[1] << 8);
-  } else if (major == 2 || major == 3) {
-    in.read(reinterpret_cast<char*>(b), 4);
-    hlen = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
-  } else {
-    throw FormatError(path + ": unsupported .npy version " + std::to_string(major));
-  }
-  if (!in || hlen > (1u << 20)) throw FormatError(path + ": bad .npy header length");
-  std::string header(hlen, '\0');
-  in.read(header.data(), hlen);
-  if (!in) throw FormatError(path + ": truncated .npy header");
-  NpyHeader h;
-  std::smatch m;
-  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']+)'"))) throw FormatError(path + ": .npy header has no descr");
-  h.descr = m[1];
-  if (std::regex_search(header, m, std::regex("'fortran_order':\\s*True")))
-    throw FormatError(path + ": Fortran-ordered .npy arrays are not supported (save a C-ordered array)");
-  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)"))) throw FormatError(path + ": .npy header has no shape");
-  std::stringstream ss(m[1].str());
-  std::string tok;
-  while (std::getline(ss, tok, ','))
-    if (tok.find_first_not_of(" ") != std::string::npos) h.shape.push_back(std::stoll(tok));
-  return h;
-}
-
 std::string shape_str(const std::vector<int64_t>& s) {
   std::string out = "(";
   for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
@@ -74,7 +33,10 @@ std::string shape_str(const std::vector<int64_t>& s) {
 torch::Tensor load_descriptors(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path + ": cannot open descriptor file");
-  const NpyHeader h = read_header(in, path);
+  std::error_code ec;
+  const uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) throw FormatError(path + ": cannot read the file size (" + ec.message() + ")");
+  const NpyHeader h = read_npy_header(in, path, file_size);
   if (h.shape.size() != 2)
     throw FormatError(fmt::format("{}: descriptors must be a 2-D array [N, D], got shape {}", path, shape_str(h.shape)));
   if (h.shape[0] < 1 || h.shape[1] < 1) throw FormatError(fmt::format("{}: empty descriptor array of shape {}", path, shape_str(h.shape)));

@@ -44,6 +44,8 @@ struct DescriptorOptions {
     require(pool_size >= 1, "pool_size", "must be >= 1");
     require(gem_p > 0, "gem_p", "must be > 0");
     require(batch_size >= 1, "batch_size", "must be >= 1");
+    require(t_star >= -1, "t_star", "must be >= 0, or -1 for model.noise.t_star; got {}", t_star);
+    require(workers >= 0, "workers", "must be >= 0, got {}", workers);
   }
 };
 

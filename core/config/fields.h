@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -133,8 +134,9 @@ struct Field<T, std::enable_if_t<std::is_floating_point_v<T>>> {
   static std::string type_name() { return "float"; }
   static void read(const ConfigNode& n, T& v, const std::string& path) {
     double x = 0;
-    if (!n.is_scalar() || n.quoted() || !detail::parse_float(n.text(), x))
-      detail::type_error(n, path, "a number");
+    // No option means anything by inf or nan: they are typos or overflow (e.g. 1e999), so rejected here.
+    if (!n.is_scalar() || n.quoted() || !detail::parse_float(n.text(), x) || !std::isfinite(x))
+      detail::type_error(n, path, "a finite number");
     v = static_cast<T>(x);
   }
   static ConfigNode write(const T& v) { return ConfigNode::scalar(detail::format_float(v)); }

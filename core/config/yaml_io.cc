@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "core/config/embedded.h"
 #include "core/error.h"
 
@@ -17,8 +19,21 @@ SourceLoc loc_of(const YAML::Mark& mark, const std::string& source) {
   return SourceLoc{source, mark.line + 1, mark.column + 1};
 }
 
-ConfigNode convert(const YAML::Node& node, const std::string& source) {
+// Aliases make a YAML file a graph: a 300-byte file of nested aliases expands to billions of
+// nodes. Configs hold a few thousand, so the expansion stops with an error far above that.
+constexpr int64_t kMaxNodes = 1'000'000;
+constexpr int kMaxDepth = 200;
+
+struct Budget {
+  int64_t nodes = 0;
+};
+
+ConfigNode convert(const YAML::Node& node, const std::string& source, Budget& budget, int depth) {
   SourceLoc loc = loc_of(node.Mark(), source);
+  if (++budget.nodes > kMaxNodes)
+    throw ConfigError(fmt::format("{}: the YAML expands to more than {} nodes (nested aliases?); configs are far smaller",
+                                  loc.str(), kMaxNodes));
+  if (depth > kMaxDepth) throw ConfigError(fmt::format("{}: YAML nested deeper than {} levels", loc.str(), kMaxDepth));
   switch (node.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
@@ -31,7 +46,7 @@ ConfigNode convert(const YAML::Node& node, const std::string& source) {
     }
     case YAML::NodeType::Sequence: {
       ConfigNode seq = ConfigNode::sequence(loc);
-      for (const auto& item : node) seq.push_back(convert(item, source));
+      for (const auto& item : node) seq.push_back(convert(item, source, budget, depth + 1));
       return seq;
     }
     case YAML::NodeType::Map: {
@@ -44,7 +59,7 @@ ConfigNode convert(const YAML::Node& node, const std::string& source) {
         const std::string key = kv.first.Scalar();
         if (!seen.insert(key).second)
           throw ConfigError(key_loc.str() + ": duplicate key '" + key + "'");
-        map.entries().push_back(ConfigNode::Entry{key, key_loc, convert(kv.second, source)});
+        map.entries().push_back(ConfigNode::Entry{key, key_loc, convert(kv.second, source, budget, depth + 1)});
       }
       return map;
     }
@@ -96,7 +111,8 @@ ConfigNode parse_yaml(const std::string& text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(loc_of(e.mark, source).str() + ": YAML syntax error: " + e.msg);
   }
-  ConfigNode node = convert(root, source);
+  Budget budget;
+  ConfigNode node = convert(root, source, budget, 0);
   if (node.is_null()) node = ConfigNode::map(SourceLoc{source, 0, 0});
   return node;
 }

@@ -7,6 +7,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "core/atomic_file.h"
 #include "core/error.h"
 
@@ -65,13 +67,39 @@ std::vector<std::pair<int, std::string>> data_lines(const std::string& path, boo
   throw FormatError(path + ":" + std::to_string(line) + ": " + what);
 }
 
-template <class T>
-T read_bin(std::ifstream& in, const std::string& path) {
-  T v;
-  in.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!in) throw FormatError(path + ": truncated binary model file");
-  return v;
-}
+// A binary model file read front to back; every count is checked against the bytes left in the
+// file before anything is allocated for it (a 160-byte file cannot ask for 1.8 GB).
+class BinReader {
+ public:
+  explicit BinReader(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    if (!in_) throw FormatError(path + ": cannot open");
+    std::error_code ec;
+    left_ = fs::file_size(path, ec);
+    if (ec) throw FormatError(path + ": cannot read the file size (" + ec.message() + ")");
+  }
+  template <class T>
+  T get() {
+    T v;
+    if (left_ < sizeof(T)) throw FormatError(path_ + ": truncated binary model file");
+    in_.read(reinterpret_cast<char*>(&v), sizeof(T));
+    if (!in_) throw FormatError(path_ + ": truncated binary model file");
+    left_ -= sizeof(T);
+    return v;
+  }
+  // A count of `what` entries of at least `min_bytes` each.
+  uint64_t count(const char* what, uint64_t min_bytes) {
+    const auto n = get<uint64_t>();
+    if (n > left_ / min_bytes)
+      throw FormatError(fmt::format("{}: {} {} do not fit in the {} bytes left in the file", path_, n, what, left_));
+    return n;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  uint64_t left_ = 0;
+};
 
 }  // namespace
 
@@ -200,62 +228,58 @@ Model read_text_model(const std::string& dir) {
 Model read_binary_model(const std::string& dir) {
   Model m;
   {
-    const std::string path = dir + "/cameras.bin";
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw FormatError(path + ": cannot open");
-    const auto n = read_bin<uint64_t>(in, path);
+    BinReader in(dir + "/cameras.bin");
+    const uint64_t n = in.count("cameras", 4 + 4 + 8 + 8);
     for (uint64_t k = 0; k < n; ++k) {
       Camera c;
-      c.id = read_bin<uint32_t>(in, path);
-      const int model_id = read_bin<int32_t>(in, path);
+      c.id = in.get<uint32_t>();
+      const int model_id = in.get<int32_t>();
       const ModelRow* r = model_by_id(model_id);
-      if (!r) throw FormatError(path + ": unknown camera model id " + std::to_string(model_id));
+      if (!r) throw FormatError(in.path() + ": unknown camera model id " + std::to_string(model_id));
       c.model = r->name;
-      c.width = read_bin<uint64_t>(in, path);
-      c.height = read_bin<uint64_t>(in, path);
-      for (int j = 0; j < r->params; ++j) c.params.push_back(read_bin<double>(in, path));
+      c.width = in.get<uint64_t>();
+      c.height = in.get<uint64_t>();
+      for (int j = 0; j < r->params; ++j) c.params.push_back(in.get<double>());
       m.cameras[c.id] = c;
     }
   }
   {
-    const std::string path = dir + "/images.bin";
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw FormatError(path + ": cannot open");
-    const auto n = read_bin<uint64_t>(in, path);
+    BinReader in(dir + "/images.bin");
+    const uint64_t n = in.count("images", 4 + 7 * 8 + 4 + 1 + 8);
     for (uint64_t k = 0; k < n; ++k) {
       Image im;
-      im.id = read_bin<uint32_t>(in, path);
-      for (auto& v : im.q) v = read_bin<double>(in, path);
-      for (auto& v : im.t) v = read_bin<double>(in, path);
-      im.camera_id = read_bin<uint32_t>(in, path);
+      im.id = in.get<uint32_t>();
+      for (auto& v : im.q) v = in.get<double>();
+      for (auto& v : im.t) v = in.get<double>();
+      im.camera_id = in.get<uint32_t>();
+      if (!m.cameras.count(im.camera_id))
+        throw FormatError(fmt::format("{}: image {} names unknown camera {}", in.path(), im.id, im.camera_id));
       char ch;
-      while ((ch = read_bin<char>(in, path)) != '\0') im.name += ch;
-      const auto np = read_bin<uint64_t>(in, path);
-      if (np > (1u << 26)) throw FormatError(path + ": implausible point count " + std::to_string(np));
+      while ((ch = in.get<char>()) != '\0') im.name += ch;
+      const uint64_t np = in.count("2-D points", 8 + 8 + 8);
       im.points2d.resize(np);
       for (auto& p : im.points2d) {
-        p.x = read_bin<double>(in, path);
-        p.y = read_bin<double>(in, path);
-        p.point3d_id = static_cast<int64_t>(read_bin<uint64_t>(in, path));  // 2^64-1 reads as -1
+        p.x = in.get<double>();
+        p.y = in.get<double>();
+        p.point3d_id = static_cast<int64_t>(in.get<uint64_t>());  // 2^64-1 reads as -1
       }
       m.images[im.id] = std::move(im);
     }
   }
   const std::string path = dir + "/points3D.bin";
   if (fs::exists(path)) {
-    std::ifstream in(path, std::ios::binary);
-    const auto n = read_bin<uint64_t>(in, path);
+    BinReader in(path);
+    const uint64_t n = in.count("points", 8 + 3 * 8 + 3 + 8 + 8);
     for (uint64_t k = 0; k < n; ++k) {
       Point3D p;
-      p.id = read_bin<uint64_t>(in, path);
-      for (auto& v : p.xyz) v = read_bin<double>(in, path);
-      for (auto& v : p.rgb) v = read_bin<uint8_t>(in, path);
-      p.error = read_bin<double>(in, path);
-      const auto len = read_bin<uint64_t>(in, path);
-      if (len > (1u << 20)) throw FormatError(path + ": implausible track length " + std::to_string(len));
+      p.id = in.get<uint64_t>();
+      for (auto& v : p.xyz) v = in.get<double>();
+      for (auto& v : p.rgb) v = in.get<uint8_t>();
+      p.error = in.get<double>();
+      const uint64_t len = in.count("track entries", 4 + 4);
       for (uint64_t j = 0; j < len; ++j) {
-        uint32_t img = read_bin<uint32_t>(in, path);
-        uint32_t idx = read_bin<uint32_t>(in, path);
+        const auto img = in.get<uint32_t>();
+        const auto idx = in.get<uint32_t>();
         p.track.emplace_back(img, idx);
       }
       m.points[p.id] = std::move(p);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,21 @@ struct NpyArray {
   bool is_integer = false;
   int64_t numel() const;
 };
+
+// The parsed header of a .npy file, checked against the file's size before anything is allocated.
+struct NpyHeader {
+  std::string descr;           // e.g. "<f4"
+  char kind = 0;               // 'f', 'i', 'u' or 'b'
+  int item_size = 0;           // bytes per element
+  std::vector<int64_t> shape;  // every dimension >= 0
+  uint64_t data_offset = 0;    // where the data starts
+  uint64_t data_bytes = 0;     // numel * item_size, overflow-checked
+};
+
+// Reads and checks the header of `in` (a stream over the file `path` of `file_size` bytes), leaving
+// `in` at the first data byte. Throws FormatError naming the file for a bad magic, header length,
+// descr, shape token, Fortran order, a size that overflows, or data the file does not hold.
+NpyHeader read_npy_header(std::istream& in, const std::string& path, uint64_t file_size);
 
 // Throws FormatError naming the file for a bad magic, header, dtype, Fortran order or size.
 NpyArray read_npy(const std::string& path);

@@ -52,6 +52,8 @@ struct SgdOptions {
   void validate() const {
     require(lr > 0, "lr", "must be > 0, got {}", lr);
     require(momentum >= 0, "momentum", "must be >= 0, got {}", momentum);
+    require(dampening >= 0 && dampening <= 1, "dampening", "must lie in [0, 1], got {}", dampening);
+    require(weight_decay >= 0, "weight_decay", "must be >= 0, got {}", weight_decay);
     require(!nesterov || (momentum > 0 && dampening == 0), "nesterov", "needs momentum > 0 and dampening 0");
   }
 };

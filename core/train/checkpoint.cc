@@ -42,12 +42,20 @@ std::string write_checkpoint(const std::string& checkpoints_dir, const std::stri
   const fs::path root(checkpoints_dir), final_dir = root / name;
   fs::create_directories(root);
   const fs::path tmp = root / fmt::format(".{}.tmp-{}", name, ::getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  save_safetensors((tmp / "model.safetensors").string(), c.model, {{"producer", "dul"}});
-  save_safetensors((tmp / "optimizer.safetensors").string(), c.optimizer, {{"producer", "dul"}});
-  write_file_atomic((tmp / "state.json").string(), c.state.dump(2) + "\n");  // last: marks it complete
-  fsync_dir(tmp);
+  try {
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    save_safetensors((tmp / "model.safetensors").string(), c.model, {{"producer", "dul"}});
+    save_safetensors((tmp / "optimizer.safetensors").string(), c.optimizer, {{"producer", "dul"}});
+    write_file_atomic((tmp / "state.json").string(), c.state.dump(2) + "\n");  // last: marks it complete
+    fsync_dir(tmp);
+  } catch (const std::exception& e) {
+    // A full disk must not keep the partial copy: it would hold the space the next save needs.
+    std::error_code ignored;
+    fs::remove_all(tmp, ignored);
+    throw Error(fmt::format("checkpoint {}: could not be written ({}); the earlier checkpoints are kept", final_dir.string(),
+                            e.what()));
+  }
   std::error_code ec;
   fs::remove_all(final_dir, ec);
   fs::rename(tmp, final_dir);

@@ -77,5 +77,55 @@ TEST(Colmap, TextModelRoundTripAndPoseMath) {
   }
 }
 
+// Binary models: every count is checked against the bytes left before anything is allocated,
+// and images must name a camera of cameras.bin (as the text reader requires).
+std::string u32(uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); }
+std::string u64(uint64_t v) { return std::string(reinterpret_cast<const char*>(&v), 8); }
+std::string f64(double v) { return std::string(reinterpret_cast<const char*>(&v), 8); }
+
+std::string one_pinhole_camera() {
+  std::string b = u64(1) + u32(1) + u32(1) /* PINHOLE */ + u64(640) + u64(480);
+  for (double p : {500.0, 500.0, 320.0, 240.0}) b += f64(p);
+  return b;
+}
+
+std::string image_record(uint32_t camera_id, uint64_t points) {
+  std::string b = u32(1);
+  for (double q : {1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}) b += f64(q);
+  return b + u32(camera_id) + std::string("a.jpg") + '\0' + u64(points);
+}
+
+TEST(Colmap, BinaryModelCountsAreBoundedByTheFile) {
+  test::TempDir d;
+  test::write_bytes(d.file("cameras.bin"), one_pinhole_camera());
+  // 160 bytes that claim 2^40 2-D points: an error naming the file, not 24 TB of vector.
+  std::string images = u64(1) + image_record(1, uint64_t{1} << 40);
+  images.resize(160, '\0');
+  test::write_bytes(d.file("images.bin"), images);
+  try {
+    colmap::read_binary_model(d.path());
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("images.bin"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("do not fit"), std::string::npos) << e.what();
+  }
+  test::write_bytes(d.file("images.bin"), u64(uint64_t{1} << 50));
+  EXPECT_THROW(colmap::read_binary_model(d.path()), FormatError);
+}
+
+TEST(Colmap, BinaryImageOfAnUnknownCameraIsRejected) {
+  test::TempDir d;
+  test::write_bytes(d.file("cameras.bin"), one_pinhole_camera());
+  test::write_bytes(d.file("images.bin"), u64(1) + image_record(9, 0));
+  try {
+    colmap::read_binary_model(d.path());
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown camera 9"), std::string::npos) << e.what();
+  }
+  test::write_bytes(d.file("images.bin"), u64(1) + image_record(1, 0));
+  EXPECT_EQ(colmap::read_binary_model(d.path()).images.size(), 1u);
+}
+
 }  // namespace
 }  // namespace dul

@@ -159,16 +159,40 @@ TEST(DataCheck, CountsAndNamesAPlantedCorruptFile) {
   test::TempDir d;
   fs::copy(world("university1652"), d.path(), fs::copy_options::recursive);
   auto ds = make_dataset("root: " + d.path() + "\n");
-  DataCheckReport ok = check_dataset(*ds, {true, 2});
+  DataCheckOptions two;
+  two.jobs = 2;
+  DataCheckReport ok = check_dataset(*ds, two);
   EXPECT_TRUE(ok.errors.empty());
   ASSERT_GE(ok.rows.size(), 6u);
   EXPECT_EQ(ok.rows[0].images, 24);
   const std::string victim = ds->eval_sets()[0].gallery_satellite[1].image;
   test::write_bytes(victim, "not an image at all");
   auto ds2 = make_dataset("root: " + d.path() + "\n");
-  DataCheckReport bad = check_dataset(*ds2, {true, 2});
+  DataCheckReport bad = check_dataset(*ds2, two);
   ASSERT_EQ(bad.errors.size(), 1u);
   EXPECT_NE(bad.errors[0].find(victim), std::string::npos) << bad.errors[0];
+}
+
+// What `dul train` runs before step 1: one bad training image stops it there, naming the file
+// (or, with on_bad_sample: skip, is counted); the test split is not its business.
+TEST(DataCheck, TrainingFilesBeforeTheFirstStep) {
+  test::TempDir d;
+  fs::copy(world("university1652"), d.path(), fs::copy_options::recursive);
+  auto clean = make_dataset("root: " + d.path() + "\n");
+  EXPECT_EQ(check_training_files(*clean, 2), 0);
+  test::write_bytes(clean->eval_sets()[0].gallery_satellite[0].image, "broken");  // test split: not checked here
+  const std::string victim = clean->train_drone()[3].image;
+  test::write_bytes(victim, std::string("\xff\xd8\xff\xe0 truncated jpeg", 20));
+  auto strict = make_dataset("root: " + d.path() + "\n");
+  try {
+    check_training_files(*strict, 2);
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(victim), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1 of "), std::string::npos) << e.what();
+  }
+  auto lenient = make_dataset("root: " + d.path() + "\non_bad_sample: skip\n");
+  EXPECT_EQ(check_training_files(*lenient, 2), 1);
 }
 
 // Draws a white square at (x, y) in both an image and its prior; after any transform they must

@@ -204,13 +204,14 @@ TEST(Trainer, SigkillLeavesALoadableCheckpointAndResumeAutoFinishes) {
   EXPECT_NE(test::read_text(d.file("log2")).find("finished at step 24"), std::string::npos) << test::read_text(d.file("log2"));
 }
 
-TEST(Trainer, SigtermFinishesTheStepWritesACheckpointAndExitsZero) {
+// 128 + 15, as a shell reports it: a scheduler tells the preempted run from a finished one.
+TEST(Trainer, SigtermFinishesTheStepWritesACheckpointAndExits143) {
   test::TempDir d;
   config(d, {});
   const pid_t pid = spawn_train(d, {"train.epochs=20", "hooks.1.every_steps=2"}, d.file("log"));
   ASSERT_TRUE(wait_for_checkpoint(d.file("runs/t"), 120));
   ::kill(pid, SIGTERM);
-  EXPECT_EQ(wait_exit(pid), 0) << test::read_text(d.file("log.err"));
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM) << test::read_text(d.file("log.err"));
   const std::string out = test::read_text(d.file("log")), err = test::read_text(d.file("log.err"));
   EXPECT_NE(out.find("stopped at step"), std::string::npos) << out;
   EXPECT_NE(err.find("stopped by signal 15"), std::string::npos) << err;

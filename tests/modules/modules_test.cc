@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include "core/config/yaml_io.h"
+#include "core/error.h"
 #include "core/tensor_io.h"
 #include "modules/component_keys.h"
 #include "modules/model.h"
@@ -312,6 +313,20 @@ TEST(Modules, SpatialProjectorGivesOneTokenPerCellPlusTheGlobalOne) {
   for (size_t i = 0; i < p.parameters().size(); ++i) plain.parameters()[i].copy_(p.parameters()[i]);
   const torch::Tensor codes = (t - plain.forward(f)).narrow(1, 0, 16)[0];
   EXPECT_TRUE(torch::allclose(codes, position_codes(4, 4, 16, torch::kFloat), 1e-5, 1e-5));
+}
+
+// The token width is known only when the model is built (it may come from the ControlNet):
+// heads that do not divide it are a config error naming the key, not a silent single head.
+TEST(Projector, HeadsThatDoNotDivideTheTokenWidthNameTheKey) {
+  ComponentConfig spec("module", "projector");
+  Field<ComponentConfig>::read(parse_yaml("preset: tiny\nheads: 3\n", "t"), spec, "model.projector");
+  BuildContext ctx;
+  try {
+    build_component<ModuleFamily>(spec, ctx);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("projector.heads"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

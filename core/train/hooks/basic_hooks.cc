@@ -44,7 +44,11 @@ struct CheckpointOptions {
     v("final", final, "save when training ends, normally or on SIGINT/SIGTERM");
     v("every_rank", every_rank, "distributed runs: every rank also saves its own copy (<name>-rank<r>), for checks");
   }
-  void validate() const { require(keep_last >= 1, "keep_last", "must be >= 1"); }
+  void validate() const {
+    require(every_steps >= 0, "every_steps", "must be >= 0 (0: off), got {}", every_steps);
+    require(every_epochs >= 0, "every_epochs", "must be >= 0 (0: off), got {}", every_epochs);
+    require(keep_last >= 1, "keep_last", "must be >= 1, got {}", keep_last);
+  }
 };
 
 class CheckpointHook final : public Hook {
@@ -91,7 +95,7 @@ struct LoggerOptions {
     v("every_steps", every_steps, "write a metrics line every N steps");
     v("progress", progress, "a progress bar with the loss terms and it/s");
   }
-  void validate() const { require(every_steps >= 1, "every_steps", "must be >= 1"); }
+  void validate() const { require(every_steps >= 1, "every_steps", "must be >= 1, got {}", every_steps); }
 };
 
 class LoggerHook final : public Hook {
@@ -146,6 +150,10 @@ struct TensorBoardOptions {
   void visit(V& v) {
     v("every_steps", every_steps, "scalars every N steps");
     v("image_every_steps", image_every_steps, "prompt / prediction / target images every N steps (0: never)");
+  }
+  void validate() const {
+    require(every_steps >= 1, "every_steps", "must be >= 1, got {}", every_steps);
+    require(image_every_steps >= 0, "image_every_steps", "must be >= 0 (0: never), got {}", image_every_steps);
   }
 };
 
