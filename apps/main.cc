@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help exits 0; every usage error 2 (CLI11's own codes vary by kind).
+    return app.exit(e) == 0 ? 0 : 2;
   }
   try {
     init_logging(log_level);

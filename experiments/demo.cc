@@ -103,6 +103,9 @@ DemoOutcome run_demo(const DemoOptions& o) {
   for (int64_t side : {8, 16, 32})
     describers.emplace_back(fmt::format("visual prompt, raw-pixel cosine ({} px)", side),
                             std::make_unique<RawPixelDescriber>(side, BaselineInput::Prompt));
+  // The strongest prompt-only baseline found by a checker outside the project (docs/demo-findings.md).
+  describers.emplace_back("visual prompt, mean-centred raw-pixel cosine (8 px)",
+                          std::make_unique<RawPixelDescriber>(8, BaselineInput::Prompt, true));
   describers.emplace_back("visual prompt, VAE latent", std::make_unique<VaeLatentDescriber>(untrained, sat_side, BaselineInput::Prompt));
   if (fs::exists(enc_dir / "prompt_encoder_probe.safetensors")) {
     PromptEncoderProbe probe = load_prompt_encoder_probe(enc_dir.string(), untrained->vae->config().latent_channels);

@@ -16,10 +16,13 @@ torch::Tensor area_resize(const torch::Tensor& x, int64_t side) {
 
 }  // namespace
 
-torch::Tensor RawPixelDescriber::drone(const DroneBatch& b) {
-  return area_resize(in_ == BaselineInput::Prompt ? b.prompt : b.image, side_).flatten(1);
+torch::Tensor RawPixelDescriber::describe(const torch::Tensor& image) const {
+  const torch::Tensor d = area_resize(image, side_).flatten(1);
+  return centred_ ? d - d.mean(1, true) : d;
 }
-torch::Tensor RawPixelDescriber::satellite(const SatelliteBatch& b) { return area_resize(b.image, side_).flatten(1); }
+
+torch::Tensor RawPixelDescriber::drone(const DroneBatch& b) { return describe(in_ == BaselineInput::Prompt ? b.prompt : b.image); }
+torch::Tensor RawPixelDescriber::satellite(const SatelliteBatch& b) { return describe(b.image); }
 
 VaeLatentDescriber::VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_side, BaselineInput in)
     : model_(std::move(model)), device_(model_->parameters().front().device()), side_(satellite_side), in_(in) {

@@ -21,14 +21,19 @@ enum class BaselineInput { Uav, Prompt };
 
 class RawPixelDescriber : public Describer {
  public:
-  explicit RawPixelDescriber(int64_t side = 32, BaselineInput in = BaselineInput::Uav) : side_(side), in_(in) {}
+  // `centred`: each descriptor minus its own mean before the cosine, so that a global
+  // brightness offset between the views (another sensor, another day) costs nothing.
+  explicit RawPixelDescriber(int64_t side = 32, BaselineInput in = BaselineInput::Uav, bool centred = false)
+      : side_(side), in_(in), centred_(centred) {}
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override;
   bool needs_prompt() const override { return in_ == BaselineInput::Prompt; }
 
  private:
+  torch::Tensor describe(const torch::Tensor& image) const;
   int64_t side_;
   BaselineInput in_;
+  bool centred_;
 };
 
 class VaeLatentDescriber : public Describer {

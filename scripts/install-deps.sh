@@ -9,6 +9,8 @@ packages=(
   # toolchain (a minimal Debian may lack these). The presets build with clang: its
   # precompiled LibTorch header cuts a torch source's compile from ~22 s (g++) to ~4 s.
   g++ clang libomp-dev cmake ninja-build git ccache pkg-config ca-certificates
+  # clang's sanitizer and libFuzzer runtimes (scripts/fuzz.sh, the debug-asan preset)
+  libclang-rt-dev
   # libraries the build links against
   libtorch-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libpcl-dev libyaml-cpp-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libfaiss-dev libgtest-dev libgmock-dev

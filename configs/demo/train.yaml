@@ -12,7 +12,13 @@ data:
   priors_root: runs/demo/priors
   transform:
     drone: {size: 64}
-    satellite: {size: 64}
+    # Training pairs turn by 0, 90, 180 or 270 degrees, the prompt with its satellite (both are
+    # north-up views of the same ground, so they stay registered; the UAV image is the same view
+    # of the turned world). Measured (docs/demo-findings.md), D->S / S->D R@1 without -> with:
+    # seed 0 81.60 / 83.33 -> 90.97 / 100.00, seed 1 99.65 / 100.00 -> 98.26 / 100.00, seed 2
+    # 72.92 / 79.17 -> 87.15 / 91.67.
+    satellite: {size: 64, rot90: 0.75}
+    prompt_follows_satellite: true
     # 128 px: the ResNet-18 (stride 32) gives a 4x4 map, the grid of the ControlNet's mid feature
     # below (at 64 px: 2x2, and its pre-training probe reached 66.67 held-out R@1 against 79.17).
     prompt: {size: 128}
@@ -48,11 +54,11 @@ sched:
   type: cosine
   warmup_steps: 20
 train:
-  # 540 steps over the 120 training places' 1440 pairs. Measured with this config, R@1 drone->
-  # satellite / satellite->drone (docs/demo-findings.md): seed 0 76.39 / 75.00 at 4 epochs, 81.60
-  # / 83.33 at 6, 70.49 / 87.50 at 8; seed 2 64.58 / 66.67 at 4, 72.92 / 79.17 at 6. The prompt's
-  # own 8 px pixels give 83.33 / 70.83 on this world.
-  epochs: 6
+  # 720 steps over the 120 training places' 1440 pairs. Measured (docs/demo-findings.md), R@1
+  # drone->satellite / satellite->drone, seed 0: without the turns above 76.39 / 75.00 at 4
+  # epochs, 81.60 / 83.33 at 6, 70.49 / 87.50 at 8; with them 90.97 / 100.00 at 6, 95.83 /
+  # 100.00 at 8. 8 epochs keep the demo within 15 minutes on a fresh 2-core machine.
+  epochs: 8
   clip_grad_norm: 0.0        # the tiny model's gradients are small; clipping slowed it (measured)
   loader: {batch_size: 16, workers: 2}
 # The VGG-16 here is random (no ImageNet weights): its deeper taps carried ~1e-5 of the loss
@@ -67,7 +73,7 @@ hooks:
   - tensorboard
   - timing
 render:
-  finish: {output_size: 128}   # the prompts enter the model at 64 px
+  finish: {output_size: 128}   # the size the prompts enter the model at (data.transform.prompt)
 # No SD weights here: the VAE is first trained on the world's training images as SD's was
 # (experiments/stand_in_weights.h), then frozen. With a random frozen VAE the latents that both
 # descriptors live in retrieved worse than raw pixels, and the trained model stayed at chance.

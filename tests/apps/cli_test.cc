@@ -29,7 +29,11 @@ TEST(Cli, HelpListsEverySubcommand) {
   EXPECT_EQ(run_dul({"config", "--help"}).exit_code, 0);
 }
 
-TEST(Cli, UnknownSubcommandIsAUsageError) { EXPECT_NE(run_dul({"frobnicate"}).exit_code, 0); }
+TEST(Cli, UnknownSubcommandIsAUsageError) {
+  EXPECT_EQ(run_dul({"frobnicate"}).exit_code, 2);
+  EXPECT_EQ(run_dul({"train"}).exit_code, 2);  // its config is required
+  EXPECT_EQ(run_dul({"--help"}).exit_code, 0);
+}
 
 // Every plugin the build must contain: registration has to survive linking.
 TEST(Cli, PluginsListsTheExpectedNames) {

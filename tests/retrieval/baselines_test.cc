@@ -33,5 +33,16 @@ TEST(Baselines, PromptRawPixelsDescribeThePromptNotTheUavImage) {
   EXPECT_EQ(prompt.drone(b).size(1), 3 * 16 * 16);
 }
 
+// Mean-centred pixels: each row has zero mean, so a brightness offset of the view changes nothing.
+TEST(Baselines, CentredRawPixelsIgnoreAGlobalOffset) {
+  const DroneBatch b = batch();
+  RawPixelDescriber centred(8, BaselineInput::Prompt, true);
+  const torch::Tensor d = centred.drone(b);
+  EXPECT_LT(d.mean(1).abs().max().item<float>(), 1e-6);
+  DroneBatch brighter = b;
+  brighter.prompt = b.prompt + 0.3;
+  EXPECT_TRUE(torch::allclose(centred.drone(brighter), d, 1e-5, 1e-5));
+}
+
 }  // namespace
 }  // namespace dul
