@@ -11,8 +11,8 @@ shift || true
 targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=(safetensors npy yaml_config colmap_text colmap_binary image)
 
-cmake -S tests/fuzz -B build/fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build/fuzz
+# The `fuzz` preset of tests/fuzz/CMakePresets.json (a project of its own: the parsers only).
+(cd tests/fuzz && cmake --preset fuzz >/dev/null && cmake --build --preset fuzz)
 corpus=build/fuzz/corpus
 if [[ -x build/release/tests/core_tests ]]; then
   DUL_FUZZ_CORPUS="$PWD/$corpus" build/release/tests/core_tests --gtest_filter='FuzzCorpus.*' >/dev/null

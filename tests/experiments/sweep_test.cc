@@ -109,6 +109,7 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
                                          "visual prompt, raw-pixel cosine (8 px)",
                                          "visual prompt, raw-pixel cosine (16 px)",
                                          "visual prompt, raw-pixel cosine (32 px)",
+                                         "visual prompt, mean-centred raw-pixel cosine (8 px)",
                                          "visual prompt, VAE latent",
                                          "prompt encoder alone (its pre-training probe)",
                                          "untrained model",
@@ -121,6 +122,10 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   EXPECT_TRUE(contains(stage1, "known poses + depth | ortho_layered"));
   const auto j = nlohmann::json::parse(test::read_text(d.file("demo/results.json")));
   EXPECT_EQ(j["methods"].size(), rows.size());
+  // Places per stage-1 path, over every prompt on disk.
+  int places = 0;
+  for (const auto& [path, n] : j["stage1"]["places"].items()) places += n.get<int>();
+  EXPECT_EQ(places, 9) << j["stage1"].dump();  // the tiny world: 4 training, 3 test, 2 distractor places
   for (const char* a : {"dul, prompt blanked", "dul, priors absent", "dul, UAV image blanked"}) EXPECT_TRUE(j["diagnostics"].contains(a)) << a;
   EXPECT_EQ(j["beats_baselines"].get<bool>(), r.exit_code == 0);
   EXPECT_TRUE(fs::exists(d.file("demo/report/report.html")));

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Every benchmark of bench/, each twice in fresh processes: with dul's process settings (freed
+# memory kept for reuse, subnormals flushed) and with glibc's and the CPU's defaults
+# (DUL_KEEP_FREED_MEMORY=0 DUL_FLUSH_DENORMALS=0). Both settings are process-wide, so each run is
+# its own process; every benchmark still prints its ratios against its own in-process baseline.
+#   bench/run-all.sh                 # all of them
+#   bench/run-all.sh model_bench     # some
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+bin=build/${DUL_PRESET:-release}/bench
+benches=("$@")
+[[ ${#benches[@]} -gt 0 ]] || benches=(eval_bench model_bench raster_bench safetensors_bench train_bench)
+for b in "${benches[@]}"; do
+  [[ -x "$bin/$b" ]] || { echo "run-all: $bin/$b not built (./dul build)" >&2; exit 1; }
+  for setting in "dul's settings (freed memory kept, subnormals flushed)|" \
+                 "defaults (DUL_KEEP_FREED_MEMORY=0 DUL_FLUSH_DENORMALS=0)|DUL_KEEP_FREED_MEMORY=0 DUL_FLUSH_DENORMALS=0"; do
+    echo "== $b, ${setting%%|*}"
+    env ${setting#*|} "$bin/$b"
+  done
+done
