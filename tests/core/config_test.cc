@@ -110,7 +110,8 @@ TEST(Fields, WrongTypesNameExpectedAndFound) {
   auto err = [](const std::string& y) { return error_of([&] { parse_options<Outer>(parse(y), ""); }); };
   EXPECT_NE(err("small: 1.5\n").find("test.yaml:1:8: small: expected an integer, found '1.5'"), std::string::npos);
   EXPECT_NE(err("small: 99999999999\n").find("expected an integer in ["), std::string::npos);
-  EXPECT_NE(err("ratio: '0.5'\n").find("ratio: expected a number, found the string \"0.5\""), std::string::npos);
+  EXPECT_NE(err("ratio: '0.5'\n").find("ratio: expected a finite number, found the string \"0.5\""), std::string::npos);
+  EXPECT_NE(err("ratio: .inf\n").find("ratio: expected a finite number, found '.inf'"), std::string::npos);
   EXPECT_NE(err("flag: maybe\n").find("flag: expected a bool (true or false), found 'maybe'"), std::string::npos);
   EXPECT_NE(err("mode: slow\n").find("mode: expected one of fast exact, found 'slow'"), std::string::npos);
   EXPECT_NE(err("sizes: 3\n").find("sizes: expected list of int, found '3'"), std::string::npos);
