@@ -1,7 +1,6 @@
 #include "retrieval/descriptor_io.h"
 
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 
 #include <fmt/format.h>
@@ -33,10 +32,7 @@ std::string shape_str(const std::vector<int64_t>& s) {
 torch::Tensor load_descriptors(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path + ": cannot open descriptor file");
-  std::error_code ec;
-  const uint64_t file_size = std::filesystem::file_size(path, ec);
-  if (ec) throw FormatError(path + ": cannot read the file size (" + ec.message() + ")");
-  const NpyHeader h = read_npy_header(in, path, file_size);
+  const NpyHeader h = read_npy_header(in, path);
   if (h.shape.size() != 2)
     throw FormatError(fmt::format("{}: descriptors must be a 2-D array [N, D], got shape {}", path, shape_str(h.shape)));
   if (h.shape[0] < 1 || h.shape[1] < 1) throw FormatError(fmt::format("{}: empty descriptor array of shape {}", path, shape_str(h.shape)));

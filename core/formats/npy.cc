@@ -81,7 +81,10 @@ std::string parse_dim(const std::string& tok, int64_t& out) {
 
 }  // namespace
 
-NpyHeader read_npy_header(std::istream& in, const std::string& path, uint64_t file_size) {
+NpyHeader read_npy_header(std::istream& in, const std::string& path) {
+  std::error_code ec;
+  const uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) throw FormatError(path + ": cannot read the file size (" + ec.message() + ")");
   char magic[8];
   in.read(magic, 8);
   if (!in || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw FormatError(path + ": not a .npy file (bad magic)");
@@ -146,10 +149,7 @@ NpyHeader read_npy_header(std::istream& in, const std::string& path, uint64_t fi
 NpyArray read_npy(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path + ": cannot open .npy file");
-  std::error_code ec;
-  const uint64_t file_size = std::filesystem::file_size(path, ec);
-  if (ec) throw FormatError(path + ": cannot read the file size (" + ec.message() + ")");
-  const NpyHeader h = read_npy_header(in, path, file_size);
+  const NpyHeader h = read_npy_header(in, path);
   NpyArray a;
   a.dtype = h.descr;
   a.shape = h.shape;

@@ -28,10 +28,10 @@ struct NpyHeader {
   uint64_t data_bytes = 0;     // numel * item_size, overflow-checked
 };
 
-// Reads and checks the header of `in` (a stream over the file `path` of `file_size` bytes), leaving
+// Reads and checks the header of `in` (a stream over the file `path`, whose size it reads), leaving
 // `in` at the first data byte. Throws FormatError naming the file for a bad magic, header length,
 // descr, shape token, Fortran order, a size that overflows, or data the file does not hold.
-NpyHeader read_npy_header(std::istream& in, const std::string& path, uint64_t file_size);
+NpyHeader read_npy_header(std::istream& in, const std::string& path);
 
 // Throws FormatError naming the file for a bad magic, header, dtype, Fortran order or size.
 NpyArray read_npy(const std::string& path);
