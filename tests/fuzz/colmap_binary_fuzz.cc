@@ -1,20 +1,12 @@
 // COLMAP binary models: cameras.bin, images.bin and points3D.bin, separated by "\n===\n".
 #include <cstdint>
-#include <filesystem>
 
 #include "core/error.h"
 #include "core/formats/colmap_model.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto parts = dul::fuzz::split_parts(data, size, 3);
-  const std::string dir = dul::fuzz::scratch_dir() + "/bin";
-  std::filesystem::create_directories(dir);
-  const char* names[] = {"bin/cameras.bin", "bin/images.bin", "bin/points3D.bin"};
-  for (size_t k = 0; k < 3; ++k) {
-    const std::string& p = k < parts.size() ? parts[k] : std::string();
-    dul::fuzz::write_scratch(names[k], reinterpret_cast<const uint8_t*>(p.data()), p.size());
-  }
+  const std::string dir = dul::fuzz::write_model_files(data, size, "bin", {"cameras.bin", "images.bin", "points3D.bin"});
   try {
     (void)dul::colmap::read_binary_model(dir);
   } catch (const dul::Error&) {

@@ -40,4 +40,15 @@ std::vector<std::string> split_parts(const uint8_t* data, size_t size, size_t pa
   return out;
 }
 
+std::string write_model_files(const uint8_t* data, size_t size, const std::string& folder,
+                              const std::vector<std::string>& names) {
+  const auto parts = split_parts(data, size, names.size());
+  fs::create_directories(scratch_dir() + "/" + folder);
+  for (size_t k = 0; k < names.size(); ++k) {
+    const std::string p = k < parts.size() ? parts[k] : std::string();
+    write_scratch(folder + "/" + names[k], reinterpret_cast<const uint8_t*>(p.data()), p.size());
+  }
+  return scratch_dir() + "/" + folder;
+}
+
 }  // namespace dul::fuzz

@@ -15,5 +15,8 @@ const std::string& scratch_dir();
 std::string write_scratch(const std::string& name, const uint8_t* data, size_t size);
 // Splits an input at each "\n===\n" into up to `parts` pieces (the files of one model folder).
 std::vector<std::string> split_parts(const uint8_t* data, size_t size, size_t parts);
+// Splits an input into one model folder's files (scratch_dir()/folder/<name>); returns the folder.
+std::string write_model_files(const uint8_t* data, size_t size, const std::string& folder,
+                              const std::vector<std::string>& names);
 
 }  // namespace dul::fuzz
