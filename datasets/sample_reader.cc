@@ -75,10 +75,11 @@ auto SampleReader::guarded(const std::string& what, F f) const -> std::optional<
   }
 }
 
-DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* prompt_turn) const {
+DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* turn) const {
   Rng rng(seed);
   const cv::Mat img = read_image(item.image, cv::IMREAD_COLOR);
-  const GeometricDraw g = draw_transform(t_.drone, train, rng);
+  GeometricDraw g = draw_transform(t_.drone, train, rng);
+  if (turn && t_.drone_mirrors_with_satellite) g.flip = turn->flip;
   DroneSample s;
   s.label = item.label;
   s.image = image_to_tensor(apply_jitter(apply_geometry(img, t_.drone, g, train, t_.drone.interpolation), g), t_.drone);
@@ -114,9 +115,9 @@ DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool 
     const cv::Mat pr = read_image(item.prompt, cv::IMREAD_COLOR);
     Rng prng(derive_seed(seed, 1, 0));
     GeometricDraw pg = draw_transform(t_.prompt, train, prng);
-    if (prompt_turn) {
-      pg.flip = prompt_turn->flip;
-      pg.rot = prompt_turn->rot;
+    if (turn && t_.prompt_follows_satellite) {
+      pg.flip = turn->flip;
+      pg.rot = turn->rot;
     }
     s.prompt = image_to_tensor(apply_jitter(apply_geometry(pr, t_.prompt, pg, train, t_.prompt.interpolation), pg), t_.prompt);
   }
@@ -142,13 +143,13 @@ std::optional<SatelliteSample> SampleReader::satellite(const SatelliteItem& item
 
 std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed, bool train) const {
   const uint64_t sat_seed = derive_seed(seed, 3, 0);
+  const bool shared = train && (t_.prompt_follows_satellite || t_.drone_mirrors_with_satellite);
   GeometricDraw turn;
-  if (train && t_.prompt_follows_satellite) {
+  if (shared) {
     Rng rng(sat_seed);  // the satellite's own draw, as satellite() makes it below
     turn = draw_transform(t_.satellite, train, rng);
   }
-  const GeometricDraw* prompt_turn = train && t_.prompt_follows_satellite ? &turn : nullptr;
-  auto dr = guarded(d.image, [&] { return read_drone(d, derive_seed(seed, 2, 0), train, prompt_turn); });
+  auto dr = guarded(d.image, [&] { return read_drone(d, derive_seed(seed, 2, 0), train, shared ? &turn : nullptr); });
   if (!dr) return std::nullopt;
   auto sa = satellite(s, sat_seed, train);
   if (!sa) return std::nullopt;

@@ -63,8 +63,10 @@ class SampleReader {
   const TransformOptions& transform() const { return t_; }
 
  private:
-  // `prompt_turn`: the flip and quarter turns the prompt takes instead of drawing its own.
-  DroneSample read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* prompt_turn = nullptr) const;
+  // `turn`: the satellite's draw, which the prompt takes (flip and quarter turns) instead of its
+  // own when `prompt_follows_satellite`, and whose flip the UAV image takes when
+  // `drone_mirrors_with_satellite`.
+  DroneSample read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* turn = nullptr) const;
   template <class F>
   auto guarded(const std::string& what, F f) const -> std::optional<decltype(f())>;
 

@@ -68,6 +68,11 @@ struct TransformOptions {
   // satellite it stays registered with the target, so the rotations teach the prompt path
   // layout instead of letting it memorise a handful of training prompts.
   bool prompt_follows_satellite = false;
+  // A mirrored satellite is the top view of a mirrored world, and that world's UAV view is the
+  // UAV image mirrored left-right (the camera mirrored with it; a turn of the world leaves the
+  // view unchanged). So a training pair stays a pair of one possible place when the UAV image and
+  // its priors flip exactly when the satellite does, whatever the satellite's turn.
+  bool drone_mirrors_with_satellite = false;
   template <class V>
   void visit(V& v) {
     v("drone", drone, "UAV images and their priors");
@@ -76,6 +81,9 @@ struct TransformOptions {
     v("prompt_follows_satellite", prompt_follows_satellite,
       "training pairs: the prompt takes its satellite's random flip and rotation (the prompt's own hflip / rot90 are "
       "then unused)");
+    v("drone_mirrors_with_satellite", drone_mirrors_with_satellite,
+      "training pairs: the UAV image and its priors flip left-right exactly when the satellite flips (the mirrored "
+      "world's view; the drone's own hflip is then unused)");
   }
 };
 

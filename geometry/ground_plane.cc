@@ -13,6 +13,7 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include "core/error.h"
+#include "core/rng.h"
 #include "geometry/robust_stats.h"
 
 namespace dul {
@@ -85,35 +86,74 @@ GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, 
     if (h0[i] <= cut) low->push_back(pcl::PointXYZ(cloud.xyz[i][0], cloud.xyz[i][1], cloud.xyz[i][2]));
   if (low->size() < 3) throw Error("ground plane: too few points in the lower part of the cloud");
 
+  // RANSAC on a sample of the lower part (one point drawn from each of `sample_points` equal
+  // strata of it), then least squares on all of it.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr sample = low;
+  if (o.sample_points > 0 && low->size() > static_cast<size_t>(o.sample_points)) {
+    sample.reset(new pcl::PointCloud<pcl::PointXYZ>);
+    Rng rng(0x9a5e);  // fixed: the same cloud gives the same plane
+    const size_t m = static_cast<size_t>(o.sample_points);
+    sample->reserve(m);
+    for (size_t i = 0; i < m; ++i) {
+      const size_t lo = i * low->size() / m, hi = (i + 1) * low->size() / m;
+      sample->push_back((*low)[lo + static_cast<size_t>(rng.next() % std::max<size_t>(1, hi - lo))]);
+    }
+  }
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
   seg.setModelType(pcl::SACMODEL_PLANE);
   seg.setMethodType(pcl::SAC_RANSAC);
   seg.setDistanceThreshold(o.distance_threshold_m);
   seg.setMaxIterations(o.max_iterations);
-  seg.setInputCloud(low);
+  seg.setInputCloud(sample);
   pcl::ModelCoefficients coeff;
-  pcl::PointIndices inliers;
-  seg.segment(inliers, coeff);
+  pcl::PointIndices sample_inliers;
+  seg.segment(sample_inliers, coeff);
 
   GroundPlane g;
   g.fitted = low->size();
-  g.inliers = inliers.indices.size();
-  if (coeff.values.size() != 4 || inliers.indices.size() < 3) {
+  if (coeff.values.size() != 4 || sample_inliers.indices.size() < 3) {
+    g.inliers = 0;
     g.holds = false;
     return g;
   }
   Eigen::Vector3d n(coeff.values[0], coeff.values[1], coeff.values[2]);
+  double offset = coeff.values[3] / n.norm();
   n.normalize();
+  // Refine on all the lower points: the inliers of the current plane, then the least-squares
+  // plane through them (their centroid and smallest principal axis), twice.
+  std::vector<int> inliers;
   Eigen::Vector3d origin(0, 0, 0);
-  for (int idx : inliers.indices) origin += Eigen::Vector3d((*low)[idx].x, (*low)[idx].y, (*low)[idx].z);
-  origin /= static_cast<double>(inliers.indices.size());
+  auto point = [&](int i) { return Eigen::Vector3d((*low)[i].x, (*low)[i].y, (*low)[i].z); };
+  for (int round = 0; round < 2; ++round) {
+    inliers.clear();
+    for (int i = 0; i < static_cast<int>(low->size()); ++i)
+      if (std::abs(point(i).dot(n) + offset) <= o.distance_threshold_m) inliers.push_back(i);
+    if (inliers.size() < 3) break;
+    origin.setZero();
+    for (int i : inliers) origin += point(i);
+    origin /= static_cast<double>(inliers.size());
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    for (int i : inliers) {
+      const Eigen::Vector3d d = point(i) - origin;
+      c += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> e(c);
+    const Eigen::Vector3d refined = e.eigenvectors().col(0);
+    n = refined.dot(n) >= 0 ? refined : -refined;
+    offset = -n.dot(origin);
+  }
+  g.inliers = inliers.size();
+  if (inliers.size() < 3) {
+    g.holds = false;
+    return g;
+  }
   double se = 0;
-  for (int idx : inliers.indices) {
-    const double d = (Eigen::Vector3d((*low)[idx].x, (*low)[idx].y, (*low)[idx].z) - origin).dot(n);
+  for (int i : inliers) {
+    const double d = (point(i) - origin).dot(n);
     se += d * d;
   }
-  g.rmse = std::sqrt(se / static_cast<double>(inliers.indices.size()));
+  g.rmse = std::sqrt(se / static_cast<double>(inliers.size()));
 
   // Upward orientation: cameras lie above the ground; without cameras the cloud's mass does.
   bool down;
@@ -138,8 +178,8 @@ GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, 
     case PlaneAxes::Pca: {
       Eigen::Matrix2d c2 = Eigen::Matrix2d::Zero();
       const Eigen::Vector3d a = project_to_plane(Eigen::Vector3d(1, 0, 0), n).normalized(), b = n.cross(a);
-      for (int idx : inliers.indices) {
-        const Eigen::Vector3d d = Eigen::Vector3d((*low)[idx].x, (*low)[idx].y, (*low)[idx].z) - origin;
+      for (int idx : inliers) {
+        const Eigen::Vector3d d = point(idx) - origin;
         const Eigen::Vector2d q(d.dot(a), d.dot(b));
         c2 += q * q.transpose();
       }

@@ -275,6 +275,53 @@ TEST(Transforms, PromptFollowsItsSatellite) {
   EXPECT_GT(differing(false), 10);  // the satellite really turned, and the prompt did not
 }
 
+// With drone_mirrors_with_satellite the UAV image (and its priors) is mirrored exactly when the
+// satellite is, and never turned: a satellite turn is a turn of the world, which the view does
+// not see.
+TEST(Transforms, DroneMirrorsWithItsSatellite) {
+  test::TempDir d;
+  const fs::path r(d.path());
+  cv::Mat img(32, 32, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::rectangle(img, cv::Rect(3, 5, 4, 7), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::Mat edge(32, 32, CV_8U, cv::Scalar(0));
+  cv::rectangle(edge, cv::Rect(3, 5, 4, 7), cv::Scalar(255), cv::FILLED);
+  write_image((r / "img.png").string(), img);
+  write_image((r / "img.edge.png").string(), edge);
+  DroneItem drone;
+  drone.image = (r / "img.png").string();
+  drone.priors = {(r / "img.edge.png").string(), "", ""};
+  SatelliteItem sat;
+  sat.image = (r / "img.png").string();
+  TransformOptions t;
+  for (ViewTransformOptions* v : {&t.drone, &t.satellite}) {
+    v->size = 32;
+    v->interpolation = Interp::Nearest;
+  }
+  t.drone.hflip = 0.5;  // unused once the drone follows the satellite
+  t.satellite.hflip = 0.5;
+  t.satellite.rot90 = 0.75;
+  t.drone_mirrors_with_satellite = true;
+  SampleReader reader(t, BadSamplePolicy::Error, nullptr, false);
+  const torch::Tensor upright = reader.drone(drone, 0, false)->image;
+  const torch::Tensor mirrored = upright.flip({2});
+  int flips = 0, turns = 0;
+  for (uint64_t seed = 0; seed < 32; ++seed) {
+    const TrainSample s = *reader.pair(drone, sat, seed, true);
+    // The satellite image is the UAV image here, so its own flip is visible against its turn:
+    // turning the mirrored image back by each quarter finds which flip it took.
+    bool sat_flipped = false;
+    for (int q = 0; q < 4; ++q) sat_flipped |= torch::equal(torch::rot90(s.satellite.image, q, {1, 2}), mirrored);
+    const bool drone_flipped = torch::equal(s.drone.image, mirrored);
+    EXPECT_TRUE(drone_flipped || torch::equal(s.drone.image, upright)) << seed;  // never turned
+    EXPECT_EQ(drone_flipped, sat_flipped) << seed;
+    EXPECT_TRUE(torch::equal(s.drone.priors[0] > 0.5, s.drone.image[0] > 0)) << seed;  // the priors with it
+    flips += drone_flipped;
+    turns += !torch::equal(s.satellite.image, upright) && !torch::equal(s.satellite.image, mirrored);
+  }
+  EXPECT_GT(flips, 8);  // the draws really flipped and turned
+  EXPECT_GT(turns, 8);
+}
+
 TEST(BatchLoader, SameBatchesForAnyWorkerCountAndExactResume) {
   auto make = [](const std::vector<size_t>& idx, int64_t epoch) {
     std::vector<int64_t> out;

@@ -112,6 +112,30 @@ TEST(Stage1, PlaneFitRecoversATiltedNormalAndPointsUp) {
   EXPECT_TRUE(g.flipped != fit_ground_plane(tilted_scene(n, 1), o, {cam}).flipped);
 }
 
+// RANSAC on a sample refined on all the points finds the plane that RANSAC on all of them finds,
+// and counts its inliers over all of them.
+TEST(Stage1, PlaneFitOnASampleRefinedOnAllPoints) {
+  const Eigen::Vector3d n(-0.1, 0.25, 0.95);
+  PlaneFitOptions all;
+  all.distance_threshold_m = 0.2;
+  all.sample_points = 0;
+  PlaneFitOptions sampled = all;
+  sampled.sample_points = 500;  // of the ~10,000 lower points
+  const PointCloud scene = tilted_scene(n, 3);
+  const GroundPlane a = fit_ground_plane(scene, all, {}), s = fit_ground_plane(scene, sampled, {});
+  ASSERT_TRUE(a.holds);
+  ASSERT_TRUE(s.holds);
+  EXPECT_LT(angle_deg(s.normal, a.normal), 0.05);
+  EXPECT_LT(angle_deg(s.normal, n), 0.5);
+  EXPECT_NEAR(static_cast<double>(s.inliers), static_cast<double>(a.inliers), 0.01 * static_cast<double>(a.inliers));
+  EXPECT_EQ(s.fitted, a.fitted);
+  EXPECT_GT(s.inliers, 500u);  // counted over all the lower points, not the sample
+  EXPECT_NEAR((s.origin - a.origin).dot(n.normalized()), 0, 0.01);
+  PlaneFitOptions bad = all;
+  bad.sample_points = 2;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 TEST(Stage1, ResolutionIsClippedAndBoundedByPMax) {
   RasterOptions o;
   o.points_per_pixel = 4;
