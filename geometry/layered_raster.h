@@ -83,16 +83,19 @@ struct OrthoGrid {
 OrthoGrid make_grid(double center_u, double center_v, double extent_u, double extent_v, double res_m, int supersample);
 
 struct LayerImages {
-  cv::Mat roof, roof_alpha, ground, ground_weight;  // fine grid, CV_32FC3 / CV_32F (colours BGR 0..255)
+  cv::Mat roof, roof_alpha, ground, ground_weight;  // fine grid, CV_32FC3 / CV_32F (colours BGR 0..255); keep_layers only
   cv::Mat image;  // output grid, CV_8UC3 BGR (holes coarsely filled)
   cv::Mat holes;  // output grid, CV_8U, 255 where no layer reached
   int64_t roof_points = 0, ground_points = 0, dropped_points = 0;
   double hole_fraction = 0;
 };
 
-// uvh: plane coordinates per point; rgb: colours (RGB order).
+// uvh: plane coordinates per point; rgb: colours (RGB order). The fine grid's layers (roof,
+// roof_alpha, ground, ground_weight) are kept only with `keep_layers` (renders with debug
+// output): the rows are otherwise processed in bands, and nothing of the fine grid but the
+// composite is held whole.
 LayerImages rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std::vector<std::array<uint8_t, 3>>& rgb,
-                             const OrthoGrid& grid, const RasterOptions& o);
+                             const OrthoGrid& grid, const RasterOptions& o, bool keep_layers = false);
 
 // Fills `img` (CV_32FC3) where `valid` is 0 from coarser levels of a weighted pyramid.
 void push_pull_fill(cv::Mat& img, const cv::Mat& valid);

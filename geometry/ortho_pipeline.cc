@@ -410,7 +410,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     raster.splat_radius_px = std::min(16.0, raster.splat_radius_px * res_est.r_formula / res_est.r);
 
   // 4. Layers.
-  const LayerImages layers = rasterize_layers(uvh, g.cloud.rgb, grid, raster);
+  const LayerImages layers = rasterize_layers(uvh, g.cloud.rgb, grid, raster, in.debug);
   timings["raster"] = seconds_since(t0);
   if (layers.hole_fraction > o.max_hole_fraction)
     return fallback("the orthophoto would be " + std::to_string(static_cast<int>(100 * layers.hole_fraction)) + "% holes");
@@ -455,9 +455,11 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   s["hole_fraction_cropped"] = static_cast<double>(cv::countNonZero(kept_holes)) / std::max(1, kept_holes.rows * kept_holes.cols);
   s["timings_s"] = timings;
 
-  res.debug["roof"] = layers.roof;
-  res.debug["ground"] = layers.ground;
-  res.debug["occupancy"] = layers.roof_alpha;
+  if (in.debug) {
+    res.debug["roof"] = layers.roof;
+    res.debug["ground"] = layers.ground;
+    res.debug["occupancy"] = layers.roof_alpha;
+  }
   res.debug["holes"] = layers.holes;
   res.debug["raw"] = layers.image;
   res.cloud = std::move(g.cloud);
