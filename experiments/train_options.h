@@ -25,6 +25,7 @@ struct TrainOptions {
   bool save_all_parameters = false;  // checkpoints hold every tensor, not only the trainable ones
   std::string backend = "auto";      // distributed: auto (nccl on CUDA, else gloo), gloo, nccl
   double dist_timeout_s = 600;
+  bool log_grad_norms = false;       // grad/<part> in the log: see experiments/grad_norms.h
 
   template <class V>
   void visit(V& v) {
@@ -38,6 +39,9 @@ struct TrainOptions {
     v("save_all_parameters", save_all_parameters, "checkpoints hold every tensor of the model, not only the trainable ones");
     v("backend", backend, "distributed backend: auto, gloo or nccl");
     v("dist_timeout_s", dist_timeout_s, "distributed rendezvous and collective timeout (s)");
+    v("log_grad_norms", log_grad_norms,
+      "log each model part's gradient norm (grad/<part>: the slots, the ControlNet's cross-attention and condition "
+      "embedding) before clipping");
   }
   void validate() const {
     require(epochs >= 1, "epochs", "must be >= 1");

@@ -43,6 +43,7 @@
 #include "datasets/data_check.h"
 #include "datasets/sample_reader.h"
 #include "experiments/inference.h"
+#include "experiments/grad_norms.h"
 #include "experiments/model_host.h"
 #include "losses/loss.h"
 #include "modules/model.h"
@@ -466,11 +467,14 @@ StepStats Trainer::train_step(std::vector<TrainBatch>& micro) {
   const auto bad = dist_->all_reduce_sum(torch::tensor({finite ? 0.0f : 1.0f}));
   finite = bad.item<float>() == 0.0f;
   const std::vector<torch::Tensor> params = trainable();
+  std::vector<std::pair<std::string, double>> grad_norms;
   if (finite) {
     dist_->average_gradients(params);
     const bool grads_ok = scaler_->unscale(params);
     scaler_->update(grads_ok);
     if (grads_ok) {
+      if (cfg_.train.log_grad_norms && is_main())
+        for (const auto& [group, norm] : gradient_norms(*model_)) grad_norms.emplace_back("grad/" + group, norm);
       if (cfg_.train.clip_grad_norm > 0) torch::nn::utils::clip_grad_norm_(params, cfg_.train.clip_grad_norm);
       optim_->step();
     } else {
@@ -481,6 +485,7 @@ StepStats Trainer::train_step(std::vector<TrainBatch>& micro) {
   st.skipped = !finite;
   st.loss = loss_sum;
   for (const auto& [k, v] : term_sum) st.terms.emplace_back(k, v);
+  st.terms.insert(st.terms.end(), grad_norms.begin(), grad_norms.end());
   st.lr = optim_->param_groups().empty() ? 0 : optim_->param_groups()[0].options().get_lr();
   st.compute_s = seconds_since(t0);
   want_images_ = false;
