@@ -17,8 +17,12 @@ data:
     # of the turned world). Measured (docs/demo-findings.md), D->S / S->D R@1 without -> with:
     # seed 0 81.60 / 83.33 -> 90.97 / 100.00, seed 1 99.65 / 100.00 -> 98.26 / 100.00, seed 2
     # 72.92 / 79.17 -> 87.15 / 91.67.
-    satellite: {size: 64, rot90: 0.75}
+    satellite: {size: 64, rot90: 0.75, hflip: 0.5}
     prompt_follows_satellite: true
+    # Half of them are mirrored too: the satellite and the prompt, and the UAV image left-right
+    # with its priors (the mirrored world's view). Seed 0, same machine and build, D->S / S->D
+    # R@1: 95.83 / 95.83 with the turns alone, 97.92 / 100.00 with the mirrors too.
+    drone_mirrors_with_satellite: true
     # 128 px: the ResNet-18 (stride 32) gives a 4x4 map, the grid of the ControlNet's mid feature
     # below (at 64 px: 2x2, and its pre-training probe reached 66.67 held-out R@1 against 79.17).
     prompt: {size: 128}
@@ -60,6 +64,7 @@ train:
   # 100.00 at 8. 8 epochs keep the demo within 15 minutes on a fresh 2-core machine.
   epochs: 8
   clip_grad_norm: 0.0        # the tiny model's gradients are small; clipping slowed it (measured)
+  log_grad_norms: true       # grad/<part> in metrics.jsonl (docs/demo-findings.md)
   loader: {batch_size: 16, workers: 2}
 # The VGG-16 here is random (no ImageNet weights): its deeper taps carried ~1e-5 of the loss
 # (relu3_3 3.5e-4, relu4_3 2e-5 against relu1_2 0.033) and cost 0.35 s of a 1.25 s step.
