@@ -44,6 +44,7 @@
 #include "datasets/sample_reader.h"
 #include "experiments/inference.h"
 #include "experiments/grad_norms.h"
+#include "experiments/loss_inputs.h"
 #include "experiments/model_host.h"
 #include "losses/loss.h"
 #include "modules/model.h"
@@ -429,10 +430,7 @@ StepStats Trainer::train_step(std::vector<TrainBatch>& micro) {
       for (size_t i : b.indices) seeds.push_back(derive_seed(seed, 0x71e5 + static_cast<uint64_t>(state_.step), i));
       out = model_->forward_train(to(b.drone.image), to(b.drone.prompt), to(b.drone.priors), to(b.drone.prior_mask),
                                   to(b.satellite.image), seeds);
-      LossInputs in{out.pred_image, to(b.satellite.image), out.pred_latent, out.target_latent, to(b.drone.priors),
-                    to(b.drone.prior_mask), to(b.drone.label)};
-      if (in.pred_image.defined()) in.pred_image = in.pred_image.to(torch::kFloat);
-      in.pred_latent = in.pred_latent.to(torch::kFloat);
+      const LossInputs in = make_loss_inputs(out, b, device_);
       std::vector<std::pair<std::string, torch::Tensor>> values;
       for (auto& term : terms_) {
         torch::Tensor v = term.loss->forward(in, log);
