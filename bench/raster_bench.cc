@@ -6,6 +6,7 @@
 // by step.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
@@ -93,14 +94,19 @@ std::optional<std::pair<double, double>> cloudcompare(const Cloud& c, double ste
   return std::make_pair(whole, load);
 }
 
+// A reconstruction's cloud as RANSAC meets it: a slightly tilted ground that holds only 7% of
+// the points, roofs, and clutter (trees, facades, noise) over 30 m of height, so that the lower
+// half holds about one inlier in seven and RANSAC runs well over a thousand iterations.
 PointCloud plane_scene(size_t n) {
   Rng rng(2);
   PointCloud c;
   c.reserve(n);
   for (size_t i = 0; i < n; ++i) {
-    const double u = rng.uniform(-100, 100), v = rng.uniform(-100, 100);
+    const double u = rng.uniform(-100, 100), v = rng.uniform(-100, 100), pick = rng.uniform(0, 1);
     const bool roof = std::fmod(std::abs(u), 40.0) < 15 && std::fmod(std::abs(v), 40.0) < 15;
-    const double h = roof ? 12 + rng.uniform(0, 0.5) : rng.uniform(-0.05, 0.05);
+    double h = rng.uniform(-3, 30);
+    if (pick < 0.07) h = rng.uniform(-0.05, 0.05);
+    else if (pick < 0.2 && roof) h = 12 + rng.uniform(0, 0.5);
     c.add(static_cast<float>(u), static_cast<float>(v + 0.05 * u), static_cast<float>(h + 0.02 * v), 100, 100, 100);
   }
   return c;
@@ -152,7 +158,11 @@ int main() {
     const PlaneFitOptions sampled;
     auto t_all = bench::measure([&] { fit_ground_plane(cloud, all, {}); }, 1.0, 1);
     auto t_sampled = bench::measure([&] { fit_ground_plane(cloud, sampled, {}); }, 1.0, 2);
-    fmt::print("ground plane of 500000 points (RANSAC {} iterations):\n", all.max_iterations);
+    const GroundPlane a = fit_ground_plane(cloud, all, {}), b = fit_ground_plane(cloud, sampled, {});
+    fmt::print("ground plane of 500000 points (RANSAC up to {} iterations; inliers {} and {} of {}, normals {:.4f} "
+               "degrees apart):\n",
+               all.max_iterations, a.inliers, b.inliers, a.fitted,
+               std::acos(std::min(1.0, a.normal.dot(b.normal))) * 180 / M_PI);
     bench::report("  RANSAC on all the lower points", t_all);
     bench::report(fmt::format("  on {} of them, refined on all", sampled.sample_points), t_sampled, &t_all);
   }
