@@ -6,6 +6,7 @@
 
 #include "apps/command.h"
 #include "core/log.h"
+#include "core/train/rank_launcher.h"
 #include "experiments/experiment_config.h"
 #include "experiments/trainer.h"
 

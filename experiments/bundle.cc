@@ -57,7 +57,7 @@ In Python:
 void export_bundle(DiffusionUavLoc& model, const ExperimentConfig& cfg, const std::string& resolved_yaml,
                    const std::string& out_dir, bool merge_lora) {
   fs::create_directories(out_dir);
-  const bool has_lora = !model->lora.is_empty();
+  const bool has_lora = model->lora != nullptr;
   // Merging in place and back would leave rounding in the weights: keep the originals.
   std::vector<std::pair<torch::Tensor, torch::Tensor>> originals;
   if (has_lora && merge_lora) {

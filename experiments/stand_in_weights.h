@@ -1,5 +1,8 @@
 // Stand-ins for pretrained weights where none exist (the demo, the tiny preset): the VAE and the
-// prompt encoder pre-trained, self-supervised, on a dataset's own training images.
+// prompt encoder pre-trained, self-supervised, on a dataset's own training images. Each is a
+// task of the generic loop (core/train/loop.h): Adam and the ramp_cosine schedule from the
+// registries, the logger and TensorBoard, and a checkpoint every fifth of its steps in
+// <out_dir>/<vae|prompt_encoder>-training/, from which an interrupted one resumes bit for bit.
 //
 // The VAE, in place of Stable Diffusion's.
 // Both descriptors live in the VAE's latent space, and the method relies on that space being an

@@ -1,33 +1,20 @@
-// The `train:` section: the loop's settings (the optimizer, schedule, losses and hooks have
-// their own sections).
+// The `train:` section: the generic loop's settings (core/train/loop_options.h) and the
+// method's own (the optimizer, schedule, losses and hooks have their own sections).
 #pragma once
 
 #include <string>
 
 #include "core/config/fields.h"
-#include "core/train/ema.h"
+#include "core/train/loop_options.h"
 #include "datasets/batch_loader.h"
 
 namespace dul {
 
-enum class Precision { Fp32, Fp16, Bf16 };
-const EnumTable<Precision>& enum_table(Precision);
-enum class NanPolicy { Stop, Skip };
-const EnumTable<NanPolicy>& enum_table(NanPolicy);
-
-struct TrainOptions {
-  int64_t epochs = 1;
-  int64_t max_steps = 0;        // 0: the epochs decide
+// The loop's keys and the method's, visited in one order (the config reference lists them so).
+struct TrainOptions : LoopOptions {
   LoaderOptions loader;
-  int64_t accumulate = 1;       // loader batches per optimizer step
-  double clip_grad_norm = 1.0;  // 0: no clipping
-  Precision precision = Precision::Fp32;  // fp16 / bf16: CUDA autocast (fp16 with loss scaling)
-  NanPolicy on_nan = NanPolicy::Stop;
   bool save_all_parameters = false;  // checkpoints hold every tensor, not only the trainable ones
-  std::string backend = "auto";      // distributed: auto (nccl on CUDA, else gloo), gloo, nccl
-  double dist_timeout_s = 600;
   bool log_grad_norms = false;       // grad/<part> in the log: see experiments/grad_norms.h
-  EmaOptions ema;                    // a moving average of the weights: core/train/ema.h
 
   template <class V>
   void visit(V& v) {

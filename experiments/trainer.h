@@ -1,20 +1,17 @@
-// `dul train`: the DiffusionUavLoc training run assembled from an experiment config. The loop is
-// short; checkpointing, logging, TensorBoard, validation, the schedule and timing are hooks.
+// `dul train`: the DiffusionUavLoc method (experiments/method_task.h) on the generic training
+// loop (core/train/loop.h), assembled from an experiment config: the `train:` section sets the
+// loop, `optim:` / `sched:` its optimizer and schedule, `hooks:` checkpointing, logging,
+// TensorBoard, validation and timing.
 //
-// Run folder: <run.output_dir>/<run.name>/<timestamp>/ with config.yaml (resolved), command.txt,
-// environment.json (versions, threads, device, seed, world size, git revision), metrics.jsonl,
-// tensorboard/, checkpoints/. `--resume auto` continues the newest run of that name from its
-// last complete checkpoint; `--resume PATH` takes a run folder or a checkpoint folder.
-//
-// Determinism: the data order is a function of (seed, epoch), each sample's augmentation of
-// (seed, epoch, index), and each step's noise and t of (seed, step), so a resumed run repeats
-// the uninterrupted one bit for bit on CPU with fixed threads.
+// Run folder: <run.output_dir>/<run.name>/<timestamp>/ (core/train/run_folder.h). `--resume
+// auto` continues the newest run of that name from its last complete checkpoint; `--resume
+// PATH` takes a run folder or a checkpoint folder.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "core/train/hook.h"
+#include "core/train/loop.h"
 #include "experiments/experiment_config.h"
 
 namespace dul {
@@ -26,16 +23,6 @@ struct TrainInvocation {
   std::string resume;  // "", "auto", or a path
 };
 
-struct TrainResult {
-  std::string run_dir;
-  TrainState state;
-  bool completed = false;  // false: stopped by a signal
-  int signal = 0;
-};
-
 TrainResult run_training(const ResolvedConfig& rc, const TrainInvocation& inv);
-
-// `dul train --nproc N`: N local ranks of this same command, with the torchrun environment.
-int spawn_local_ranks(int nproc, const std::vector<std::string>& argv_without_nproc);
 
 }  // namespace dul

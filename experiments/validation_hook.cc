@@ -6,7 +6,8 @@
 #include <fmt/format.h>
 
 #include "core/log.h"
-#include "experiments/model_host.h"
+#include "core/train/task.h"
+#include "experiments/model_task.h"
 #include "retrieval/dataset_eval.h"
 
 namespace dul {
@@ -31,8 +32,8 @@ class ValidationHook final : public Hook {
   explicit ValidationHook(ValidationOptions o) : o_(std::move(o)) {}
   void after_epoch(TrainerHost& h) override {
     if (h.state().epoch % o_.every_epochs != 0) return;
-    auto* host = dynamic_cast<ModelTrainerHost*>(&h);
-    if (!host) throw Error("validation: this trainer has no model to validate");
+    auto* host = dynamic_cast<ModelTask*>(&h.task());
+    if (!host) throw Error("validation: the task '" + h.task_name() + "' has no model to validate");
     if (o_.dataset.enabled() && !other_) {
       BuildContext ctx;
       other_ = build_component<DatasetFamily>(o_.dataset, ctx);

@@ -1,7 +1,7 @@
 #include "modules/component_keys.h"
 
 #include "core/config/yaml_io.h"
-#include "modules/lora.h"
+#include "modules/roles.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -9,7 +9,7 @@ namespace dul {
 namespace {
 std::shared_ptr<torch::nn::Module> build(const std::string& name, Preset preset, BuildContext& ctx) {
   ConfigNode node = ConfigNode::map();
-  if (name != "lora" && name != "noise_schedule") node.set("preset", Field<Preset>::write(preset));
+  if (takes_preset(name)) node.set("preset", Field<Preset>::write(preset));
   ComponentConfig spec("module", name);
   Field<ComponentConfig>::read(node, spec, name);
   return build_component<ModuleFamily>(spec, ctx);
@@ -30,7 +30,7 @@ std::shared_ptr<torch::nn::Module> build_component_alone(const std::string& name
 }
 
 NamedTensors component_tensors(const std::string& name, const torch::nn::Module& m) {
-  if (name == "lora") return dynamic_cast<const LoraAdapterImpl&>(m).adapter_state();
+  if (const auto* lora = dynamic_cast<const LoraRole*>(&m)) return lora->adapter_state();
   return state_dict(m);
 }
 

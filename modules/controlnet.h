@@ -14,6 +14,7 @@
 #include <torch/nn/modules/linear.h>
 
 #include "modules/module_family.h"
+#include "modules/roles.h"
 #include "modules/unet_blocks.h"
 
 namespace dul {
@@ -34,20 +35,13 @@ struct ControlNetConfig {
   int64_t num_down_residuals() const;
 };
 
-struct ControlNetOutput {
-  std::vector<torch::Tensor> down_residuals;  // after the zero convs (what the UNet would add)
-  torch::Tensor mid_residual;
-  std::vector<torch::Tensor> down_features;   // the same points before the zero convs
-  torch::Tensor mid_feature;                  // the mid block's output
-};
-
-class ControlNetImpl : public torch::nn::Module {
+class ControlNetImpl : public ControlNetRole {
  public:
   explicit ControlNetImpl(ControlNetConfig c);
   // z_t [B, 4, h, w]; t [B] (int64); tokens [B, N, cross_attention_dim]; cond [B, 3, 8h, 8w] in [0, 1].
   ControlNetOutput forward(const torch::Tensor& z_t, const torch::Tensor& t, const torch::Tensor& tokens,
-                           const torch::Tensor& cond);
-  const ControlNetConfig& config() const { return c_; }
+                           const torch::Tensor& cond) override;
+  const ControlNetConfig& config() const override { return c_; }
   // Channels of down_features, in order.
   std::vector<int64_t> feature_channels() const;
   // controlnet_cond_embedding: the condition's own encoder (its last conv starts at zero).

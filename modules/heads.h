@@ -16,6 +16,7 @@
 
 #include "modules/module_family.h"
 #include "modules/prompt_encoder.h"
+#include "modules/roles.h"
 #include "modules/unet_blocks.h"
 
 namespace dul {
@@ -23,13 +24,13 @@ namespace dul {
 enum class ProjectorKind { Mlp, Query, Spatial };
 const EnumTable<ProjectorKind>& enum_table(ProjectorKind);
 
-class ProjectorImpl : public torch::nn::Module {
+class ProjectorImpl : public ProjectorRole {
  public:
   ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden, int64_t layers, int64_t heads,
                 bool positional = true);
-  torch::Tensor forward(const PromptFeatures& f);  // -> [B, tokens, dim]
-  int64_t tokens() const { return kind_ == ProjectorKind::Spatial ? 0 : tokens_; }  // 0: spatial, h * w + 1
-  int64_t dim() const { return dim_; }
+  torch::Tensor forward(const PromptFeatures& f) override;  // -> [B, tokens, dim]
+  int64_t tokens() const override { return kind_ == ProjectorKind::Spatial ? 0 : tokens_; }  // 0: spatial, h * w + 1
+  int64_t dim() const override { return dim_; }
 
  private:
   ProjectorKind kind_;
@@ -48,11 +49,11 @@ class ProjectorImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Projector);
 
-class CondEncoderImpl : public torch::nn::Module {
+class CondEncoderImpl : public CondEncoderRole {
  public:
   CondEncoderImpl(int64_t width, int64_t layers);
   // priors [B, 3, H, W] in [0, 1], mask [B, 3] -> [B, 3, H, W] in [0, 1]
-  torch::Tensor forward(const torch::Tensor& priors, const torch::Tensor& mask);
+  torch::Tensor forward(const torch::Tensor& priors, const torch::Tensor& mask) override;
 
  private:
   torch::nn::ModuleList convs;
@@ -61,10 +62,10 @@ class CondEncoderImpl : public torch::nn::Module {
 };
 TORCH_MODULE(CondEncoder);
 
-class LatentHeadImpl : public torch::nn::Module {
+class LatentHeadImpl : public LatentHeadRole {
  public:
   LatentHeadImpl(int64_t in, int64_t width, int64_t upsamples, int64_t latent_channels, int64_t groups);
-  torch::Tensor forward(const torch::Tensor& mid_feature);
+  torch::Tensor forward(const torch::Tensor& mid_feature) override;
 
  private:
   torch::nn::Conv2d in_proj{nullptr}, out{nullptr};

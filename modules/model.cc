@@ -16,18 +16,18 @@ const EnumTable<InferenceNoise>& enum_table(InferenceNoise) {
 
 namespace {
 
-// The model's preset for a component that sets none itself.
+// The model's preset for a component that sets none itself, where its plugin takes one.
 ComponentConfig with_preset(const ComponentConfig& c, Preset p) {
   ComponentConfig out = c;
-  if (out.enabled() && !out.options.find("preset") && c.type != "lora" && c.type != "noise_schedule")
-    out.options.set("preset", Field<Preset>::write(p));
+  if (out.enabled() && !out.options.find("preset") && takes_preset(c.type)) out.options.set("preset", Field<Preset>::write(p));
   return out;
 }
 
-template <class Impl>
-std::shared_ptr<Impl> build_as(const ComponentConfig& c, Preset p, BuildContext& ctx, const char* what) {
-  auto m = std::dynamic_pointer_cast<Impl>(build_component<ModuleFamily>(with_preset(c, p), ctx));
-  if (!m) throw ConfigError(c.options.loc().str() + ": model." + what + ": type '" + c.type + "' is not a " + what);
+// The slot's plugin, checked to fill the slot's role.
+template <class Role>
+std::shared_ptr<Role> build_role(const ComponentConfig& c, Preset p, BuildContext& ctx, const char* slot) {
+  auto m = std::dynamic_pointer_cast<Role>(build_component<ModuleFamily>(with_preset(c, p), ctx));
+  if (!m) throw ConfigError(c.options.loc().str() + ": model." + slot + ": type '" + c.type + "' is not a " + slot);
   return m;
 }
 
@@ -35,21 +35,21 @@ std::shared_ptr<Impl> build_as(const ComponentConfig& c, Preset p, BuildContext&
 
 DiffusionUavLocImpl::DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& ctx) : cfg_(cfg) {
   const Preset p = cfg.preset;
-  vae = register_module("vae", Vae(build_as<VaeImpl>(cfg.vae, p, ctx, "vae")));
-  controlnet = register_module("controlnet", ControlNet(build_as<ControlNetImpl>(cfg.controlnet, p, ctx, "controlnet")));
-  if (cfg.lora.enabled()) lora = LoraAdapter(build_as<LoraAdapterImpl>(cfg.lora, p, ctx, "lora"));  // lives inside the ControlNet
+  vae = register_module("vae", build_role<VaeRole>(cfg.vae, p, ctx, "vae"));
+  controlnet = register_module("controlnet", build_role<ControlNetRole>(cfg.controlnet, p, ctx, "controlnet"));
+  if (cfg.lora.enabled()) lora = build_role<LoraRole>(cfg.lora, p, ctx, "lora");
   if (cfg.text_prompt.enabled()) {
-    text_prompt = register_module("text_prompt", TextPrompt(build_as<TextPromptImpl>(cfg.text_prompt, p, ctx, "text_prompt")));
+    text_prompt = register_module("text_prompt", build_role<TextPromptRole>(cfg.text_prompt, p, ctx, "text_prompt"));
   } else {
-    prompt_encoder = register_module("prompt_encoder", ResNet18(build_as<ResNet18Impl>(cfg.prompt_encoder, p, ctx, "prompt_encoder")));
-    projector = register_module("projector", Projector(build_as<ProjectorImpl>(cfg.projector, p, ctx, "projector")));
+    prompt_encoder = register_module("prompt_encoder", build_role<PromptEncoderRole>(cfg.prompt_encoder, p, ctx, "prompt_encoder"));
+    projector = register_module("projector", build_role<ProjectorRole>(cfg.projector, p, ctx, "projector"));
     if (cfg.prompt_cache_mb > 0) prompt_cache_ = std::make_shared<PromptFeatureCache>(cfg.prompt_cache_mb << 20);
   }
-  cond_encoder = register_module("cond_encoder", CondEncoder(build_as<CondEncoderImpl>(cfg.cond_encoder, p, ctx, "cond_encoder")));
-  latent_head = register_module("latent_head", LatentHead(build_as<LatentHeadImpl>(cfg.latent_head, p, ctx, "latent_head")));
+  cond_encoder = register_module("cond_encoder", build_role<CondEncoderRole>(cfg.cond_encoder, p, ctx, "cond_encoder"));
+  latent_head = register_module("latent_head", build_role<LatentHeadRole>(cfg.latent_head, p, ctx, "latent_head"));
   if (cfg.pixel_decoder.enabled())
-    pixel_decoder = register_module("pixel_decoder", PixelDecoder(build_as<PixelDecoderImpl>(cfg.pixel_decoder, p, ctx, "pixel_decoder")));
-  noise = register_module("noise", NoiseSchedule(build_as<NoiseScheduleImpl>(cfg.noise, p, ctx, "noise")));
+    pixel_decoder = register_module("pixel_decoder", build_role<PixelDecoderRole>(cfg.pixel_decoder, p, ctx, "pixel_decoder"));
+  noise = register_module("noise", build_role<NoiseScheduleRole>(cfg.noise, p, ctx, "noise"));
   const int64_t token_dim = text_prompt ? text_prompt->dim() : projector->dim();
   if (token_dim != controlnet->config().cross_attention_dim)
     throw ConfigError(std::string("model: ") + (text_prompt ? "text_prompt" : "projector") + ".dim (" + std::to_string(token_dim) +
@@ -58,13 +58,13 @@ DiffusionUavLocImpl::DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& c
 
 torch::Tensor DiffusionUavLocImpl::tokens(const torch::Tensor& prompt) {
   if (!prompt.defined()) throw Error("model: the batch has no visual prompt (set the dataset's prompts_root)");
-  if (text_prompt) return text_prompt(prompt);
+  if (text_prompt) return text_prompt->forward(prompt);
   if (prompt_cache_ && prompt_encoder->frozen && prompt.device().is_cpu())
-    return projector(prompt_cache_->features(prompt, [this](const torch::Tensor& x) {
+    return projector->forward(prompt_cache_->features(prompt, [this](const torch::Tensor& x) {
       torch::NoGradGuard ng;
-      return prompt_encoder(x);
+      return prompt_encoder->forward(x);
     }));
-  return projector(prompt_encoder(prompt));
+  return projector->forward(prompt_encoder->forward(prompt));
 }
 
 void DiffusionUavLocImpl::clear_prompt_cache() {
@@ -101,10 +101,10 @@ TrainOutputs DiffusionUavLocImpl::forward_train(const torch::Tensor& uav, const 
   }
   out.t = torch::cat(ts).to(uav.device());
   const torch::Tensor z_t = noise->add_noise(z0, eps.front(), out.t);
-  const ControlNetOutput f = controlnet(z_t, out.t, tokens(prompt), cond_encoder(priors, prior_mask));
-  out.pred_latent = latent_head(f.mid_feature);
+  const ControlNetOutput f = controlnet->forward(z_t, out.t, tokens(prompt), cond_encoder->forward(priors, prior_mask));
+  out.pred_latent = latent_head->forward(f.mid_feature);
   out.target_latent = target;
-  if (pixel_decoder) out.pred_image = pixel_decoder(f.mid_feature, f.down_features);
+  if (pixel_decoder) out.pred_image = pixel_decoder->forward(f.mid_feature, f.down_features);
   return out;
 }
 
@@ -121,8 +121,8 @@ torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, cons
     eps = at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU)).to(z0.device()).unsqueeze(0).expand_as(z0);
   }
   const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
-  const ControlNetOutput f = controlnet(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder(priors, prior_mask));
-  return latent_head(f.mid_feature);
+  const ControlNetOutput f = controlnet->forward(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder->forward(priors, prior_mask));
+  return latent_head->forward(f.mid_feature);
 }
 
 torch::Tensor DiffusionUavLocImpl::uav_response(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
@@ -130,7 +130,8 @@ torch::Tensor DiffusionUavLocImpl::uav_response(const torch::Tensor& uav, const 
   const int64_t step = t >= 0 ? t : noise->options().t_star;
   const torch::Tensor z0 = vae->encode(uav).mean * vae->config().scaling_factor;
   const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
-  const ControlNetOutput f = controlnet(noise->add_noise(z0, torch::zeros_like(z0), tt), tt, tokens(prompt), cond_encoder(priors, prior_mask));
+  const ControlNetOutput f =
+      controlnet->forward(noise->add_noise(z0, torch::zeros_like(z0), tt), tt, tokens(prompt), cond_encoder->forward(priors, prior_mask));
   return f.down_features.front().abs().mean(1);
 }
 

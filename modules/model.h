@@ -26,6 +26,7 @@
 #include "modules/pixel_decoder.h"
 #include "modules/prompt_encoder.h"
 #include "modules/prompt_feature_cache.h"
+#include "modules/roles.h"
 #include "modules/vae.h"
 
 namespace dul {
@@ -115,16 +116,17 @@ class DiffusionUavLocImpl : public torch::nn::Module {
   // costs a forward pass of its own there, where a batch would share one.
   void disable_prompt_cache() { prompt_cache_.reset(); }
   const PromptFeatureCache* prompt_cache() const { return prompt_cache_.get(); }
-  Vae vae{nullptr};
-  ControlNet controlnet{nullptr};
-  LoraAdapter lora{nullptr};
-  ResNet18 prompt_encoder{nullptr};
-  Projector projector{nullptr};
-  TextPrompt text_prompt{nullptr};  // set: the text-prompt ablation; prompt_encoder and projector are absent
-  CondEncoder cond_encoder{nullptr};
-  LatentHead latent_head{nullptr};
-  PixelDecoder pixel_decoder{nullptr};
-  NoiseSchedule noise{nullptr};
+  // The slots, each a role (modules/roles.h) that any plugin of it fills.
+  std::shared_ptr<VaeRole> vae;
+  std::shared_ptr<ControlNetRole> controlnet;
+  std::shared_ptr<LoraRole> lora;  // lives inside the ControlNet (not a child of the model)
+  std::shared_ptr<PromptEncoderRole> prompt_encoder;
+  std::shared_ptr<ProjectorRole> projector;
+  std::shared_ptr<TextPromptRole> text_prompt;  // set: the text-prompt ablation; prompt_encoder and projector are absent
+  std::shared_ptr<CondEncoderRole> cond_encoder;
+  std::shared_ptr<LatentHeadRole> latent_head;
+  std::shared_ptr<PixelDecoderRole> pixel_decoder;  // absent: none
+  std::shared_ptr<NoiseScheduleRole> noise;
 
  private:
   torch::Tensor tokens(const torch::Tensor& prompt);

@@ -34,6 +34,9 @@ struct ComponentCommon {
   }
 };
 
+// Whether the module plugin `type` has a `preset` key (the model passes its preset on to those).
+bool takes_preset(const std::string& type);
+
 // Freezes or unfreezes every parameter of a module.
 void set_trainable(torch::nn::Module& m, bool trainable);
 

@@ -7,6 +7,7 @@
 #include <torch/types.h>
 
 #include "modules/module_family.h"
+#include "modules/roles.h"
 
 namespace dul {
 
@@ -32,14 +33,14 @@ struct NoiseScheduleOptions {
   void validate() const;
 };
 
-class NoiseScheduleImpl : public torch::nn::Module {
+class NoiseScheduleImpl : public NoiseScheduleRole {
  public:
   explicit NoiseScheduleImpl(NoiseScheduleOptions o);
-  torch::Tensor add_noise(const torch::Tensor& x0, const torch::Tensor& noise, const torch::Tensor& t) const;
-  torch::Tensor sample_t(int64_t batch, torch::Generator& gen) const;  // int64 [batch]
+  torch::Tensor add_noise(const torch::Tensor& x0, const torch::Tensor& noise, const torch::Tensor& t) const override;
+  torch::Tensor sample_t(int64_t batch, torch::Generator& gen) const override;  // int64 [batch]
   const torch::Tensor& betas() const { return betas_; }
   const torch::Tensor& alphas_cumprod() const { return alphas_cumprod_; }
-  const NoiseScheduleOptions& options() const { return o_; }
+  const NoiseScheduleOptions& options() const override { return o_; }
 
  private:
   NoiseScheduleOptions o_;

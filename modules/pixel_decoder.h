@@ -14,6 +14,7 @@
 #include <torch/nn/modules/normalization.h>
 
 #include "modules/module_family.h"
+#include "modules/roles.h"
 
 namespace dul {
 
@@ -62,10 +63,10 @@ struct PixelDecoderConfig {
   int64_t groups = 8;
 };
 
-class PixelDecoderImpl : public torch::nn::Module {
+class PixelDecoderImpl : public PixelDecoderRole {
  public:
   explicit PixelDecoderImpl(PixelDecoderConfig c);
-  torch::Tensor forward(const torch::Tensor& mid, const std::vector<torch::Tensor>& features);
+  torch::Tensor forward(const torch::Tensor& mid, const std::vector<torch::Tensor>& features) override;
 
  private:
   PixelDecoderConfig c_;

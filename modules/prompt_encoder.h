@@ -13,23 +13,18 @@
 #include <torch/nn/modules/linear.h>
 
 #include "modules/module_family.h"
+#include "modules/roles.h"
 
 namespace dul {
 
-struct PromptFeatures {
-  torch::Tensor global;   // [B, F]
-  torch::Tensor spatial;  // [B, F, h, w]
-};
-
-class ResNet18Impl : public torch::nn::Module {
+class ResNet18Impl : public PromptEncoderRole {
  public:
   // widths: channels of layer1..4 (64, 128, 256, 512 for torchvision's ResNet-18).
   ResNet18Impl(std::vector<int64_t> widths, int64_t classes);
-  PromptFeatures forward(const torch::Tensor& image);  // image [B, 3, H, W] in [-1, 1]
+  PromptFeatures forward(const torch::Tensor& image) override;  // image [B, 3, H, W] in [-1, 1]
   torch::Tensor logits(const torch::Tensor& image);    // the classifier, for parity checks
-  int64_t feature_dim() const { return widths_.back(); }
+  int64_t feature_dim() const override { return widths_.back(); }
   void train(bool on = true) override;
-  bool frozen = true;
 
  private:
   torch::Tensor stem_and_layers(const torch::Tensor& image);

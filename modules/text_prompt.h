@@ -8,14 +8,16 @@
 #include <torch/nn/module.h>
 #include <torch/nn/modules/linear.h>
 
+#include "modules/roles.h"
+
 namespace dul {
 
-class TextPromptImpl : public torch::nn::Module {
+class TextPromptImpl : public TextPromptRole {
  public:
   TextPromptImpl(int64_t tokens, int64_t dim, bool adapter);
-  torch::Tensor forward(const torch::Tensor& tokens);  // [B, N, D] -> [B, N, D]
-  int64_t tokens() const { return tokens_; }
-  int64_t dim() const { return dim_; }
+  torch::Tensor forward(const torch::Tensor& tokens) override;  // [B, N, D] -> [B, N, D]
+  int64_t tokens() const override { return tokens_; }
+  int64_t dim() const override { return dim_; }
 
   torch::nn::Linear adapter{nullptr};
 

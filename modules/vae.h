@@ -11,6 +11,7 @@
 #include <torch/nn/modules/conv.h>
 
 #include "modules/module_family.h"
+#include "modules/roles.h"
 #include "modules/unet_blocks.h"
 
 namespace dul {
@@ -25,17 +26,12 @@ struct VaeConfig {
   int64_t downscale() const { return int64_t(1) << (block_out.size() - 1); }
 };
 
-struct Posterior {
-  torch::Tensor mean, logvar;  // [B, latent, H/f, W/f]
-  torch::Tensor sample(torch::Generator gen = {}) const;
-};
-
-class VaeImpl : public torch::nn::Module {
+class VaeImpl : public VaeRole {
  public:
   explicit VaeImpl(VaeConfig c);
-  Posterior encode(const torch::Tensor& image);        // image in [-1, 1]
-  torch::Tensor decode(const torch::Tensor& latent);   // unscaled latent -> image
-  const VaeConfig& config() const { return c_; }
+  Posterior encode(const torch::Tensor& image) override;        // image in [-1, 1]
+  torch::Tensor decode(const torch::Tensor& latent) override;   // unscaled latent -> image
+  const VaeConfig& config() const override { return c_; }
 
  private:
   class EncoderImpl;

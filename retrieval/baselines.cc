@@ -43,13 +43,13 @@ torch::Tensor VaeLatentDescriber::drone(const DroneBatch& b) { return encode(in_
 PromptEncoderProbeDescriber::PromptEncoderProbeDescriber(DiffusionUavLoc model, torch::nn::Conv2d probe, int64_t up,
                                                          int64_t satellite_side)
     : model_(model), probe_(std::move(probe)), up_(up), vae_(model, satellite_side) {
-  if (model_->prompt_encoder.is_empty()) throw Error("prompt encoder baseline: the model has no prompt encoder");
+  if (!model_->prompt_encoder) throw Error("prompt encoder baseline: the model has no prompt encoder");
   probe_->eval();
 }
 
 torch::Tensor PromptEncoderProbeDescriber::drone(const DroneBatch& b) {
   const torch::Tensor x = b.prompt.to(model_->parameters().front().device());
-  return torch::pixel_shuffle(probe_(model_->prompt_encoder(x).spatial), up_).flatten(1);
+  return torch::pixel_shuffle(probe_(model_->prompt_encoder->forward(x).spatial), up_).flatten(1);
 }
 
 }  // namespace dul

@@ -1,6 +1,7 @@
 // The scheduler family: a learning-rate multiplier as a pure function of the global step, so
 // resuming at step k needs no scheduler state beyond k. apply() sets every param group's lr to
-// its base lr (recorded by attach()) times factor(step).
+// lr(its base lr (recorded by attach()), step): the base times factor(step) unless a schedule
+// fixes its own order of operations.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@ class LrSchedule {
  public:
   virtual ~LrSchedule() = default;
   virtual double factor(int64_t step) const = 0;
+  virtual double lr(double base, int64_t step) const { return base * factor(step); }
 
   void attach(torch::optim::Optimizer& opt);
   void apply(torch::optim::Optimizer& opt, int64_t step) const;

@@ -1,5 +1,6 @@
-// constant, cosine and step schedules, each after an optional linear warmup. The total step
-// count comes from the trainer (build context "total_steps"), not from YAML.
+// constant, cosine and step schedules, each after an optional linear warmup, and ramp_cosine.
+// The total step count comes from the loop (build context "total_steps"), not from YAML.
+#include <algorithm>
 #include <cmath>
 
 #include "core/optim/scheduler.h"
@@ -12,9 +13,8 @@ void LrSchedule::attach(torch::optim::Optimizer& opt) {
 }
 
 void LrSchedule::apply(torch::optim::Optimizer& opt, int64_t step) const {
-  const double f = factor(step);
   auto& groups = opt.param_groups();
-  for (size_t i = 0; i < groups.size() && i < base_lrs_.size(); ++i) groups[i].options().set_lr(base_lrs_[i] * f);
+  for (size_t i = 0; i < groups.size() && i < base_lrs_.size(); ++i) groups[i].options().set_lr(lr(base_lrs_[i], step));
 }
 
 double WarmupOptions::factor(int64_t step) const {
@@ -79,6 +79,33 @@ class Cosine final : public LrSchedule {
   int64_t total_;
 };
 
+struct RampCosineOptions {
+  int64_t ramp_steps = 20;
+  template <class V>
+  void visit(V& v) {
+    v("ramp_steps", ramp_steps, "the factor (step + 1) / ramp_steps multiplies the cosine until it reaches 1");
+  }
+  void validate() const { require(ramp_steps >= 1, "ramp_steps", "must be >= 1, got {}", ramp_steps); }
+};
+
+// The stand-in pre-trainings' schedule (experiments/stand_in_weights.h): a cosine over the whole
+// run to 0, times a ramp min(1, (step + 1) / ramp_steps). lr() keeps the order of operations,
+// and pi to 15 digits, that the stand-ins were first trained with, so their weights stay the
+// same bit for bit.
+class RampCosine final : public LrSchedule {
+ public:
+  RampCosine(RampCosineOptions o, int64_t total) : o_(o), total_(std::max<int64_t>(total, 1)) {}
+  double factor(int64_t step) const override { return lr(1.0, step); }
+  double lr(double base, int64_t step) const override {
+    const double ramp = std::min(1.0, static_cast<double>(step + 1) / static_cast<double>(o_.ramp_steps));
+    return base * ramp * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(total_)));
+  }
+
+ private:
+  RampCosineOptions o_;
+  int64_t total_;
+};
+
 class Step final : public LrSchedule {
  public:
   explicit Step(StepOptions o) : o_(o) {}
@@ -99,6 +126,9 @@ const Registration<SchedulerFamily, CosineOptions> kCosine(
     [](const CosineOptions& o, BuildContext& ctx) {
       return std::make_shared<Cosine>(o, ctx.get_int("total_steps", 1));
     });
+const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(
+    "ramp_cosine", "cosine decay to 0 over the run, times a linear ramp over the first ramp_steps steps",
+    [](const RampCosineOptions& o, BuildContext& ctx) { return std::make_shared<RampCosine>(o, ctx.get_int("total_steps", 1)); });
 const Registration<SchedulerFamily, StepOptions> kStep(
     "step", "multiply by gamma every step_size steps after the warmup",
     [](const StepOptions& o, BuildContext&) { return std::make_shared<Step>(o); });

@@ -34,6 +34,8 @@ void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const 
 
 // Adam, AdamW and SGD state as named tensors ("group0.param3.exp_avg", ...), and back.
 NamedTensors optimizer_state(torch::optim::Optimizer& opt);
+// The state's tensors become the optimizer's own (not copied): from a checkpoint file that is
+// free; from a live optimizer, pass copies.
 void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& state, const std::string& source);
 
 }  // namespace dul

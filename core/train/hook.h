@@ -17,6 +17,7 @@
 namespace dul {
 
 class LrSchedule;
+class TrainTask;
 
 struct TrainState {
   int64_t step = 0;            // optimizer steps taken
@@ -38,10 +39,12 @@ struct StepStats {
   bool skipped = false;
 };
 
-// What hooks may use of the trainer.
+// What hooks may use of the training loop.
 class TrainerHost {
  public:
   virtual ~TrainerHost() = default;
+  virtual TrainTask& task() = 0;                           // what trains (hooks of one task cast it to what they need)
+  virtual const std::string& task_name() const = 0;
   virtual const TrainState& state() const = 0;
   virtual const std::string& run_dir() const = 0;
   virtual bool is_main() const = 0;                        // rank 0

@@ -2,14 +2,23 @@
 // as model.vae.weights with its own scaling factor, and is reused or retrained by its settings.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 #include <torch/torch.h>
 
+#include <filesystem>
+#include <map>
+
+#include "core/error.h"
 #include "core/tensor_io.h"
+#include "core/train/signals.h"
 #include "experiments/inference.h"
 #include "experiments/synthetic_data.h"
 #include "experiments/stand_in_weights.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"
+
+namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
@@ -86,6 +95,59 @@ TEST(PromptEncoderPretrain, LearnsTheLatentOfItsInputAndTheModelLoadsIt) {
   ov.push_back("prompt_encoder_pretrain.uav_images=true");
   const ExperimentConfig with_uav = stand_in_config(d, ov);
   EXPECT_FALSE(pretrain_prompt_encoder(with_uav, with_uav.prompt_encoder_pretrain, d.file("enc")).reused);
+}
+
+// Both stand-ins train on the generic loop: a pre-training stopped by a signal keeps its
+// checkpoint, and the same call resumes from it to the weights of an uninterrupted run.
+void expect_same_file(const std::string& a, const std::string& b) {
+  std::map<std::string, torch::Tensor> want;
+  for (const auto& [n, t] : load_safetensors(a)) want[n] = t;
+  const NamedTensors got = load_safetensors(b);
+  ASSERT_EQ(got.size(), want.size());
+  for (const auto& [n, t] : got) EXPECT_TRUE(torch::equal(t, want.at(n))) << b << ": " << n;
+}
+
+// A stop request pending when the loop starts: it stops after its first step, saves and throws.
+template <class F>
+void interrupted(F&& run) {
+  install_stop_handlers();
+  ::raise(SIGTERM);
+  EXPECT_THROW(run(), Error);
+  clear_stop_request();
+}
+
+TEST(StandIns, AnInterruptedPreTrainingResumesBitForBit) {
+  test::TempDir d;
+  std::vector<std::string> ov = {"vae_pretrain.steps=6", "vae_pretrain.batch_size=4", "vae_pretrain.scale_samples=8",
+                                 "prompt_encoder_pretrain.steps=6", "prompt_encoder_pretrain.batch_size=4"};
+  const ExperimentConfig cfg = stand_in_config(d, ov);
+  torch::manual_seed(0);
+  const VaePretrainResult whole = pretrain_vae(cfg, cfg.vae_pretrain, d.file("whole"));
+  torch::manual_seed(0);
+  interrupted([&] { pretrain_vae(cfg, cfg.vae_pretrain, d.file("parts")); });
+  EXPECT_FALSE(fs::exists(d.file("parts/vae.json")));
+  const VaePretrainResult resumed = pretrain_vae(cfg, cfg.vae_pretrain, d.file("parts"));
+  EXPECT_FALSE(resumed.reused);
+  EXPECT_EQ(resumed.scaling_factor, whole.scaling_factor);
+  EXPECT_EQ(resumed.l1_first, whole.l1_first);
+  EXPECT_EQ(resumed.l1_last, whole.l1_last);
+  expect_same_file(whole.weights, resumed.weights);
+
+  const std::vector<std::string> vae = synthetic_vae_overrides(cfg, d.file("whole"));
+  ov.insert(ov.end(), vae.begin(), vae.end());
+  const ExperimentConfig pe = stand_in_config(d, ov);
+  torch::manual_seed(0);
+  const PromptEncoderPretrainResult enc = pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_whole"));
+  torch::manual_seed(0);
+  interrupted([&] { pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_parts")); });
+  const PromptEncoderPretrainResult enc_resumed = pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_parts"));
+  EXPECT_EQ(enc_resumed.mse_last, enc.mse_last);
+  EXPECT_EQ(enc_resumed.heldout_r1, enc.heldout_r1);
+  expect_same_file(enc.weights, enc_resumed.weights);
+  expect_same_file(enc.probe, enc_resumed.probe);
+  // The runs live beside the files, with the loop's logs.
+  EXPECT_TRUE(fs::exists(d.file("parts/vae-training/metrics.jsonl")));
+  EXPECT_TRUE(fs::is_directory(d.file("enc_parts/prompt_encoder-training/tensorboard")));
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ TEST(Model, ControlNetBlocksSetWhereTheMidFeatureLies) {
   const TrainOutputs o = m->forward_train(x.uav, x.prompt, x.priors, x.mask, x.sat, {1, 2});
   EXPECT_EQ(o.pred_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
   EXPECT_EQ(o.pred_image.sizes(), (std::vector<int64_t>{2, 3, 64, 64}));
-  const ControlNetOutput f = m->controlnet(torch::zeros({1, 4, 8, 8}), torch::zeros({1}, torch::kLong),
+  const ControlNetOutput f = m->controlnet->forward(torch::zeros({1, 4, 8, 8}), torch::zeros({1}, torch::kLong),
                                            torch::zeros({1, 77, 64}), torch::zeros({1, 3, 64, 64}));
   EXPECT_EQ(f.mid_feature.sizes(), (std::vector<int64_t>{1, 64, 4, 4}));
   EXPECT_THROW(tiny_model("controlnet: {block_out: [32, 60]}\n"), ConfigError);

@@ -104,7 +104,7 @@ class LoggerHook final : public Hook {
   void before_train(TrainerHost& h) override {
     if (!h.is_main()) return;
     jsonl_.open(h.run_dir() + "/metrics.jsonl", std::ios::app);
-    if (o_.progress) bar_ = std::make_unique<Progress>("train", h.total_steps(), ProgressOptions{10.0, 0.2, 24, "step"});
+    if (o_.progress) bar_ = std::make_unique<Progress>(h.task_name(), h.total_steps(), ProgressOptions{10.0, 0.2, 24, "step"});
     if (bar_) bar_->advance(h.state().step);
   }
   void after_step(TrainerHost& h, const StepStats& s) override {

@@ -1,4 +1,4 @@
-#include "experiments/train_options.h"
+#include "core/train/loop_options.h"
 
 namespace dul {
 

@@ -1,0 +1,13 @@
+// `dul train --nproc N`: N local ranks of this same command, with the environment torchrun
+// sets (RANK, LOCAL_RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT) and the cores shared out.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dul {
+
+// Runs /proc/self/exe with `argv_without_nproc` N times; returns the worst exit status.
+int spawn_local_ranks(int nproc, const std::vector<std::string>& argv_without_nproc);
+
+}  // namespace dul

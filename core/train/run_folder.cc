@@ -1,0 +1,127 @@
+#include "core/train/run_folder.h"
+
+#include <unistd.h>
+
+#include <torch/cuda.h>
+#include <torch/torch.h>
+#include <torch/version.h>
+
+#include <algorithm>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include <opencv2/core/version.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/train/checkpoint.h"
+#include "core/train/distributed.h"
+#include "core/version.h"
+
+namespace fs = std::filesystem;
+
+namespace dul {
+namespace {
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string timestamp() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
+  return buf;
+}
+
+// The newest complete checkpoint of a run folder, or "".
+std::string last_checkpoint(const fs::path& run) {
+  const auto all = list_checkpoints((run / "checkpoints").string());
+  return all.empty() ? std::string() : all.back();
+}
+
+// Where to resume from and in which folder, on rank 0.
+RunFolder choose(const RunFolderRequest& r) {
+  RunFolder f;
+  const fs::path base(r.base);
+  if (!r.resume.empty() && r.resume != "auto") {
+    fs::path p(r.resume);
+    if (fs::exists(p / "state.json")) {
+      f.resume_from = p.string();
+      f.dir = p.parent_path().parent_path().string();
+    } else if (fs::is_directory(p / "checkpoints")) {
+      f.resume_from = last_checkpoint(p);
+      if (f.resume_from.empty()) throw Error(p.string() + ": this run has no complete checkpoint to resume from");
+      f.dir = p.string();
+    } else {
+      throw Error(p.string() + ": neither a run folder nor a checkpoint folder");
+    }
+  } else if (r.fixed) {
+    f.dir = base.string();
+    if (r.resume == "auto" && fs::is_directory(base)) f.resume_from = last_checkpoint(base);
+  } else if (r.resume == "auto" && fs::is_directory(base)) {
+    std::vector<fs::path> runs;
+    for (const auto& e : fs::directory_iterator(base))
+      if (e.is_directory()) runs.push_back(e.path());
+    std::sort(runs.rbegin(), runs.rend());  // newest timestamp first
+    for (const auto& run : runs) {
+      f.resume_from = last_checkpoint(run);
+      if (!f.resume_from.empty()) {
+        f.dir = run.string();
+        break;
+      }
+    }
+    if (f.resume_from.empty()) spdlog::info("resume auto: no checkpoint under {} yet; starting afresh", base.string());
+  }
+  if (f.dir.empty()) {
+    const std::string name = timestamp();
+    fs::path dir = base / name;
+    for (int k = 1; fs::exists(dir); ++k) dir = base / (name + "-" + std::to_string(k));
+    f.dir = dir.string();
+  }
+  return f;
+}
+
+void write_files(const RunFolderRequest& r, const RunFolder& f, const Distributed& dist, const c10::Device& device) {
+  const fs::path cfg_file = fs::path(f.dir) / "config.yaml";
+  if (!fs::exists(cfg_file)) {
+    write_file_atomic(cfg_file.string(), r.config_yaml);
+  } else if (read_all(cfg_file) != r.config_yaml) {
+    spdlog::warn("resuming with a config that differs from {}; the new one is saved beside it", cfg_file.string());
+    write_file_atomic((fs::path(f.dir) / ("config.resume-" + timestamp() + ".yaml")).string(), r.config_yaml);
+  }
+  std::ofstream(fs::path(f.dir) / "command.txt", std::ios::app) << r.command_line << "\n";
+  nlohmann::json env{{"dul_version", kDulVersion},
+                     {"git_revision", kGitRevision},
+                     {"libtorch", TORCH_VERSION},
+                     {"opencv", CV_VERSION},
+                     {"threads", at::get_num_threads()},
+                     {"device", device.str()},
+                     {"cuda_available", torch::cuda::is_available()},
+                     {"world_size", dist.world()},
+                     {"command", r.command_line}};
+  env.update(r.environment);
+  char host[256] = "";
+  ::gethostname(host, sizeof host - 1);
+  env["host"] = host;
+  write_file_atomic((fs::path(f.dir) / "environment.json").string(), env.dump(2) + "\n");
+}
+
+}  // namespace
+
+RunFolder open_run_folder(const RunFolderRequest& r, Distributed& dist, const c10::Device& device) {
+  RunFolder f;
+  if (dist.is_main()) f = choose(r);
+  // Every rank uses rank 0's choice (clocks and folder listings could differ).
+  f.dir = dist.share("run_dir", f.dir);
+  f.resume_from = dist.share("resume_from", f.resume_from);
+  fs::create_directories(fs::path(f.dir) / "checkpoints");
+  if (dist.is_main()) write_files(r, f, dist, device);
+  return f;
+}
+
+}  // namespace dul
