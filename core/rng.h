@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace dul {
@@ -34,7 +35,7 @@ class Rng {
   // The generator's position, to checkpoint and restore a stream.
   std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
   void set_state(const std::array<uint64_t, 4>& s) {
-    for (size_t i = 0; i < 4; ++i) s_[i] = s[i];
+    for (std::size_t i = 0; i < 4; ++i) s_[i] = s[i];
   }
   // Uniform in [a, b).
   double uniform(double a, double b) { return a + (b - a) * static_cast<double>(next() >> 11) * 0x1.0p-53; }

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/log.h"
+#include "core/train/hook.h"
 #include "core/train/task.h"
 #include "experiments/model_task.h"
 #include "retrieval/dataset_eval.h"
