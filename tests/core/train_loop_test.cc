@@ -9,6 +9,8 @@
 
 #include <filesystem>
 #include <limits>
+#include <set>
+#include <string>
 
 #include "core/error.h"
 #include "core/train/loop.h"
@@ -128,6 +130,29 @@ TEST(TrainLoop, TheNanGuardNamesTheTermOrSkipsTheStep) {
   EXPECT_EQ(r.state.skipped_steps, 1);
   EXPECT_EQ(r.state.step, 3);  // 4 loader steps, one skipped
   EXPECT_TRUE(torch::isfinite(skips.w_).all().item<bool>());
+}
+
+// Every hook the sources register runs, from its defaults, on a task of the test's own; a hook
+// that needs another kind of task (validation needs the method's model) says so, naming it.
+TEST(TrainLoop, EveryRegisteredHookRunsOrNamesTheTaskItNeeds) {
+  const std::set<std::string> names = test::registrations_in_sources().at("hook");
+  ASSERT_GE(names.size(), 5u);
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    test::TempDir d;
+    clear_stop_request();
+    LoopSetup s = setup(d, "run", 2);
+    s.hooks.items = {ComponentConfig("hook", "lr_schedule")};
+    if (name != "lr_schedule") s.hooks.items.emplace_back("hook", name);
+    LeastSquares task;
+    try {
+      const TrainResult r = run_loop(task, s);
+      EXPECT_TRUE(r.completed);
+      EXPECT_EQ(r.state.step, 8);
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("'least squares'"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
