@@ -61,6 +61,9 @@ TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
   }
   in.work_dir = d.file("work");
   OrthoOptions o;
+  // One thread takes COLMAP's thread scheduling out of the result: with two, on a loaded
+  // machine (Debian 13, COLMAP 3.10), it once registered 2 of the 16 views, and 16 on rerun.
+  o.colmap.threads = 1;
   const RenderResult res = render_ortho(in, o);
   ASSERT_EQ(res.sidecar["path"], "ortho_layered") << res.sidecar.dump(1);
   EXPECT_EQ(res.sidecar["geometry"], "colmap+depth_fusion");
