@@ -62,6 +62,7 @@ class MethodTask final : public TrainTask, public ModelTask {
  private:
   void build_data(int rank, int world);
   void build_losses();
+  std::vector<torch::Tensor> loss_parameters() const;  // the trainable ones of the terms and the combiner
   void log_summary() const;
   void keep_images(const TrainBatch& b, const TrainOutputs& o);
 
@@ -148,16 +149,21 @@ void MethodTask::build_losses() {
   if (combiner_) combiner_->declare_terms(term_names);
 }
 
+std::vector<torch::Tensor> MethodTask::loss_parameters() const {
+  std::vector<torch::Tensor> out;
+  for (const auto& t : terms_)
+    for (auto& p : t.loss->parameters())
+      if (p.requires_grad()) out.push_back(p);
+  if (combiner_)
+    for (auto& p : combiner_->parameters())
+      if (p.requires_grad()) out.push_back(p);
+  return out;
+}
+
 // One group per trainable component, one for the losses' own parameters.
 ParamGroups MethodTask::param_groups() {
   ParamGroups groups = model_->param_groups();
-  std::vector<torch::Tensor> loss_params;
-  for (const auto& t : terms_)
-    for (auto& p : t.loss->parameters())
-      if (p.requires_grad()) loss_params.push_back(p);
-  if (combiner_)
-    for (auto& p : combiner_->parameters())
-      if (p.requires_grad()) loss_params.push_back(p);
+  const std::vector<torch::Tensor> loss_params = loss_parameters();
   if (!loss_params.empty()) groups.push_back({"losses", loss_params, 1.0, false});
   return groups;
 }
@@ -173,12 +179,7 @@ void MethodTask::log_summary() const {
     train += t;
   }
   int64_t lp = 0;
-  for (const auto& t : terms_)
-    for (const auto& p : t.loss->parameters())
-      if (p.requires_grad()) lp += p.numel();
-  if (combiner_)
-    for (const auto& p : combiner_->parameters())
-      if (p.requires_grad()) lp += p.numel();
+  for (const auto& p : loss_parameters()) lp += p.numel();
   if (lp) spdlog::info("{:<16} {:>14} {:>14}", "losses", lp, lp);
   spdlog::info("{:<16} {:>14} {:>14}", "total", total + lp, train + lp);
   std::string names;

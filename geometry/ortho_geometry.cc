@@ -118,6 +118,19 @@ nlohmann::json fusion_json(const FusionReport& r) {
   return j;
 }
 
+// The depth maps fused over `model`'s cameras. Relative priors say in their sidecar whether they
+// hold depth or inverse depth; metric ones are depth.
+PointCloud fused_cloud(const RenderInput& in, const std::vector<FusionView>& views, const colmap::Model& model, const OrthoOptions& o,
+                       bool metric, nlohmann::json& info) {
+  FusionReport rep;
+  DepthFusionOptions fo = o.fusion;
+  if (!metric && !in.depth_maps.empty() && !in.depth_maps[0].empty())
+    fo.prior_space = sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
+  PointCloud cloud = fuse_depths(views, model, fo, &rep);
+  info = fusion_json(rep);
+  return cloud;
+}
+
 }  // namespace
 
 OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohmann::json& timings, nlohmann::json& fusion_info,
@@ -139,12 +152,7 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     g.metric = in.depth_png_scale_m > 0;
     auto views = fusion_views(in, g.known, g.metric);
     if (!views.empty()) {
-      FusionReport rep;
-      DepthFusionOptions fo = o.fusion;
-      if (!g.metric && !in.depth_maps.empty() && !in.depth_maps[0].empty())
-        fo.prior_space = sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
-      g.cloud = fuse_depths(views, g.known, fo, &rep);
-      fusion_info = fusion_json(rep);
+      g.cloud = fused_cloud(in, views, g.known, o, g.metric, fusion_info);
       g.source = "known_poses+depth_fusion";
     } else {
       if (o.densify_sparse && !g.known.points.empty()) {
@@ -175,11 +183,7 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     } else {
       auto views = fusion_views(in, cr.model, false);
       if (!views.empty()) {
-        FusionReport rep;
-        DepthFusionOptions fo = o.fusion;
-        fo.prior_space = sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
-        g.cloud = fuse_depths(views, cr.model, fo, &rep);
-        fusion_info = fusion_json(rep);
+        g.cloud = fused_cloud(in, views, cr.model, o, false, fusion_info);
         g.source = "colmap+depth_fusion";
       }
       if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points) && o.densify_sparse) {
