@@ -1,6 +1,7 @@
 #include "geometry/colmap_runner.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -100,34 +101,53 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   if (auto e = step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
       !e.empty())
     return done(e);
-  // The incremental mapper is randomised (RANSAC): a failed attempt is retried from scratch.
-  // COLMAP discards a model of fewer than Mapper.min_model_size (10) views and then fails, so a
-  // place of 10 views with one unregistered failed at random; our own min_registered decides.
+  // Each mapper attempt writes into sparse-attempt/; a model better than the best so far moves
+  // to sparse/0, so the folder ends with the one model used. COLMAP discards a model of fewer
+  // than Mapper.min_model_size (10) views and then fails, so a place of 10 views with one
+  // unregistered failed at random; our own min_registered decides.
+  const int complete = std::max(o.min_registered, static_cast<int>(std::ceil(o.complete_fraction * static_cast<double>(images.size()))));
+  const fs::path attempt_dir = work / "sparse-attempt";
   std::string mapper_error;
-  for (int attempt = 0; attempt < std::max(1, o.mapper_attempts); ++attempt) {
-    fs::remove_all(work / "sparse");
-    fs::create_directories(work / "sparse");
-    mapper_error = step("mapper", {"--database_path", db, "--image_path", image_dir.string(), "--output_path",
-                                   (work / "sparse").string(), "--Mapper.num_threads", threads, "--Mapper.min_model_size",
-                                   std::to_string(o.min_registered)});
-    if (mapper_error.empty()) break;
-    spdlog::info("{} (attempt {} of {})", mapper_error, attempt + 1, o.mapper_attempts);
-  }
-  if (!mapper_error.empty()) return done(mapper_error);
-
-  // COLMAP may split the scene into several models: take the one with the most registered views.
-  for (const auto& e : fs::directory_iterator(work / "sparse")) {
-    if (!e.is_directory()) continue;
-    try {
-      colmap::Model m = colmap::read_model(e.path().string());
-      if (static_cast<int>(m.images.size()) > res.registered) {
-        res.registered = static_cast<int>(m.images.size());
-        res.model = std::move(m);
-        res.model_dir = e.path().string();
-      }
-    } catch (const FormatError& err) {
-      spdlog::warn("colmap model {} unreadable: {}", e.path().string(), err.what());
+  for (int attempt = 0; attempt < o.mapper_attempts && res.registered < complete; ++attempt) {
+    const int seed = o.random_seed + attempt;
+    fs::remove_all(attempt_dir);
+    fs::create_directories(attempt_dir);
+    ++res.mapper_runs;
+    mapper_error = step("mapper", {"--random_seed", std::to_string(seed), "--database_path", db, "--image_path", image_dir.string(),
+                                   "--output_path", attempt_dir.string(), "--Mapper.num_threads", threads,
+                                   "--Mapper.min_model_size", std::to_string(o.min_registered)});
+    if (!mapper_error.empty()) {
+      spdlog::info("{} (attempt {} of {}, seed {})", mapper_error, attempt + 1, o.mapper_attempts, seed);
+      continue;
     }
+    // COLMAP may split the scene into several models: the one with the most registered views.
+    int best = 0;
+    fs::path best_dir;
+    for (const auto& e : fs::directory_iterator(attempt_dir)) {
+      if (!e.is_directory()) continue;
+      try {
+        const int n = static_cast<int>(colmap::read_model(e.path().string()).images.size());
+        if (n > best) best = n, best_dir = e.path();
+      } catch (const FormatError& err) {
+        spdlog::warn("colmap model {} unreadable: {}", e.path().string(), err.what());
+      }
+    }
+    if (best < complete)
+      spdlog::info("colmap mapper registered {} of {} views (attempt {} of {}, seed {})", best, images.size(), attempt + 1,
+                   o.mapper_attempts, seed);
+    if (best > res.registered) {
+      fs::remove_all(work / "sparse");
+      fs::create_directories(work / "sparse");
+      fs::rename(best_dir, work / "sparse" / "0");
+      res.registered = best;
+      res.mapper_seed = seed;
+    }
+  }
+  fs::remove_all(attempt_dir);
+  if (res.registered == 0 && !mapper_error.empty()) return done(mapper_error);
+  if (res.registered > 0) {
+    res.model_dir = (work / "sparse" / "0").string();
+    res.model = colmap::read_model(res.model_dir);
   }
   if (res.registered < o.min_registered)
     return done("colmap registered " + std::to_string(res.registered) + " of " + std::to_string(images.size()) +

@@ -29,7 +29,13 @@ struct ColmapOptions {
   int threads = 0;                    // 0: every core
   int min_registered = 3;             // fewer registered views: reconstruction failed
   int min_points = 50;                // fewer sparse points: reconstruction failed
-  int mapper_attempts = 3;            // the mapper is randomised: retry a failed attempt
+  // COLMAP's mapper is deterministic for one --random_seed, and which seeds end in a model of 2
+  // views varies with the matches (COLMAP 3.10's geometric verification is not seeded): an
+  // attempt that fails or registers too few views is retried with the next seed, and the best
+  // model of all attempts is kept.
+  int mapper_attempts = 5;
+  int random_seed = 0;                // the first attempt's --random_seed; attempt k uses seed + k
+  double complete_fraction = 0.8;     // an attempt registering at least this share of the views ends the retries
 
   template <class V>
   void visit(V& v) {
@@ -44,7 +50,9 @@ struct ColmapOptions {
     v("threads", threads, "threads for COLMAP (0: every core)");
     v("min_registered", min_registered, "fewer registered views count as a failed reconstruction");
     v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
-    v("mapper_attempts", mapper_attempts, "attempts of the (randomised) incremental mapper before giving up");
+    v("mapper_attempts", mapper_attempts, "attempts of the incremental mapper, each with the next random seed; the best model is kept");
+    v("random_seed", random_seed, "COLMAP --random_seed of the first mapper attempt (attempt k: seed + k)");
+    v("complete_fraction", complete_fraction, "an attempt registering this share of the views is kept without more attempts");
   }
   void validate() const {
     require(timeout_s > 0, "timeout_s", "must be > 0");
@@ -54,16 +62,20 @@ struct ColmapOptions {
     require(threads >= 0, "threads", "must be >= 0 (0: every core), got {}", threads);
     require(min_points >= 0, "min_points", "must be >= 0, got {}", min_points);
     require(mapper_attempts >= 1, "mapper_attempts", "must be >= 1, got {}", mapper_attempts);
+    require(random_seed >= 0, "random_seed", "must be >= 0, got {}", random_seed);
+    require(complete_fraction > 0 && complete_fraction <= 1, "complete_fraction", "must be in (0, 1], got {}", complete_fraction);
   }
 };
 
 struct ColmapResult {
   bool ok = false;
   std::string reason;     // why it failed (or "")
-  std::string model_dir;  // the sparse model with the most registered views
+  std::string model_dir;  // the sparse model with the most registered views (<work>/sparse/0)
   colmap::Model model;
   std::string fused_ply;  // dense cloud, when the dense pipeline ran
   int registered = 0;
+  int mapper_runs = 0;    // mapper attempts made
+  int mapper_seed = -1;   // the --random_seed of the kept model
   double seconds = 0;
 };
 

@@ -171,6 +171,8 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     const ColmapResult cr = run_colmap(in.images, work + "/colmap", o.colmap);
     timings["colmap"] = cr.seconds;
     g.source = "colmap";
+    g.colmap_info = {{"views", in.images.size()}, {"registered", cr.registered}, {"mapper_runs", cr.mapper_runs},
+                     {"mapper_seed", cr.mapper_seed}};
     if (!cr.ok) {
       failure = "reconstruction failed: " + cr.reason;
       return g;

@@ -21,6 +21,7 @@ struct OrthoGeometry {
   colmap::Model known;  // known poses (poses_dir): usable by the fallback
   bool has_known = false;
   colmap::Model poses;  // the cameras of the cloud's frame, for the result
+  nlohmann::json colmap_info;  // registered views and mapper attempts, when COLMAP ran
 };
 
 // `failure` set: the reconstruction failed (the caller takes the fallback). Timings of COLMAP go

@@ -122,6 +122,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     spdlog::info("render: {}; taking the perspective fallback", reason);
     RenderResult r = perspective_impl(in, o.fallback, o.finish, reason, g.has_known ? &g.known : nullptr);
     r.sidecar["attempted"] = g.source;
+    if (!g.colmap_info.is_null()) r.sidecar["colmap"] = g.colmap_info;
     return r;
   };
 
@@ -254,6 +255,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   s["reason"] = "";
   s["geometry"] = g.source;
   if (!fusion_info.is_null()) s["fusion"] = fusion_info;
+  if (!g.colmap_info.is_null()) s["colmap"] = g.colmap_info;
   s["plane"] = {{"normal", {plane.normal[0], plane.normal[1], plane.normal[2]}},
                 {"origin", {plane.origin[0], plane.origin[1], plane.origin[2]}},
                 {"u", {plane.u[0], plane.u[1], plane.u[2]}},

@@ -60,14 +60,14 @@ TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
     in.depth_maps.push_back(d.file("priors/" + name + ".depth.png"));
   }
   in.work_dir = d.file("work");
+  // COLMAP 3.10's matches vary from run to run, and with some of them mapper seed 0 ends at 2
+  // views (about 1 run in 4 here): the runner retries with the next seeds (ColmapRunner.*).
   OrthoOptions o;
-  // One thread takes COLMAP's thread scheduling out of the result: with two, on a loaded
-  // machine (Debian 13, COLMAP 3.10), it once registered 2 of the 16 views, and 16 on rerun.
-  o.colmap.threads = 1;
   const RenderResult res = render_ortho(in, o);
   ASSERT_EQ(res.sidecar["path"], "ortho_layered") << res.sidecar.dump(1);
   EXPECT_EQ(res.sidecar["geometry"], "colmap+depth_fusion");
   EXPECT_EQ(res.sidecar["fusion"]["fused_views"].get<int>(), 16);
+  EXPECT_EQ(res.sidecar["colmap"]["registered"].get<int>(), 16) << res.sidecar["colmap"].dump();
   EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.2);
 }
 
