@@ -6,7 +6,7 @@
 #include "apps/command.h"
 #include "core/config/yaml_io.h"
 #include "experiments/experiment_config.h"
-#include "core/registry.h"
+#include "core/plugin_catalog.h"
 
 namespace dul::apps {
 namespace {
@@ -49,7 +49,7 @@ void print_reference() {
              "(scripts/gen-config-reference.sh); do not edit by hand.\n\n## Experiment config (root)\n\n");
   print_keys(describe_options<ExperimentConfig>(), true);
   for (const auto& [family, doc] : family_docs()) {
-    const FamilyBase* fam = find_family(family);
+    const PluginFamily* fam = find_family(family);
     if (!fam) continue;
     fmt::print("\n## Family `{}`: {}\n\n", family, doc);
     for (const PluginInfo* p : fam->plugins()) print_plugin_schema(family, *p, true);
@@ -67,7 +67,7 @@ int print_schema(const std::string& what, bool markdown) {
   }
   const auto slash = what.find('/');
   const std::string family = what.substr(0, slash);
-  const FamilyBase* fam = family_or_throw(family);
+  const PluginFamily* fam = family_or_throw(family);
   if (!fam) throw Error("no " + family + " plugins are linked into this build");
   if (slash == std::string::npos) {
     for (const PluginInfo* p : fam->plugins()) print_plugin_schema(family, *p, markdown);

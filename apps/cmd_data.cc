@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "core/build_context.h"
 #include "apps/command.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"

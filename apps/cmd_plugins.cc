@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "apps/command.h"
-#include "core/registry.h"
+#include "core/plugin_catalog.h"
 
 namespace dul::apps {
 
@@ -17,7 +17,7 @@ Runner setup_plugins(CLI::App& sub) {
     if (!family->empty()) family_or_throw(*family);  // an unknown family is an error naming them
     for (const auto& [name, doc] : family_docs()) {
       if (!family->empty() && name != *family) continue;
-      const FamilyBase* fam = find_family(name);
+      const PluginFamily* fam = find_family(name);
       std::vector<const PluginInfo*> plugins = fam ? fam->plugins() : std::vector<const PluginInfo*>{};
       if (*names_only) {
         for (const PluginInfo* p : plugins) fmt::print("{}\n", p->name);

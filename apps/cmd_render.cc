@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 
+#include "core/build_context.h"
 #include "apps/command.h"
 #include "core/atomic_file.h"
 #include "core/config/loader.h"

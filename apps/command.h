@@ -1,6 +1,9 @@
 // The subcommand table's types. Each subcommand lives in its own apps/cmd_<name>.cc and exposes
 // a setup function that declares its options on a CLI11 subcommand and returns the function
 // that runs it (an exit code: 0 ok, 1 failure, 2 usage or not implemented).
+//
+// Two executables share them: `dul` (apps/front_main.cc) links no LibTorch and runs the
+// commands that need no tensors; it hands every other command to `dul-torch` (apps/main.cc).
 #pragma once
 
 #include <functional>
@@ -19,16 +22,19 @@ using Setup = Runner (*)(CLI::App& sub);
 struct Command {
   const char* name;
   const char* summary;
-  Setup setup;
+  Setup setup;  // null: listed in the help only (the front end hands it to dul-torch)
 };
 
-// The table, in help order (apps/commands.cc).
+// Every command's name and summary, in help order (apps/command_table.cc, torch-free).
+const std::vector<Command>& command_table();
+// The table with every setup (apps/commands.cc: the full executable).
 const std::vector<Command>& commands();
 
 // Declared by each apps/cmd_*.cc.
 Runner setup_plugins(CLI::App& sub);
 Runner setup_config(CLI::App& sub);
 Runner setup_weights(CLI::App& sub);
+Runner setup_weights_files(CLI::App& sub);  // inspect and diff only: torch-free
 Runner setup_demo(CLI::App& sub);
 Runner setup_synth(CLI::App& sub);
 Runner setup_data(CLI::App& sub);

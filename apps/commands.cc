@@ -1,28 +1,30 @@
-#include <CLI/CLI.hpp>
+#include <map>
+#include <string>
 
 #include "apps/command.h"
+#include "core/error.h"
 
 namespace dul::apps {
 
 const std::vector<Command>& commands() {
-  static const std::vector<Command> table = {
-      {"demo", "run the whole method end to end on the embedded synthetic world", setup_demo},
-      {"train", "train a model from a YAML experiment config", setup_train},
-      {"eval", "extract descriptors with a checkpoint and score a benchmark", setup_eval},
-      {"eval-descriptors", "score descriptor files with the benchmarks' official metrics", setup_eval_descriptors},
-      {"descriptors", "write query and gallery descriptors to .npy files", setup_descriptors},
-      {"export", "write an inference bundle (weights, config, key layout) from a checkpoint", setup_export},
-      {"render", "render the pseudo-satellite orthophoto (visual prompt) of one place", setup_render},
-      {"render-dataset", "render the visual prompts of a whole benchmark", setup_render_dataset},
-      {"priors", "compute edge, semantic and depth priors for UAV images", setup_priors},
-      {"synth", "generate the procedural cross-view world in a benchmark's layout", setup_synth},
-      {"data", "check a dataset tree: counts per split, view and altitude; bad files", setup_data},
-      {"sweep", "run and tabulate a set of experiment variants (ablations)", setup_sweep},
-      {"select-t", "sweep the noise step t* on the validation split", setup_select_t},
-      {"plugins", "list the registered plugins of every family", setup_plugins},
-      {"config", "print a fully resolved config, or a component's schema", setup_config},
-      {"weights", "inspect, compare and check safetensors weight files", setup_weights},
-  };
+  static const std::vector<Command> table = [] {
+    const std::map<std::string, Setup> setups = {
+        {"demo", setup_demo},         {"train", setup_train},     {"eval", setup_eval},
+        {"eval-descriptors", setup_eval_descriptors},             {"descriptors", setup_descriptors},
+        {"export", setup_export},     {"render", setup_render},   {"render-dataset", setup_render_dataset},
+        {"priors", setup_priors},     {"synth", setup_synth},     {"data", setup_data},
+        {"sweep", setup_sweep},       {"select-t", setup_select_t}, {"plugins", setup_plugins},
+        {"config", setup_config},     {"weights", setup_weights},
+    };
+    std::vector<Command> out = command_table();
+    for (Command& c : out) {
+      auto it = setups.find(c.name);
+      if (it == setups.end()) throw Error(std::string("apps/commands.cc: no setup for the command '") + c.name + "'");
+      c.setup = it->second;
+    }
+    if (out.size() != setups.size()) throw Error("apps/commands.cc: a setup for a command missing from apps/command_table.cc");
+    return out;
+  }();
   return table;
 }
 

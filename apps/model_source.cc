@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/build_context.h"
 #include "core/error.h"
 #include "core/runtime.h"
 #include "experiments/bundle.h"

@@ -8,16 +8,13 @@
 #include <map>
 #include <string>
 
-#include <c10/core/Device.h>
-#include <c10/core/ScalarType.h>
-
 #include "core/error.h"
 
 namespace dul {
 
 struct BuildContext {
-  c10::Device device{c10::kCPU};
-  c10::ScalarType dtype = c10::kFloat;
+  // Torch-free, so the front end builds datasets: factories read it as torch::Device(ctx.device).
+  std::string device = "cpu";  // cpu, cuda or cuda:N
   std::map<std::string, int64_t> ints;      // e.g. "in_channels", "total_steps"
   std::map<std::string, std::any> objects;  // e.g. "param_groups", "optimizer"
 

@@ -13,11 +13,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 
-const EnumTable<BadSamplePolicy>& enum_table(BadSamplePolicy) {
-  static const EnumTable<BadSamplePolicy> t = {{"error", BadSamplePolicy::Error}, {"skip", BadSamplePolicy::Skip}};
-  return t;
-}
-
 void BadSampleLog::record(const std::string& message) {
   ++count_;
   std::lock_guard<std::mutex> lock(mu_);
@@ -85,13 +80,6 @@ void CrossViewDataset::hold_out_validation() {
 const std::vector<EvalSet>& CrossViewDataset::eval_sets() {
   std::call_once(eval_once_, [&] { eval_ = scan_eval(); });
   return eval_;
-}
-
-std::shared_ptr<const TextPromptTable> CrossViewDataset::text_prompts() {
-  std::call_once(text_once_, [&] {
-    if (!opts_.text_prompts.empty()) text_ = TextPromptTable::load(opts_.text_prompts);
-  });
-  return text_;
 }
 
 std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int altitude) const {

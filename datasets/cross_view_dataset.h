@@ -18,42 +18,13 @@
 #include "core/config/fields.h"
 #include "core/registry.h"
 #include "datasets/items.h"
-#include "datasets/text_prompts.h"
 #include "datasets/transforms.h"
+#include "datasets/cross_view_options.h"
 
 namespace dul {
 
-enum class BadSamplePolicy { Error, Skip };
-const EnumTable<BadSamplePolicy>& enum_table(BadSamplePolicy);
+class TextPromptTable;  // datasets/text_prompts.h (LibTorch)
 
-struct CrossViewOptions {
-  std::string root;          // the benchmark's root folder
-  std::string prompts_root;  // "" : no visual prompts
-  std::string priors_root;   // "" : no precomputed priors
-  BadSamplePolicy on_bad_sample = BadSamplePolicy::Error;
-  int64_t val_places = 0;    // training places held out as the validation set
-  std::string text_prompts;  // "" : visual prompts; else the text-prompt ablation's token file
-  TextPromptKey text_prompt_key = TextPromptKey::Place;
-  TransformOptions transform;
-
-  template <class V>
-  void visit(V& v) {
-    v("root", root, "the benchmark's root folder (official layout)");
-    v("prompts_root", prompts_root, "root of the visual prompts (orthophotos); empty: none");
-    v("priors_root", priors_root, "root of the precomputed priors, mirroring the image tree; empty: none");
-    v("on_bad_sample", on_bad_sample, "error: stop at an unreadable or inconsistent sample; skip: count and drop it");
-    v("val_places", val_places,
-      "hold this many training places out (evenly spaced in label order) as the validation set: not trained on, "
-      "scored by the validation hook and dul select-t");
-    v("text_prompts", text_prompts, "text-prompt ablation: safetensors of CLIP tokens per place or image, read in place of the visual prompts");
-    v("text_prompt_key", text_prompt_key, "text_prompts names: place (place id) or image (image path relative to root)");
-    v("transform", transform, "per-view resize, augmentation and normalisation");
-  }
-  void validate() const {
-    require(!root.empty(), "root", "must name the dataset's root folder");
-    require(val_places >= 0, "val_places", "must be >= 0");
-  }
-};
 
 // Counts skipped samples (on_bad_sample: skip) so they can be reported at the end.
 class BadSampleLog {

@@ -9,6 +9,7 @@
 
 #include <torch/types.h>
 
+#include "datasets/text_prompts.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/items.h"
 #include "datasets/transforms.h"

@@ -4,6 +4,7 @@
 //   Testing/<h>/{gallery_drone,gallery_satellite}/<all 200 ids>/
 // Training pairs pool the selected altitudes; evaluation is one set per altitude.
 #include <filesystem>
+#include "datasets/sues200_options.h"
 
 #include "datasets/cross_view_dataset.h"
 #include "datasets/folder_scan.h"
@@ -12,19 +13,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
-
-struct Sues200Options : CrossViewOptions {
-  std::vector<int> altitudes{150, 200, 250, 300};
-  template <class V>
-  void visit(V& v) {
-    CrossViewOptions::visit(v);
-    v("altitudes", altitudes, "altitude folders to use (150, 200, 250, 300)");
-  }
-  void validate() const {
-    CrossViewOptions::validate();
-    require(!altitudes.empty(), "altitudes", "must name at least one altitude");
-  }
-};
 
 class Sues200 final : public CrossViewDataset {
  public:
@@ -63,9 +51,7 @@ class Sues200 final : public CrossViewDataset {
   std::vector<int> altitudes_;
 };
 
-const Registration<DatasetFamily, Sues200Options> kSues200(
-    "sues200", "SUES-200 in its official split layout, evaluated per altitude",
-    [](const Sues200Options& o, BuildContext&) { return std::make_shared<Sues200>(o); });
+const Registration<DatasetFamily, Sues200Options> kSues200(kSues200Schema, [](const Sues200Options& o, BuildContext&) { return std::make_shared<Sues200>(o); });
 
 }  // namespace
 }  // namespace dul

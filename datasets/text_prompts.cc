@@ -1,4 +1,5 @@
 #include "datasets/text_prompts.h"
+#include "datasets/cross_view_dataset.h"
 
 #include <torch/torch.h>
 
@@ -6,11 +7,6 @@
 #include "core/tensor_io.h"
 
 namespace dul {
-
-const EnumTable<TextPromptKey>& enum_table(TextPromptKey) {
-  static const EnumTable<TextPromptKey> t = {{"place", TextPromptKey::Place}, {"image", TextPromptKey::Image}};
-  return t;
-}
 
 std::shared_ptr<const TextPromptTable> TextPromptTable::load(const std::string& path) {
   auto t = std::make_shared<TextPromptTable>();
@@ -33,6 +29,14 @@ torch::Tensor TextPromptTable::at(const std::string& key) const {
     throw FormatError(path_ + ": no text tokens named '" + key + "' (" + std::to_string(tokens_.size()) +
                       " entries; data.text_prompt_key says whether names are place ids or image paths)");
   return it->second;
+}
+
+// Here rather than in cross_view_dataset.cc, which stays torch-free for the front end.
+std::shared_ptr<const TextPromptTable> CrossViewDataset::text_prompts() {
+  std::call_once(text_once_, [&] {
+    if (!opts_.text_prompts.empty()) text_ = TextPromptTable::load(opts_.text_prompts);
+  });
+  return text_;
 }
 
 }  // namespace dul

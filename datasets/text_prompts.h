@@ -11,11 +11,9 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
+#include "datasets/cross_view_options.h"
 
 namespace dul {
-
-enum class TextPromptKey { Place, Image };
-const EnumTable<TextPromptKey>& enum_table(TextPromptKey);
 
 class TextPromptTable {
  public:

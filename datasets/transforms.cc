@@ -4,12 +4,6 @@
 
 namespace dul {
 
-const EnumTable<Interp>& enum_table(Interp) {
-  static const EnumTable<Interp> t = {{"bicubic", Interp::Bicubic}, {"area", Interp::Area}, {"bilinear", Interp::Bilinear},
-                                      {"lanczos", Interp::Lanczos}, {"nearest", Interp::Nearest}};
-  return t;
-}
-
 int cv_interp(Interp i) {
   switch (i) {
     case Interp::Bicubic: return cv::INTER_CUBIC;

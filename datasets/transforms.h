@@ -16,7 +16,11 @@
 namespace dul {
 
 enum class Interp { Bicubic, Area, Bilinear, Lanczos, Nearest };
-const EnumTable<Interp>& enum_table(Interp);
+inline const EnumTable<Interp>& enum_table(Interp) {
+  static const EnumTable<Interp> t = {{"bicubic", Interp::Bicubic}, {"area", Interp::Area}, {"bilinear", Interp::Bilinear},
+                                      {"lanczos", Interp::Lanczos}, {"nearest", Interp::Nearest}};
+  return t;
+}
 int cv_interp(Interp i);
 
 struct ColorJitterOptions {

@@ -4,6 +4,7 @@
 // Drone -> satellite: query_drone against gallery_satellite (701 + 250 distractor places);
 // satellite -> drone: query_satellite against gallery_drone. Street views are not used.
 #include <filesystem>
+#include "datasets/university1652_options.h"
 
 #include "datasets/cross_view_dataset.h"
 #include "datasets/folder_scan.h"
@@ -12,8 +13,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
-
-struct University1652Options : CrossViewOptions {};
 
 class University1652 final : public CrossViewDataset {
  public:
@@ -41,9 +40,7 @@ class University1652 final : public CrossViewDataset {
   }
 };
 
-const Registration<DatasetFamily, University1652Options> kUniversity1652(
-    "university1652", "University-1652 in its official folder layout (drone and satellite views)",
-    [](const University1652Options& o, BuildContext&) { return std::make_shared<University1652>(o); });
+const Registration<DatasetFamily, University1652Options> kUniversity1652(kUniversity1652Schema, [](const University1652Options& o, BuildContext&) { return std::make_shared<University1652>(o); });
 
 }  // namespace
 }  // namespace dul

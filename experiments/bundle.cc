@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include "core/atomic_file.h"
+#include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/runtime.h"
@@ -107,7 +108,7 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
   ov.insert(ov.end(), overrides.begin(), overrides.end());
   LoadedBundle out{resolve_experiment((d / "config.yaml").string(), ov), DiffusionUavLoc(nullptr)};
   BuildContext ctx;
-  ctx.device = resolve_device(out.config.config.run.device);
+  ctx.device = resolve_device(out.config.config.run.device).str();
   out.model = DiffusionUavLoc(out.config.config.model, ctx);
   LoadOptions lo;
   lo.strict = false;
@@ -118,7 +119,7 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
     if (needed_for_descriptors(k) && k.find(".lora_") == std::string::npos)
       throw FormatError((d / "model.safetensors").string() + ": the bundle lacks '" + k + "'");
   if (!r.mismatched.empty()) throw FormatError((d / "model.safetensors").string() + ": " + r.summary());
-  out.model->to(ctx.device);
+  out.model->to(torch::Device(ctx.device));
   out.model->eval();
   spdlog::info("bundle {}: {} tensors loaded (LoRA {})", dir, r.loaded, lora);
   return out;

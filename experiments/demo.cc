@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/runtime.h"

@@ -11,8 +11,8 @@
 #include "experiments/priors_run.h"
 #include "experiments/train_options.h"
 #include "experiments/stand_in_weights_options.h"
-#include "modules/model.h"
-#include "retrieval/dataset_eval.h"
+#include "modules/model_options.h"
+#include "retrieval/eval_options.h"
 
 namespace dul {
 

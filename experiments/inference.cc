@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/rng.h"
@@ -48,7 +49,7 @@ std::string config_of_checkpoint(const std::string& checkpoint) {
 DiffusionUavLoc build_model(const ExperimentConfig& cfg, c10::Device device) {
   torch::manual_seed(derive_seed(static_cast<uint64_t>(cfg.run.seed), 0x30de1, 0));
   BuildContext ctx;
-  ctx.device = device;
+  ctx.device = device.str();
   DiffusionUavLoc model(cfg.model, ctx);
   model->to(device);
   return model;

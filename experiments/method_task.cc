@@ -1,3 +1,5 @@
+#include "datasets/text_prompts.h"
+#include "core/build_context.h"
 #include "experiments/method_task.h"
 
 #include <torch/torch.h>

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
+#include "core/build_context.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/log.h"

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/atomic_file.h"
+#include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/formats/colmap_model.h"

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/build_context.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/image_io.h"

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <tuple>
 
+#include "core/build_context.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"

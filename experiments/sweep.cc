@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"

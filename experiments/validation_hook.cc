@@ -4,6 +4,8 @@
 // quick. With data.val_places > 0 it scores the held-out training places; otherwise the
 // evaluation sets, which on real benchmarks are the test split: not for model selection.
 #include <fmt/format.h>
+#include "core/build_context.h"
+#include "experiments/validation_hook_options.h"
 
 #include "core/log.h"
 #include "core/train/hook.h"
@@ -13,20 +15,6 @@
 
 namespace dul {
 namespace {
-
-struct ValidationOptions {
-  int64_t every_epochs = 1;
-  DatasetEvalOptions eval;
-  ComponentConfig dataset{"dataset", "none", true};  // none: the training dataset's evaluation sets
-  ValidationOptions() { eval.max_queries = 200; }
-  template <class V>
-  void visit(V& v) {
-    v("every_epochs", every_epochs, "validate every N epochs");
-    v("eval", eval, "descriptor and scoring settings");
-    v("dataset", dataset, "another dataset to validate on (none: the training dataset's evaluation sets)");
-  }
-  void validate() const { require(every_epochs >= 1, "every_epochs", "must be >= 1"); }
-};
 
 class ValidationHook final : public Hook {
  public:
@@ -65,9 +53,7 @@ class ValidationHook final : public Hook {
   std::shared_ptr<CrossViewDataset> other_;
 };
 
-const Registration<HookFamily, ValidationOptions> kValidation(
-    "validation", "retrieval metrics on the evaluation sets every N epochs (both directions)",
-    [](const ValidationOptions& o, BuildContext&) { return std::make_shared<ValidationHook>(o); });
+const Registration<HookFamily, ValidationOptions> kValidation(kValidationSchema, [](const ValidationOptions& o, BuildContext&) { return std::make_shared<ValidationHook>(o); });
 
 }  // namespace
 }  // namespace dul

@@ -21,16 +21,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 
-const EnumTable<Matcher>& enum_table(Matcher) {
-  static const EnumTable<Matcher> t = {{"exhaustive", Matcher::Exhaustive}, {"sequential", Matcher::Sequential}};
-  return t;
-}
-
-const EnumTable<DenseMode>& enum_table(DenseMode) {
-  static const EnumTable<DenseMode> t = {{"auto", DenseMode::Auto}, {"off", DenseMode::Off}, {"on", DenseMode::On}};
-  return t;
-}
-
 bool colmap_has_cuda(const std::string& exe) {
   static std::map<std::string, bool> cache;
   static std::mutex mu;

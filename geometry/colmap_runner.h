@@ -13,9 +13,15 @@
 namespace dul {
 
 enum class Matcher { Exhaustive, Sequential };
-const EnumTable<Matcher>& enum_table(Matcher);
+inline const EnumTable<Matcher>& enum_table(Matcher) {
+  static const EnumTable<Matcher> t = {{"exhaustive", Matcher::Exhaustive}, {"sequential", Matcher::Sequential}};
+  return t;
+}
 enum class DenseMode { Auto, Off, On };
-const EnumTable<DenseMode>& enum_table(DenseMode);
+inline const EnumTable<DenseMode>& enum_table(DenseMode) {
+  static const EnumTable<DenseMode> t = {{"auto", DenseMode::Auto}, {"off", DenseMode::Off}, {"on", DenseMode::On}};
+  return t;
+}
 
 struct ColmapOptions {
   std::string executable = "colmap";

@@ -11,11 +11,6 @@
 
 namespace dul {
 
-const EnumTable<PriorSpace>& enum_table(PriorSpace) {
-  static const EnumTable<PriorSpace> t = {{"depth", PriorSpace::Depth}, {"inverse_depth", PriorSpace::InverseDepth}};
-  return t;
-}
-
 ScaleShift fit_scale_shift(const std::vector<double>& x, const std::vector<double>& y, const DepthFusionOptions& o,
                            uint64_t seed) {
   ScaleShift best;

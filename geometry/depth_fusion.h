@@ -18,7 +18,10 @@
 namespace dul {
 
 enum class PriorSpace { Depth, InverseDepth };
-const EnumTable<PriorSpace>& enum_table(PriorSpace);
+inline const EnumTable<PriorSpace>& enum_table(PriorSpace) {
+  static const EnumTable<PriorSpace> t = {{"depth", PriorSpace::Depth}, {"inverse_depth", PriorSpace::InverseDepth}};
+  return t;
+}
 
 struct DepthFusionOptions {
   PriorSpace prior_space = PriorSpace::InverseDepth;  // relative-depth models predict disparity

@@ -19,20 +19,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 
-const EnumTable<InpaintMethod>& enum_table(InpaintMethod) {
-  static const EnumTable<InpaintMethod> t = {{"none", InpaintMethod::None},
-                                             {"telea", InpaintMethod::Telea},
-                                             {"navier_stokes", InpaintMethod::NavierStokes},
-                                             {"torchscript", InpaintMethod::TorchScript}};
-  return t;
-}
-
-const EnumTable<HarmonizeMethod>& enum_table(HarmonizeMethod) {
-  static const EnumTable<HarmonizeMethod> t = {
-      {"none", HarmonizeMethod::None}, {"mean_std", HarmonizeMethod::MeanStd}, {"histogram", HarmonizeMethod::Histogram}};
-  return t;
-}
-
 namespace {
 
 // OpenCV's 8-bit Lab: L in [0, 255] (scaled), a and b offset by 128.

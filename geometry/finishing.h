@@ -15,9 +15,19 @@
 namespace dul {
 
 enum class InpaintMethod { None, Telea, NavierStokes, TorchScript };
-const EnumTable<InpaintMethod>& enum_table(InpaintMethod);
+inline const EnumTable<InpaintMethod>& enum_table(InpaintMethod) {
+  static const EnumTable<InpaintMethod> t = {{"none", InpaintMethod::None},
+                                             {"telea", InpaintMethod::Telea},
+                                             {"navier_stokes", InpaintMethod::NavierStokes},
+                                             {"torchscript", InpaintMethod::TorchScript}};
+  return t;
+}
 enum class HarmonizeMethod { None, MeanStd, Histogram };
-const EnumTable<HarmonizeMethod>& enum_table(HarmonizeMethod);
+inline const EnumTable<HarmonizeMethod>& enum_table(HarmonizeMethod) {
+  static const EnumTable<HarmonizeMethod> t = {
+      {"none", HarmonizeMethod::None}, {"mean_std", HarmonizeMethod::MeanStd}, {"histogram", HarmonizeMethod::Histogram}};
+  return t;
+}
 
 struct FinishOptions {
   InpaintMethod inpaint = InpaintMethod::Telea;

@@ -18,12 +18,6 @@
 
 namespace dul {
 
-const EnumTable<PlaneAxes>& enum_table(PlaneAxes) {
-  static const EnumTable<PlaneAxes> t = {
-      {"world_x", PlaneAxes::WorldX}, {"first_camera", PlaneAxes::FirstCamera}, {"pca", PlaneAxes::Pca}};
-  return t;
-}
-
 namespace {
 
 Eigen::Vector3d centroid(const PointCloud& c) {

@@ -13,7 +13,11 @@
 namespace dul {
 
 enum class PlaneAxes { WorldX, FirstCamera, Pca };
-const EnumTable<PlaneAxes>& enum_table(PlaneAxes);
+inline const EnumTable<PlaneAxes>& enum_table(PlaneAxes) {
+  static const EnumTable<PlaneAxes> t = {
+      {"world_x", PlaneAxes::WorldX}, {"first_camera", PlaneAxes::FirstCamera}, {"pca", PlaneAxes::Pca}};
+  return t;
+}
 
 struct PlaneFitOptions {
   double distance_threshold_m = 0.3;  // RANSAC inlier distance

@@ -100,4 +100,17 @@ LayerImages rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std:
 // Fills `img` (CV_32FC3) where `valid` is 0 from coarser levels of a weighted pyramid.
 void push_pull_fill(cv::Mat& img, const cv::Mat& valid);
 
+inline void RasterOptions::validate() const {
+  require(roof_band_m > 0, "roof_band_m", "must be > 0");
+  require(tau_m >= 0, "tau_m", "must be >= 0 (0: Delta / 2), got {}", tau_m);
+  require(splat_radius_px >= 0.5 && splat_radius_px <= 16, "splat_radius_px", "must lie in [0.5, 16]");
+  require(min_hits >= 1, "min_hits", "must be >= 1");
+  require(ground_band_m > 0, "ground_band_m", "must be > 0");
+  require(points_per_pixel > 0, "points_per_pixel", "must be > 0");
+  require(min_resolution_m > 0 && max_resolution_m >= min_resolution_m, "max_resolution_m",
+          "needs 0 < min_resolution_m <= max_resolution_m");
+  require(max_pixels >= 64, "max_pixels", "must be >= 64");
+  require(supersample >= 1 && supersample <= 8, "supersample", "must lie in [1, 8]");
+}
+
 }  // namespace dul

@@ -23,12 +23,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 
-const EnumTable<CenterMode>& enum_table(CenterMode) {
-  static const EnumTable<CenterMode> t = {
-      {"auto", CenterMode::Auto}, {"look_at", CenterMode::LookAt}, {"cloud", CenterMode::Cloud}, {"point", CenterMode::Point}};
-  return t;
-}
-
 namespace {
 
 // Harmonisation references are loaded once per path (a folder of satellites is costly to scan).

@@ -31,7 +31,11 @@
 namespace dul {
 
 enum class CenterMode { Auto, LookAt, Cloud, Point };
-const EnumTable<CenterMode>& enum_table(CenterMode);
+inline const EnumTable<CenterMode>& enum_table(CenterMode) {
+  static const EnumTable<CenterMode> t = {
+      {"auto", CenterMode::Auto}, {"look_at", CenterMode::LookAt}, {"cloud", CenterMode::Cloud}, {"point", CenterMode::Point}};
+  return t;
+}
 
 struct OrthoOptions {
   ColmapOptions colmap;

@@ -1,6 +1,8 @@
 // The renderer plugins: ortho_layered (the full stage-1 pipeline, with the fallback) and
 // perspective (the fallback alone, e.g. for the perspective-only ablation).
 #include "geometry/ortho_pipeline.h"
+#include "core/build_context.h"
+#include "geometry/renderers_options.h"
 
 namespace dul {
 namespace {
@@ -25,12 +27,8 @@ class Perspective final : public Renderer {
   PerspectiveOptions o_;
 };
 
-const Registration<RendererFamily, OrthoOptions> kOrtho(
-    "ortho_layered", "reconstruction, ground plane, layered rasterisation and finishing (falls back to perspective)",
-    [](const OrthoOptions& o, BuildContext&) { return std::make_shared<OrthoLayered>(o); });
-const Registration<RendererFamily, PerspectiveOptions> kPerspective(
-    "perspective", "orthorectification of the most nadir view through its ground-plane homography",
-    [](const PerspectiveOptions& o, BuildContext&) { return std::make_shared<Perspective>(o); });
+const Registration<RendererFamily, OrthoOptions> kOrtho(kOrthoSchema, [](const OrthoOptions& o, BuildContext&) { return std::make_shared<OrthoLayered>(o); });
+const Registration<RendererFamily, PerspectiveOptions> kPerspective(kPerspectiveSchema, [](const PerspectiveOptions& o, BuildContext&) { return std::make_shared<Perspective>(o); });
 
 }  // namespace
 }  // namespace dul

@@ -22,6 +22,7 @@
 
 #include "core/config/fields.h"
 #include "core/registry.h"
+#include "losses/loss_options.h"
 
 namespace dul {
 
@@ -59,17 +60,6 @@ class Loss : public torch::nn::Module {
 struct LossFamily {
   using Product = Loss;
   static constexpr const char* name = "loss";
-};
-
-// Keys every term has; terms' options structs derive from it.
-struct LossCommon {
-  double weight = 1.0;
-  template <class V>
-  void visit(V& v) {
-    v("weight", weight, "multiplier of this term when no combiner (uncertainty) is configured");
-  }
-  // A negative weight would maximise its term. Options with a validate() of their own call it.
-  void validate() const { require(weight >= 0, "weight", "must be >= 0, got {}", weight); }
 };
 
 // Image terms: throws Error naming `term` unless pred_image and target_image are defined,

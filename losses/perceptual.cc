@@ -1,6 +1,8 @@
 // perceptual: sum over the configured taps l of w_l * mean |phi_l(pred) - phi_l(target)|, phi the
 // frozen VGG-16 feature extractor (torchvision layout, see losses/perceptual.h).
 #include "losses/perceptual.h"
+#include "core/build_context.h"
+#include "losses/perceptual_options.h"
 
 #include <algorithm>
 #include <map>
@@ -16,26 +18,8 @@
 namespace dul {
 namespace {
 
-// torchvision's vgg16 "D" configuration: convs per block and their widths.
-constexpr int kConvs[5] = {2, 2, 3, 3, 3};
+// torchvision's vgg16 "D" configuration: the widths of its blocks (the conv counts: kVgg16Convs).
 constexpr int kWidth[5] = {64, 128, 256, 512, 512};
-
-// Tap name -> index in features: conv1_1 = 0, relu1_1 = 1, ..., pool1 = 4, ..., pool5 = 30.
-const std::map<std::string, int>& layer_table() {
-  static const std::map<std::string, int> t = [] {
-    std::map<std::string, int> m;
-    int idx = 0;
-    for (int b = 0; b < 5; ++b) {
-      for (int k = 0; k < kConvs[b]; ++k) {
-        m[fmt::format("conv{}_{}", b + 1, k + 1)] = idx++;
-        m[fmt::format("relu{}_{}", b + 1, k + 1)] = idx++;
-      }
-      m[fmt::format("pool{}", b + 1)] = idx++;
-    }
-    return m;
-  }();
-  return t;
-}
 
 // A key of the weights file without its wrapper prefixes ("module.vgg.features.0.weight" ->
 // "features.0.weight").
@@ -55,19 +39,9 @@ std::string strip_prefixes(std::string key) {
 
 }  // namespace
 
-void PerceptualOptions::validate() const {
-  LossCommon::validate();
-  require(!layers.empty(), "layers", "needs at least one layer");
-  for (const auto& l : layers)
-    require(layer_table().count(l) != 0, "layers", "unknown VGG-16 layer '{}' (use convX_Y, reluX_Y or poolX)", l);
-  require(layer_weights.empty() || layer_weights.size() == layers.size(), "layer_weights",
-          "needs one weight per layer ({}), got {}", layers.size(), layer_weights.size());
-  for (double w : layer_weights) require(w >= 0, "layer_weights", "weights must be >= 0, got {}", w);
-}
-
 int PerceptualLoss::layer_index(const std::string& name) {
-  auto it = layer_table().find(name);
-  if (it == layer_table().end()) throw Error("unknown VGG-16 layer '" + name + "' (use convX_Y, reluX_Y or poolX)");
+  auto it = vgg16_tap_table().find(name);
+  if (it == vgg16_tap_table().end()) throw Error("unknown VGG-16 layer '" + name + "' (use convX_Y, reluX_Y or poolX)");
   return it->second;
 }
 
@@ -83,7 +57,7 @@ PerceptualLoss::PerceptualLoss(const PerceptualOptions& o) : o_(o) {
   auto done = [&] { return static_cast<int>(features_->size()) > deepest; };
   int in = 3;
   for (int b = 0; b < 5 && !done(); ++b) {
-    for (int k = 0; k < kConvs[b] && !done(); ++k) {
+    for (int k = 0; k < kVgg16Convs[b] && !done(); ++k) {
       features_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, kWidth[b], 3).padding(1)));
       in = kWidth[b];
       if (!done()) features_->push_back(torch::nn::ReLU());
@@ -168,12 +142,10 @@ torch::Tensor PerceptualLoss::forward(const LossInputs& in, LogValues& log) {
 
 namespace {
 
-const Registration<LossFamily, PerceptualOptions> kPerceptual(
-    "perceptual", "L1 between frozen VGG-16 feature maps (torchvision names; ImageNet-normalised [-1, 1] inputs)",
-    [](const PerceptualOptions& o, BuildContext& ctx) {
+const Registration<LossFamily, PerceptualOptions> kPerceptual(kPerceptualSchema, [](const PerceptualOptions& o, BuildContext& ctx) {
       auto l = std::make_shared<PerceptualLoss>(o);
       l->weight = o.weight;
-      l->to(ctx.device);
+      l->to(torch::Device(ctx.device));
       return l;
     });
 

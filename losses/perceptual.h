@@ -13,24 +13,9 @@
 #include <torch/nn/modules/container/sequential.h>
 
 #include "losses/loss.h"
+#include "losses/perceptual_options.h"
 
 namespace dul {
-
-struct PerceptualOptions : LossCommon {
-  std::string weights;  // safetensors with features.N.{weight,bias}; empty: random init (warned)
-  std::vector<std::string> layers{"relu1_2", "relu2_2", "relu3_3", "relu4_3"};
-  std::vector<double> layer_weights;  // empty: 1 per layer
-  bool imagenet_normalize = true;
-  template <class V>
-  void visit(V& v) {
-    LossCommon::visit(v);
-    v("weights", weights, "safetensors file with torchvision's VGG-16 features.N.weight / features.N.bias (a leading 'module.' or 'vgg.' is stripped); empty: random weights, with a warning");
-    v("layers", layers, "feature taps by name: convX_Y, reluX_Y (X 1-5) or poolX");
-    v("layer_weights", layer_weights, "one weight per layer ([]: 1 each)");
-    v("imagenet_normalize", imagenet_normalize, "map [-1, 1] inputs to ImageNet statistics: ((x + 1) / 2 - mean) / std");
-  }
-  void validate() const;
-};
 
 class PerceptualLoss final : public Loss {
  public:

@@ -6,6 +6,8 @@
 // The transform is linear, so the bands of the difference are computed once: swt2(pred - target).
 // Transform conventions (filters, periodic boundaries, band names): losses/swt.h.
 #include "losses/swt.h"
+#include "core/build_context.h"
+#include "losses/swt_options.h"
 
 #include <cmath>
 
@@ -15,11 +17,6 @@
 #include "losses/loss.h"
 
 namespace dul {
-
-const EnumTable<Wavelet>& enum_table(Wavelet) {
-  static const EnumTable<Wavelet> t = {{"haar", Wavelet::Haar}, {"db2", Wavelet::Db2}};
-  return t;
-}
 
 const WaveletFilters& wavelet_filters(Wavelet w) {
   static const WaveletFilters haar = [] {
@@ -101,33 +98,6 @@ torch::Tensor iswt2(const SwtCoeffs& c, Wavelet w) {
 
 namespace {
 
-struct SwtLossOptions : LossCommon {
-  Wavelet wavelet = Wavelet::Haar;
-  int levels = 3;
-  std::vector<double> level_weights;  // empty: 1 for every level
-  bool learnable = false;
-  bool mean_one = true;
-  template <class V>
-  void visit(V& v) {
-    LossCommon::visit(v);
-    v("wavelet", wavelet, "the wavelet: haar or db2 (orthonormal filters, periodic boundaries)");
-    v("levels", levels, "number of decomposition levels L (level j uses filters dilated by 2^(j-1))");
-    v("level_weights", level_weights, "per-level weights, finest first ([]: 1 for every level); the initial values when learnable");
-    v("learnable", learnable, "learn the level weights: w_j = softplus(r_j), r_j initialised so that w_j = level_weights[j]");
-    v("mean_one", mean_one, "learnable only: rescale the learned weights to mean 1, so training can move emphasis between levels but cannot shrink the term to zero");
-  }
-  void validate() const {
-    LossCommon::validate();
-    require(levels >= 1 && levels <= 10, "levels", "must lie in [1, 10], got {}", levels);
-    require(level_weights.empty() || static_cast<int>(level_weights.size()) == levels, "level_weights",
-            "needs one weight per level ({}), got {}", levels, level_weights.size());
-    for (double x : level_weights) {
-      require(x >= 0, "level_weights", "weights must be >= 0, got {}", x);
-      require(!learnable || x > 0, "level_weights", "learnable weights must start > 0, got {}", x);
-    }
-  }
-};
-
 class SwtLoss final : public Loss {
  public:
   explicit SwtLoss(const SwtLossOptions& o) : o_(o) {
@@ -167,12 +137,10 @@ class SwtLoss final : public Loss {
   torch::Tensor raw_, fixed_;
 };
 
-const Registration<LossFamily, SwtLossOptions> kSwt(
-    "swt", "L1 between stationary wavelet (haar, db2) detail bands per level, preset or learned level weights",
-    [](const SwtLossOptions& o, BuildContext& ctx) {
+const Registration<LossFamily, SwtLossOptions> kSwt(kSwtSchema, [](const SwtLossOptions& o, BuildContext& ctx) {
       auto l = std::make_shared<SwtLoss>(o);
       l->weight = o.weight;
-      l->to(ctx.device);
+      l->to(torch::Device(ctx.device));
       return l;
     });
 

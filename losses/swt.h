@@ -23,11 +23,9 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
+#include "losses/swt_options.h"
 
 namespace dul {
-
-enum class Wavelet { Haar, Db2 };
-const EnumTable<Wavelet>& enum_table(Wavelet);
 
 struct WaveletFilters {
   std::vector<double> lo, hi;  // analysis filters, applied as correlations

@@ -11,6 +11,8 @@
 // those the trainer adds as weight x value (the paper's Eq. 19 weighs perceptual, wavelet and
 // mask; its latent alignment carries a fixed weight).
 #include <algorithm>
+#include "core/build_context.h"
+#include "losses/uncertainty_options.h"
 #include <map>
 
 #include <spdlog/spdlog.h>
@@ -22,21 +24,6 @@
 
 namespace dul {
 namespace {
-
-struct UncertaintyOptions : LossCommon {
-  double init_s = 0.0;
-  std::vector<std::string> terms;  // empty: every term
-  template <class V>
-  void visit(V& v) {
-    LossCommon::visit(v);
-    v("init_s", init_s, "initial s_i = log sigma_i^2 of every term (0: effective weight 1)");
-    v("terms", terms, "the terms weighed by learned uncertainty ([]: every enabled term); the others are added as weight x value");
-  }
-  void validate() const {
-    LossCommon::validate();
-    for (const auto& t : terms) require(!t.empty() && t.find('.') == std::string::npos, "terms", "'{}' cannot name a term", t);
-  }
-};
 
 class UncertaintyLoss final : public Loss {
  public:
@@ -104,10 +91,8 @@ class UncertaintyLoss final : public Loss {
   std::map<std::string, torch::Tensor> s_;
 };
 
-const Registration<LossFamily, UncertaintyOptions> kUncertainty(
-    "uncertainty", "combiner: sum_i exp(-s_i) L_i + s_i with learned log-variances s_i, one per term",
-    [](const UncertaintyOptions& o, BuildContext& ctx) {
-      auto l = std::make_shared<UncertaintyLoss>(o, ctx.device);
+const Registration<LossFamily, UncertaintyOptions> kUncertainty(kUncertaintySchema, [](const UncertaintyOptions& o, BuildContext& ctx) {
+      auto l = std::make_shared<UncertaintyLoss>(o, torch::Device(ctx.device));
       l->weight = o.weight;
       return l;
     });

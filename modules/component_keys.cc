@@ -1,5 +1,6 @@
 #include "modules/component_keys.h"
 
+#include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "modules/roles.h"
 #include "modules/weights.h"

@@ -1,4 +1,6 @@
 #include "modules/controlnet.h"
+#include "core/build_context.h"
+#include "modules/controlnet_options.h"
 
 #include <torch/nn/functional.h>
 #include <torch/nn/init.h>
@@ -11,26 +13,6 @@
 namespace dul {
 
 namespace F = torch::nn::functional;
-
-ControlNetConfig ControlNetConfig::preset(Preset p) {
-  ControlNetConfig c;
-  if (p == Preset::Tiny) {
-    c.block_out = {32, 64, 64};
-    c.cross_attention = {true, true, false};
-    c.layers_per_block = 1;
-    c.cond_embedding = {8, 16, 16, 32};
-    c.cross_attention_dim = 64;
-    c.heads = 2;
-    c.groups = 8;
-  }
-  return c;
-}
-
-int64_t ControlNetConfig::num_down_residuals() const {
-  int64_t n = 1;
-  for (size_t i = 0; i < block_out.size(); ++i) n += layers_per_block + (i + 1 < block_out.size() ? 1 : 0);
-  return n;
-}
 
 namespace {
 
@@ -207,48 +189,7 @@ ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::
 
 namespace {
 
-// Whether controlnet_cond_embedding trains. Its last conv starts at zero (as in diffusers), so a
-// frozen embedding that no ControlNet checkpoint filled in passes no condition at all: g_theta's
-// priors would never reach the network and g_theta would get no gradient.
-enum class CondEmbeddingTraining { Auto, Train, Freeze };
-const EnumTable<CondEmbeddingTraining>& enum_table(CondEmbeddingTraining) {
-  static const EnumTable<CondEmbeddingTraining> t = {
-      {"auto", CondEmbeddingTraining::Auto}, {"train", CondEmbeddingTraining::Train}, {"freeze", CondEmbeddingTraining::Freeze}};
-  return t;
-}
-
-struct ControlNetOptions : ComponentCommon {
-  CondEmbeddingTraining cond_embedding = CondEmbeddingTraining::Auto;
-  std::string init_from_unet;  // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block
-  int64_t cross_attention_dim = 0;  // 0: the preset's
-  std::vector<int64_t> block_out;    // empty: the preset's
-  bool query_positions = false;
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("init_from_unet", init_from_unet, "a UNet2DConditionModel safetensors file to initialise from (as diffusers' from_unet)");
-    v("cross_attention_dim", cross_attention_dim, "width of the prompt tokens; 0 uses the preset's (768 for sd15)");
-    v("block_out", block_out,
-      "channels per down block; empty uses the preset's. Every block but the last has cross-attention, as in SD 1.5; "
-      "the mid feature lies at 1 / 2^(blocks - 1) of the latent");
-    v("query_positions", query_positions,
-      "add 2-D position codes to every cross-attention query (parameter-free, not in SD 1.5): the prediction lies in "
-      "the satellite's frame, and a query can then look up its own place in the prompt's tokens");
-    v("cond_embedding", cond_embedding,
-      "train controlnet_cond_embedding: auto (when `weights` gave no ControlNet checkpoint: its zero-initialised "
-      "last conv would otherwise block the condition), train, or freeze");
-  }
-  void validate() const {
-    const int64_t groups = ControlNetConfig::preset(preset).groups;
-    for (int64_t b : block_out)
-      require(b > 0 && b % groups == 0, "block_out", "entries must be positive multiples of {} (the group norm's groups), got {}", groups, b);
-    require(cross_attention_dim >= 0, "cross_attention_dim", "must be >= 0 (0: the preset's), got {}", cross_attention_dim);
-  }
-};
-
-const Registration<ModuleFamily, ControlNetOptions> kControlNet(
-    "controlnet", "diffusers' ControlNetModel (SD 1.5 names and shapes), frozen by default",
-    [](const ControlNetOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, ControlNetOptions> kControlNet(kControlNetSchema, [](const ControlNetOptions& o, BuildContext& ctx) {
       ControlNetConfig c = ControlNetConfig::preset(o.preset);
       if (o.cross_attention_dim > 0) c.cross_attention_dim = o.cross_attention_dim;
       c.query_positions = o.query_positions;

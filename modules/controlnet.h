@@ -14,26 +14,11 @@
 #include <torch/nn/modules/linear.h>
 
 #include "modules/module_family.h"
+#include "modules/controlnet_options.h"
 #include "modules/roles.h"
 #include "modules/unet_blocks.h"
 
 namespace dul {
-
-struct ControlNetConfig {
-  std::vector<int64_t> block_out{320, 640, 1280, 1280};
-  std::vector<bool> cross_attention{true, true, true, false};  // CrossAttnDownBlock2D or DownBlock2D
-  int64_t layers_per_block = 2;
-  int64_t in_channels = 4;
-  int64_t conditioning_channels = 3;
-  std::vector<int64_t> cond_embedding{16, 32, 96, 256};
-  int64_t cross_attention_dim = 768;
-  int64_t heads = 8;  // SD 1.5's attention_head_dim = 8 is a head count (diffusers' naming quirk)
-  int64_t groups = 32;
-  bool query_positions = false;  // position codes on the cross-attention queries (Transformer2D)
-  static ControlNetConfig preset(Preset p);
-  int64_t time_embed_dim() const { return block_out[0] * 4; }
-  int64_t num_down_residuals() const;
-};
 
 class ControlNetImpl : public ControlNetRole {
  public:

@@ -1,4 +1,6 @@
 #include "modules/heads.h"
+#include "core/build_context.h"
+#include "modules/heads_options.h"
 
 #include <fmt/format.h>
 #include <torch/nn/functional.h>
@@ -10,11 +12,6 @@
 namespace dul {
 
 namespace F = torch::nn::functional;
-
-const EnumTable<ProjectorKind>& enum_table(ProjectorKind) {
-  static const EnumTable<ProjectorKind> t = {{"mlp", ProjectorKind::Mlp}, {"query", ProjectorKind::Query}, {"spatial", ProjectorKind::Spatial}};
-  return t;
-}
 
 ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden,
                              int64_t layers, int64_t heads, bool positional)
@@ -108,64 +105,6 @@ torch::Tensor LatentHeadImpl::forward(const torch::Tensor& mid) {
 
 namespace {
 
-struct ProjectorOptions : ComponentCommon {
-  ProjectorKind kind = ProjectorKind::Query;
-  int64_t tokens = 77;
-  int64_t dim = 0;     // 0: the ControlNet's cross-attention width
-  int64_t hidden = 256;
-  int64_t layers = 2;
-  int64_t heads = 8;
-  bool positional = true;
-  ProjectorOptions() { trainable = true; }
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("kind", kind,
-      "mlp (linear layers, reshape, LayerNorm), query (learned queries attending to the feature map) or spatial (one "
-      "token per feature-map cell with its position code, plus the global one: h*w + 1 tokens, `tokens` unused)");
-    v("tokens", tokens, "N: tokens that replace the text embedding (mlp, query)");
-    v("dim", dim, "D: token width; 0 takes the ControlNet's cross_attention_dim");
-    v("hidden", hidden, "mlp: hidden width");
-    v("layers", layers, "query: cross-attention layers");
-    v("heads", heads, "query: attention heads");
-    v("positional", positional, "query: add 2-D sinusoidal position codes to the feature map's tokens");
-  }
-  void validate() const {
-    require(tokens >= 1, "tokens", "must be >= 1, got {}", tokens);
-    require(dim >= 0, "dim", "must be >= 0 (0: the ControlNet's cross_attention_dim), got {}", dim);
-    require(hidden >= 1, "hidden", "must be >= 1, got {}", hidden);
-    require(layers >= 1, "layers", "must be >= 1, got {}", layers);
-    require(heads >= 1, "heads", "must be >= 1, got {}", heads);
-  }
-};
-
-struct CondEncoderOptions : ComponentCommon {
-  int64_t width = 32;
-  int64_t layers = 3;
-  CondEncoderOptions() { trainable = true; }
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("width", width, "channels of the hidden convs");
-    v("layers", layers, "hidden 3x3 convs");
-  }
-  void validate() const {
-    require(width >= 1, "width", "must be >= 1, got {}", width);
-    require(layers >= 0, "layers", "must be >= 0, got {}", layers);
-  }
-};
-
-struct LatentHeadOptions : ComponentCommon {
-  int64_t width = 0;  // 0: 256 for sd15, 32 for tiny
-  LatentHeadOptions() { trainable = true; }
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("width", width, "channels; 0 uses the preset's (256 sd15, 32 tiny)");
-  }
-  void validate() const { require(width >= 0, "width", "must be >= 0 (0: the preset's), got {}", width); }
-};
-
 template <class M>
 std::shared_ptr<M> finish(std::shared_ptr<M> m, const ComponentCommon& o) {
   if (!o.weights.empty()) load_weights(*m, o.weights);
@@ -173,9 +112,7 @@ std::shared_ptr<M> finish(std::shared_ptr<M> m, const ComponentCommon& o) {
   return m;
 }
 
-const Registration<ModuleFamily, ProjectorOptions> kProjector(
-    "projector", "P_psi: prompt feature -> N x D tokens in place of the text embedding",
-    [](const ProjectorOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, ProjectorOptions> kProjector(kProjectorSchema, [](const ProjectorOptions& o, BuildContext& ctx) {
       const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
       const int64_t feat = ctx.get_int("prompt_feature_dim", o.preset == Preset::Sd15 ? 512 : 64);
       if (dim % o.heads != 0)
@@ -186,13 +123,9 @@ const Registration<ModuleFamily, ProjectorOptions> kProjector(
       return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads, o.positional), o);
     });
 
-const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(
-    "cond_encoder", "g_theta: priors and their mask -> the ControlNet's 3-channel condition",
-    [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers), o); });
+const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(kCondEncoderSchema, [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers), o); });
 
-const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(
-    "latent_head", "R_omega: the ControlNet's mid-block feature -> a latent in the VAE space",
-    [](const LatentHeadOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(kLatentHeadSchema, [](const LatentHeadOptions& o, BuildContext& ctx) {
       const bool sd15 = o.preset == Preset::Sd15;
       const int64_t width = o.width > 0 ? o.width : (sd15 ? 256 : 32);
       const int64_t in = ctx.get_int("mid_channels", sd15 ? 1280 : 64);

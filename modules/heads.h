@@ -18,11 +18,10 @@
 #include "modules/prompt_encoder.h"
 #include "modules/roles.h"
 #include "modules/unet_blocks.h"
+#include "modules/heads_options.h"
 
 namespace dul {
 
-enum class ProjectorKind { Mlp, Query, Spatial };
-const EnumTable<ProjectorKind>& enum_table(ProjectorKind);
 
 class ProjectorImpl : public ProjectorRole {
  public:

@@ -1,4 +1,6 @@
 #include "modules/lora.h"
+#include "core/build_context.h"
+#include "modules/lora_options.h"
 
 #include <map>
 
@@ -93,31 +95,7 @@ void LoraAdapterImpl::unmerge() {
 
 namespace {
 
-struct LoraOptions {
-  int64_t rank = 4;
-  double alpha = 4.0;
-  double dropout = 0.0;
-  std::vector<std::string> targets{"to_q", "to_k", "to_v", "to_out.0"};
-  std::string weights;  // an adapter file to start from
-  template <class V>
-  void visit(V& v) {
-    v("rank", rank, "adapter rank r");
-    v("alpha", alpha, "scale numerator: the update is (alpha / rank) B A");
-    v("dropout", dropout, "dropout on the adapter's input");
-    v("targets", targets, "layer name suffixes to adapt (Linear or Conv2d)");
-    v("weights", weights, "adapter safetensors file (peft names) to load");
-  }
-  void validate() const {
-    require(rank >= 1, "rank", "must be >= 1, got {}", rank);
-    require(alpha > 0, "alpha", "must be > 0");
-    require(dropout >= 0 && dropout < 1, "dropout", "must lie in [0, 1)");
-    require(!targets.empty(), "targets", "must name at least one layer");
-  }
-};
-
-const Registration<ModuleFamily, LoraOptions> kLora(
-    "lora", "LoRA adapters on the ControlNet's attention projections (peft-style names; merge for export)",
-    [](const LoraOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, LoraOptions> kLora(kLoraSchema, [](const LoraOptions& o, BuildContext& ctx) {
       auto target = ctx.get<std::shared_ptr<torch::nn::Module>>("controlnet");
       auto m = std::make_shared<LoraAdapterImpl>(target, o.targets, LoraSpec{o.rank, o.alpha, o.dropout});
       if (!o.weights.empty()) m->load_adapter(o.weights);

@@ -5,14 +5,10 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/error.h"
 
 namespace dul {
-
-const EnumTable<InferenceNoise>& enum_table(InferenceNoise) {
-  static const EnumTable<InferenceNoise> t = {{"zero", InferenceNoise::Zero}, {"seeded", InferenceNoise::Seeded}};
-  return t;
-}
 
 namespace {
 

@@ -2,11 +2,6 @@
 
 namespace dul {
 
-const EnumTable<Preset>& enum_table(Preset) {
-  static const EnumTable<Preset> t = {{"tiny", Preset::Tiny}, {"sd15", Preset::Sd15}};
-  return t;
-}
-
 bool takes_preset(const std::string& type) {
   const PluginInfo* info = Registry<ModuleFamily>::instance().find(type);
   if (!info) return false;  // unknown: building it names the type and what there is

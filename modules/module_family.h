@@ -10,6 +10,7 @@
 
 #include "core/config/fields.h"
 #include "core/registry.h"
+#include "modules/component_options.h"
 
 namespace dul {
 
@@ -18,21 +19,6 @@ struct ModuleFamily {
   static constexpr const char* name = "module";
 };
 
-enum class Preset { Tiny, Sd15 };
-const EnumTable<Preset>& enum_table(Preset);
-
-// Keys most components have.
-struct ComponentCommon {
-  Preset preset = Preset::Tiny;
-  std::string weights;     // safetensors file to load ("" : initialise)
-  bool trainable = false;  // whether its parameters train (the defaults follow the method)
-  template <class V>
-  void visit(V& v) {
-    v("preset", preset, "tiny (tests, demo) or sd15 (the real shapes)");
-    v("weights", weights, "safetensors file to load; empty initialises the weights");
-    v("trainable", trainable, "train this component's parameters");
-  }
-};
 
 // Whether the module plugin `type` has a `preset` key (the model passes its preset on to those).
 bool takes_preset(const std::string& type);

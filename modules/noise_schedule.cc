@@ -1,22 +1,12 @@
 #include "modules/noise_schedule.h"
+#include "core/build_context.h"
+#include "modules/noise_schedule_options.h"
 
 #include <cmath>
 
 #include <torch/torch.h>
 
 namespace dul {
-
-const EnumTable<BetaSchedule>& enum_table(BetaSchedule) {
-  static const EnumTable<BetaSchedule> t = {{"scaled_linear", BetaSchedule::ScaledLinear}, {"linear", BetaSchedule::Linear}};
-  return t;
-}
-
-void NoiseScheduleOptions::validate() const {
-  require(num_train_timesteps >= 2, "num_train_timesteps", "must be >= 2");
-  require(beta_start > 0 && beta_end > beta_start && beta_end < 1, "beta_end", "needs 0 < beta_start < beta_end < 1");
-  require(t_min >= 0 && t_max >= t_min && t_max < num_train_timesteps, "t_max", "needs 0 <= t_min <= t_max < num_train_timesteps");
-  require(t_star >= 0 && t_star < num_train_timesteps, "t_star", "must lie in [0, num_train_timesteps), got {}", t_star);
-}
 
 NoiseScheduleImpl::NoiseScheduleImpl(NoiseScheduleOptions o) : o_(o) {
   const auto T = o_.num_train_timesteps;
@@ -38,9 +28,7 @@ torch::Tensor NoiseScheduleImpl::sample_t(int64_t batch, torch::Generator& gen) 
 }
 
 namespace {
-const Registration<ModuleFamily, NoiseScheduleOptions> kNoise(
-    "noise_schedule", "DDPM schedule (scaled_linear 0.00085..0.012 over 1000 steps), add_noise, training and inference t",
-    [](const NoiseScheduleOptions& o, BuildContext&) { return std::make_shared<NoiseScheduleImpl>(o); });
+const Registration<ModuleFamily, NoiseScheduleOptions> kNoise(kNoiseSchema, [](const NoiseScheduleOptions& o, BuildContext&) { return std::make_shared<NoiseScheduleImpl>(o); });
 }  // namespace
 
 }  // namespace dul

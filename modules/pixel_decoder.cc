@@ -1,4 +1,6 @@
 #include "modules/pixel_decoder.h"
+#include "core/build_context.h"
+#include "modules/pixel_decoder_options.h"
 
 #include <torch/nn/functional.h>
 #include <torch/torch.h>
@@ -109,19 +111,7 @@ torch::Tensor PixelDecoderImpl::forward(const torch::Tensor& mid, const std::vec
 
 namespace {
 
-struct PixelDecoderOptions : ComponentCommon {
-  int64_t width = 0;  // 0: 128 for sd15, 32 for tiny
-  PixelDecoderOptions() { trainable = true; }
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("width", width, "channels of the skip-fusing stages; 0 uses the preset's (128 sd15, 32 tiny)");
-  }
-};
-
-const Registration<ModuleFamily, PixelDecoderOptions> kPixelDecoder(
-    "pixel_decoder", "D_img: U-Net upsampling with ControlNet skips, ConvNeXt, residual and CBAM blocks, tanh (training only)",
-    [](const PixelDecoderOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, PixelDecoderOptions> kPixelDecoder(kPixelDecoderSchema, [](const PixelDecoderOptions& o, BuildContext& ctx) {
       PixelDecoderConfig c;
       c.feature_channels = ctx.get<std::vector<int64_t>>("controlnet_feature_channels");
       c.feature_levels = ctx.get<std::vector<int64_t>>("controlnet_feature_levels");

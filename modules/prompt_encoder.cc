@@ -1,4 +1,6 @@
 #include "modules/prompt_encoder.h"
+#include "core/build_context.h"
+#include "modules/prompt_encoder_options.h"
 
 #include <torch/nn/functional.h>
 #include <torch/torch.h>
@@ -79,16 +81,7 @@ torch::Tensor ResNet18Impl::logits(const torch::Tensor& image) { return fc(stem_
 
 namespace {
 
-struct PromptEncoderOptions : ComponentCommon {
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-  }
-};
-
-const Registration<ModuleFamily, PromptEncoderOptions> kPromptEncoder(
-    "prompt_encoder", "ResNet-18 of the visual prompt (torchvision names), frozen by default",
-    [](const PromptEncoderOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, PromptEncoderOptions> kPromptEncoder(kPromptEncoderSchema, [](const PromptEncoderOptions& o, BuildContext& ctx) {
       const bool sd15 = o.preset == Preset::Sd15;
       auto m = std::make_shared<ResNet18Impl>(sd15 ? std::vector<int64_t>{64, 128, 256, 512} : std::vector<int64_t>{8, 16, 32, 64},
                                               sd15 ? 1000 : 16);

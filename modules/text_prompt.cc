@@ -1,4 +1,6 @@
 #include "modules/text_prompt.h"
+#include "core/build_context.h"
+#include "modules/text_prompt_options.h"
 
 #include <torch/torch.h>
 
@@ -26,27 +28,7 @@ torch::Tensor TextPromptImpl::forward(const torch::Tensor& t) {
 
 namespace {
 
-struct TextPromptOptions : ComponentCommon {
-  int64_t tokens = 77;
-  int64_t dim = 0;  // 0: the ControlNet's cross_attention_dim
-  bool adapter = true;
-  TextPromptOptions() { trainable = true; }
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("tokens", tokens, "tokens per prompt (CLIP: 77)");
-    v("dim", dim, "token width; 0 uses the ControlNet's cross_attention_dim (768 for sd15)");
-    v("adapter", adapter, "a trainable D x D linear map on the tokens, initialised to the identity");
-  }
-  void validate() const {
-    require(tokens >= 1, "tokens", "must be >= 1, got {}", tokens);
-    require(dim >= 0, "dim", "must be >= 0 (0: the ControlNet's cross_attention_dim), got {}", dim);
-  }
-};
-
-const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(
-    "text_prompt", "CLIP text tokens (read by the dataset from data.text_prompts) in place of the visual prompt",
-    [](const TextPromptOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(kTextPromptSchema, [](const TextPromptOptions& o, BuildContext& ctx) {
       const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
       ctx.ints["prompt_tokens"] = o.tokens;
       auto m = std::make_shared<TextPromptImpl>(o.tokens, dim, o.adapter);

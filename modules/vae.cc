@@ -1,4 +1,6 @@
 #include "modules/vae.h"
+#include "core/build_context.h"
+#include "modules/vae_options.h"
 
 #include <torch/nn/functional.h>
 #include <torch/torch.h>
@@ -187,28 +189,12 @@ torch::Tensor VaeImpl::decode(const torch::Tensor& latent) {
 
 namespace {
 
-struct VaeOptions : ComponentCommon {
-  std::vector<int64_t> block_out;  // empty: the preset's
-  double scaling_factor = 0;       // 0: the preset's
-  template <class V>
-  void visit(V& v) {
-    ComponentCommon::visit(v);
-    v("block_out", block_out, "channels per resolution; empty uses the preset's");
-    v("scaling_factor", scaling_factor,
-      "latent scale for the diffusion path and the descriptors; 0 uses SD 1.5's 0.18215 (a VAE trained here, as the "
-      "demo's, brings its own: 1 / std of its latents)");
-  }
-  void validate() const { require(scaling_factor >= 0, "scaling_factor", "must be >= 0 (0: the preset's), got {}", scaling_factor); }
-};
-
 // Older diffusers files (before 0.14) name the mid attention query/key/value/proj_attn; the
 // original LDM layout also stores them as 1x1 convs (squeezed on load by load_weights).
 const std::vector<std::pair<std::string, std::string>> kLegacyVaeNames = {
     {".query.", ".to_q."}, {".key.", ".to_k."}, {".value.", ".to_v."}, {".proj_attn.", ".to_out.0."}};
 
-const Registration<ModuleFamily, VaeOptions> kVae(
-    "vae", "Stable Diffusion's AutoencoderKL (diffusers names; legacy attention names accepted)",
-    [](const VaeOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, VaeOptions> kVae(kVaeSchema, [](const VaeOptions& o, BuildContext& ctx) {
       VaeConfig c = VaeConfig::preset(o.preset);
       if (!o.block_out.empty()) c.block_out = o.block_out;
       if (o.scaling_factor > 0) c.scaling_factor = o.scaling_factor;

@@ -6,11 +6,6 @@
 
 namespace dul {
 
-const EnumTable<DepthNorm>& enum_table(DepthNorm) {
-  static const EnumTable<DepthNorm> t = {{"min_max", DepthNorm::MinMax}, {"ssi", DepthNorm::ScaleShiftInvariant}};
-  return t;
-}
-
 cv::Mat normalize_depth(const cv::Mat& values, DepthNorm norm, const std::string& space, nlohmann::json& meta) {
   std::vector<float> v;
   for (int r = 0; r < values.rows; ++r)

@@ -12,7 +12,10 @@
 namespace dul {
 
 enum class DepthNorm { MinMax, ScaleShiftInvariant };
-const EnumTable<DepthNorm>& enum_table(DepthNorm);
+inline const EnumTable<DepthNorm>& enum_table(DepthNorm) {
+  static const EnumTable<DepthNorm> t = {{"min_max", DepthNorm::MinMax}, {"ssi", DepthNorm::ScaleShiftInvariant}};
+  return t;
+}
 
 // `values`: CV_32F, 0 or non-finite = invalid. `space`: "depth" or "inverse_depth".
 // min_max maps [min, max] to [0, 1]; ssi (as MiDaS) subtracts the median, divides by the mean

@@ -3,6 +3,8 @@
 // (key: the place, or <altitude>_<place>); this source projects the cloud into the view with a
 // z-buffer. Views the reconstruction did not register get no map (masked downstream).
 #include <filesystem>
+#include "core/build_context.h"
+#include "priors/geometry_prior_options.h"
 #include <list>
 #include <map>
 #include <mutex>
@@ -18,17 +20,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
-
-struct GeometryPriorOptions {
-  std::string work_root;  // render-dataset's work folder
-  int fill_px = 2;        // close z-buffer gaps up to this size
-  template <class V>
-  void visit(V& v) {
-    v("work_root", work_root, "dul render-dataset's work folder (run with --keep-geometry)");
-    v("fill_px", fill_px, "close gaps of the projected depth up to this size (px)");
-  }
-  void validate() const { require(!work_root.empty(), "work_root", "must name render-dataset's work folder"); }
-};
 
 struct PlaceGeometry {
   PointCloud cloud;
@@ -104,9 +95,7 @@ class GeometryPrior final : public PriorSource {
   std::list<std::string> order_;
 };
 
-const Registration<PriorFamily, GeometryPriorOptions> kGeometry(
-    "geometry", "depth projected from the stage-1 reconstruction (dul render-dataset --keep-geometry)",
-    [](const GeometryPriorOptions& o, BuildContext& ctx) {
+const Registration<PriorFamily, GeometryPriorOptions> kGeometry(kGeometrySchema, [](const GeometryPriorOptions& o, BuildContext& ctx) {
       prior_kind(ctx, "geometry", {kPriorDepth});
       return std::make_shared<GeometryPrior>(o);
     });

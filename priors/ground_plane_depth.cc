@@ -4,6 +4,8 @@
 // and is far weaker than Depth-Anything-v2 (use the torchscript source when you have it); it
 // gives the model the view's near-far layout, and lets the pipeline run with no model at all.
 #include <cmath>
+#include "core/build_context.h"
+#include "priors/ground_plane_depth_options.h"
 #include <filesystem>
 #include <fstream>
 
@@ -16,20 +18,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
-
-struct GroundPlaneDepthOptions {
-  double pitch_deg = 45;
-  double fov_deg = 60;
-  template <class V>
-  void visit(V& v) {
-    v("pitch_deg", pitch_deg, "camera pitch below the horizon, when the image has no sidecar (deg)");
-    v("fov_deg", fov_deg, "horizontal field of view, when the image has no sidecar (deg)");
-  }
-  void validate() const {
-    require(pitch_deg > 0 && pitch_deg <= 90, "pitch_deg", "must lie in (0, 90]");
-    require(fov_deg > 1 && fov_deg < 170, "fov_deg", "must lie in (1, 170)");
-  }
-};
 
 class GroundPlaneDepth final : public PriorSource {
  public:
@@ -66,9 +54,7 @@ class GroundPlaneDepth final : public PriorSource {
   GroundPlaneDepthOptions o_;
 };
 
-const Registration<PriorFamily, GroundPlaneDepthOptions> kGroundPlane(
-    "ground_plane", "depth of a flat ground under the view's pitch (no model file; weak)",
-    [](const GroundPlaneDepthOptions& o, BuildContext& ctx) {
+const Registration<PriorFamily, GroundPlaneDepthOptions> kGroundPlane(kGroundPlaneSchema, [](const GroundPlaneDepthOptions& o, BuildContext& ctx) {
       prior_kind(ctx, "ground_plane", {kPriorDepth});
       return std::make_shared<GroundPlaneDepth>(o);
     });

@@ -2,6 +2,8 @@
 // as semantic ids (class + 1; sky 0) and normalised depth (min-max, with the metric range in the
 // sidecar).
 #include <filesystem>
+#include "core/build_context.h"
+#include "priors/ground_truth_options.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -48,8 +50,7 @@ class GroundTruth final : public PriorSource {
   int kind_;
 };
 
-const Registration<PriorFamily, NoOptions> kGroundTruth(
-    "ground_truth", "the synthetic world's own labels and depth", [](const NoOptions&, BuildContext& ctx) {
+const Registration<PriorFamily, NoOptions> kGroundTruth(kGroundTruthSchema, [](const NoOptions&, BuildContext& ctx) {
       return std::make_shared<GroundTruth>(prior_kind(ctx, "ground_truth", {kPriorSemantic, kPriorDepth}));
     });
 

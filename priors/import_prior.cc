@@ -2,6 +2,8 @@
 // <root>/<image path minus extension><suffix>.png or .npy. Depth is re-normalised to the prior
 // format; edges are thresholded to 0/255; semantic ids are kept.
 #include <filesystem>
+#include "core/build_context.h"
+#include "priors/import_prior_options.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,24 +18,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
-
-struct ImportOptions {
-  std::string root;
-  std::string suffix;  // e.g. "_depth"; default ".<kind>"
-  std::string space = "inverse_depth";
-  DepthNorm normalization = DepthNorm::MinMax;
-  template <class V>
-  void visit(V& v) {
-    v("root", root, "folder mirroring the image tree");
-    v("suffix", suffix, "file name suffix before the extension; empty: .edge, .semantic or .depth");
-    v("space", space, "depth files: depth or inverse_depth");
-    v("normalization", normalization, "depth files: min_max or ssi");
-  }
-  void validate() const {
-    require(!root.empty(), "root", "must name the folder to import from");
-    require(space == "depth" || space == "inverse_depth", "space", "must be depth or inverse_depth");
-  }
-};
 
 class Import final : public PriorSource {
  public:
@@ -82,9 +66,7 @@ class Import final : public PriorSource {
   int kind_;
 };
 
-const Registration<PriorFamily, ImportOptions> kImport(
-    "import", "maps computed elsewhere (PNG or NPY), from a folder mirroring the image tree",
-    [](const ImportOptions& o, BuildContext& ctx) {
+const Registration<PriorFamily, ImportOptions> kImport(kImportSchema, [](const ImportOptions& o, BuildContext& ctx) {
       return std::make_shared<Import>(o, prior_kind(ctx, "import", {kPriorEdge, kPriorSemantic, kPriorDepth}));
     });
 

@@ -3,30 +3,14 @@
 // map. It finds colour-coherent regions, not objects, and is markedly weaker than SAM's masks;
 // use the torchscript source with an exported SAM when one is available.
 #include <opencv2/imgproc.hpp>
+#include "core/build_context.h"
+#include "priors/segment_classical_options.h"
 #include <opencv2/ximgproc/segmentation.hpp>
 
 #include "priors/prior_source.h"
 
 namespace dul {
 namespace {
-
-struct SegmentOptions {
-  double sigma = 0.8;         // Gaussian smoothing of the graph method
-  double k = 300;             // larger k: larger regions
-  double min_size_fraction = 0.002;  // regions smaller than this fraction of the image merge
-  int max_side = 512;         // segment a downscaled copy, then upscale the ids (nearest)
-  template <class V>
-  void visit(V& v) {
-    v("sigma", sigma, "smoothing of the graph-based segmentation");
-    v("k", k, "scale of the segmentation: larger gives larger regions");
-    v("min_size_fraction", min_size_fraction, "smallest region, as a fraction of the image's pixels");
-    v("max_side", max_side, "segment a copy at most this large (px), ids upsampled back");
-  }
-  void validate() const {
-    require(k > 0 && sigma >= 0, "k", "k must be > 0 and sigma >= 0");
-    require(max_side >= 32, "max_side", "must be >= 32");
-  }
-};
 
 class SegmentClassical final : public PriorSource {
  public:
@@ -57,9 +41,7 @@ class SegmentClassical final : public PriorSource {
   SegmentOptions o_;
 };
 
-const Registration<PriorFamily, SegmentOptions> kSegment(
-    "segment_classical", "regions by graph-based segmentation (OpenCV only; weaker than SAM)",
-    [](const SegmentOptions& o, BuildContext& ctx) {
+const Registration<PriorFamily, SegmentOptions> kSegment(kSegmentSchema, [](const SegmentOptions& o, BuildContext& ctx) {
       prior_kind(ctx, "segment_classical", {kPriorSemantic});
       return std::make_shared<SegmentClassical>(o);
     });

@@ -12,23 +12,9 @@
 #include "datasets/cross_view_dataset.h"
 #include "retrieval/descriptors.h"
 #include "retrieval/evaluator.h"
+#include "retrieval/eval_options.h"
 
 namespace dul {
-
-struct DatasetEvalOptions {
-  DescriptorOptions descriptors;
-  EvalOptions scoring;
-  Protocol protocol = Protocol::official;
-  int64_t max_queries = 0;  // > 0: an evenly spaced subset of the drone queries (quick validation)
-  template <class V>
-  void visit(V& v) {
-    v("descriptors", descriptors, "descriptor extraction");
-    v("scoring", scoring, "scoring backend and settings");
-    v("protocol", protocol, "official (the benchmarks' code) or sample4geo (gallery places without queries are junk)");
-    v("max_queries", max_queries, "evaluate an evenly spaced subset of this many drone queries (0: all)");
-  }
-  void validate() const { require(max_queries >= 0, "max_queries", "must be >= 0 (0: all), got {}", max_queries); }
-};
 
 struct DirectionResult {
   std::string set;        // "" (University-1652) or the altitude

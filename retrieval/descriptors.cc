@@ -12,11 +12,6 @@
 
 namespace dul {
 
-const EnumTable<Readout>& enum_table(Readout) {
-  static const EnumTable<Readout> t = {{"flatten", Readout::Flatten}, {"avgpool", Readout::AvgPool}, {"gem", Readout::Gem}};
-  return t;
-}
-
 torch::Tensor apply_readout(const torch::Tensor& z, const DescriptorOptions& o) {
   namespace F = torch::nn::functional;
   switch (o.readout) {

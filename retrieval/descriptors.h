@@ -16,38 +16,10 @@
 #include "datasets/items.h"
 #include "datasets/sample_reader.h"
 #include "modules/model.h"
+#include "retrieval/eval_options.h"
 
 namespace dul {
 
-enum class Readout { Flatten, AvgPool, Gem };
-const EnumTable<Readout>& enum_table(Readout);
-
-struct DescriptorOptions {
-  Readout readout = Readout::Flatten;
-  int64_t pool_size = 4;    // avgpool / gem: output grid side
-  double gem_p = 3.0;
-  bool flip_tta = false;
-  int64_t t_star = -1;      // -1: the noise schedule's t_star
-  int64_t batch_size = 16;
-  int workers = 2;          // image loading threads
-  template <class V>
-  void visit(V& v) {
-    v("readout", readout, "flatten (the paper's), avgpool or gem to a pool_size grid");
-    v("pool_size", pool_size, "avgpool / gem: side of the pooled grid");
-    v("gem_p", gem_p, "gem: the power p");
-    v("flip_tta", flip_tta, "add the descriptor of the horizontally flipped image, then normalise (as the benchmarks' code)");
-    v("t_star", t_star, "the query descriptors' noise step; -1 takes model.noise.t_star");
-    v("batch_size", batch_size, "images per forward pass");
-    v("workers", workers, "image loading threads");
-  }
-  void validate() const {
-    require(pool_size >= 1, "pool_size", "must be >= 1");
-    require(gem_p > 0, "gem_p", "must be > 0");
-    require(batch_size >= 1, "batch_size", "must be >= 1");
-    require(t_star >= -1, "t_star", "must be >= 0, or -1 for model.noise.t_star; got {}", t_star);
-    require(workers >= 0, "workers", "must be >= 0, got {}", workers);
-  }
-};
 
 torch::Tensor apply_readout(const torch::Tensor& latent, const DescriptorOptions& o);  // [B, D], not normalised
 

@@ -24,52 +24,12 @@
 #include "retrieval/faiss_backend.h"
 #include "retrieval/metrics.h"
 #include "retrieval/scoring.h"
+#include "retrieval/eval_options.h"
 
 namespace dul {
 
-enum class Backend { matmul, faiss_flat, faiss_ivf, faiss_hnsw };
-inline const EnumTable<Backend>& enum_table(Backend) {
-  static const EnumTable<Backend> t = {{"matmul", Backend::matmul},
-                                       {"faiss_flat", Backend::faiss_flat},
-                                       {"faiss_ivf", Backend::faiss_ivf},
-                                       {"faiss_hnsw", Backend::faiss_hnsw}};
-  return t;
-}
 const char* backend_name(Backend b);
 Backend parse_backend(const std::string& name);  // throws Error naming the choices
-
-enum class BeyondK { rescore, truncate };
-inline const EnumTable<BeyondK>& enum_table(BeyondK) {
-  static const EnumTable<BeyondK> t = {{"rescore", BeyondK::rescore}, {"truncate", BeyondK::truncate}};
-  return t;
-}
-
-struct EvalOptions {
-  Backend backend = Backend::matmul;
-  ScoringOptions scoring;                 // its keys sit at this level
-  int64_t k = 0;                          // FAISS lists' length; 0: automatic
-  BeyondK beyond_k = BeyondK::rescore;
-  bool index_recall = true;               // approximate indexes: recall@k against exact search
-  FaissOptions faiss;
-  // Not a config key: false when the caller has checked the descriptors for NaN and infinities
-  // already (dul eval-descriptors does while loading, naming the file), saving a pass over them.
-  bool check_finite = true;
-
-  template <class V>
-  void visit(V& v) {
-    v("backend", backend, "matmul (exact), faiss_flat (exact), faiss_ivf or faiss_hnsw (approximate)");
-    scoring.visit(v);
-    v("k", k, "FAISS backends: list length per query; 0 picks min(gallery, max(100, top1 index + 1, 2 x most positives))");
-    v("beyond_k", beyond_k, "FAISS backends, queries with positives beyond k: rescore (exact) or truncate (approximate)");
-    v("index_recall", index_recall, "faiss_ivf/faiss_hnsw: also measure recall@k against exact search");
-    v("faiss", faiss, "FAISS index parameters");
-  }
-  void validate() const {
-    scoring.validate();
-    faiss.validate();
-    require(k >= 0, "k", "must be >= 0, got {}", k);
-  }
-};
 
 struct EvalReport {
   RetrievalMetrics metrics;

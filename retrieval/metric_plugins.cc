@@ -2,6 +2,8 @@
 //
 //   metric: {type: official, backend: matmul, memory_mib: 512}
 #include "core/registry.h"
+#include "core/build_context.h"
+#include "retrieval/eval_options.h"
 #include "retrieval/evaluator.h"
 #include "retrieval/metrics.h"
 
@@ -23,13 +25,9 @@ class ProtocolMetric final : public RetrievalMetric {
   EvalOptions o_;
 };
 
-const Registration<MetricFamily, EvalOptions> kOfficial(
-    "official", "University-1652 / SUES-200 official CMC and AP (junk: label -1)",
-    [](const EvalOptions& o, BuildContext&) { return std::make_shared<ProtocolMetric>(Protocol::official, o); });
+const Registration<MetricFamily, EvalOptions> kOfficial(kOfficialSchema, [](const EvalOptions& o, BuildContext&) { return std::make_shared<ProtocolMetric>(Protocol::official, o); });
 
-const Registration<MetricFamily, EvalOptions> kSample4Geo(
-    "sample4geo", "Sample4Geo's CMC and AP (also junk: gallery labels without a query)",
-    [](const EvalOptions& o, BuildContext&) { return std::make_shared<ProtocolMetric>(Protocol::sample4geo, o); });
+const Registration<MetricFamily, EvalOptions> kSample4Geo(kSample4GeoSchema, [](const EvalOptions& o, BuildContext&) { return std::make_shared<ProtocolMetric>(Protocol::sample4geo, o); });
 
 }  // namespace
 }  // namespace dul

@@ -22,14 +22,10 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
+#include "retrieval/eval_options.h"
 
 namespace dul {
 
-enum class Protocol { official, sample4geo };
-inline const EnumTable<Protocol>& enum_table(Protocol) {
-  static const EnumTable<Protocol> t = {{"official", Protocol::official}, {"sample4geo", Protocol::sample4geo}};
-  return t;
-}
 const char* protocol_name(Protocol p);
 Protocol parse_protocol(const std::string& name);  // throws Error naming the choices
 

@@ -27,28 +27,9 @@
 
 #include "core/config/fields.h"
 #include "retrieval/metrics.h"
+#include "retrieval/eval_options.h"
 
 namespace dul {
-
-struct ScoringOptions {
-  bool normalize = true;       // L2-normalise both sides (the reference does)
-  int64_t memory_mib = 256;    // budget of the score buffer (one chunk of the score matrix)
-  int64_t chunk_queries = 0;   // queries per chunk; 0: from memory_mib
-  int threads = 0;             // ranking threads; 0: LibTorch's intra-op thread count
-
-  template <class V>
-  void visit(V& v) {
-    v("normalize", normalize, "score cosines (inner products of L2-normalised descriptors); false: raw inner products");
-    v("memory_mib", memory_mib, "MiB of scores computed at a time (one chunk of queries x gallery)");
-    v("chunk_queries", chunk_queries, "queries per scoring chunk; 0 derives it from memory_mib");
-    v("threads", threads, "threads ranking the queries; 0 uses LibTorch's intra-op thread count");
-  }
-  void validate() const {
-    require(memory_mib > 0, "memory_mib", "must be > 0, got {}", memory_mib);
-    require(chunk_queries >= 0, "chunk_queries", "must be >= 0, got {}", chunk_queries);
-    require(threads >= 0, "threads", "must be >= 0, got {}", threads);
-  }
-};
 
 // The first row of x holding a NaN or an infinite value, or -1. One pass (row sums; the rows
 // whose sum is not finite are then checked element by element), no large temporary.

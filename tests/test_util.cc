@@ -55,10 +55,12 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-CliResult run_dul(const std::vector<std::string>& args) {
+std::string dul_torch_exe() { return (fs::path(DUL_EXE).parent_path() / "dul-torch").string(); }
+
+CliResult run_dul(const std::vector<std::string>& args, const std::string& exe) {
   TempDir tmp;
   const std::string out_path = tmp.file("out"), err_path = tmp.file("err");
-  std::string cmd = quote(DUL_EXE);
+  std::string cmd = quote(exe.empty() ? std::string(DUL_EXE) : exe);
   for (const auto& a : args) cmd += " " + quote(a);
   cmd += " >" + quote(out_path) + " 2>" + quote(err_path);
   int status = std::system(cmd.c_str());
@@ -99,6 +101,9 @@ int run_python(const std::string& script_path, const std::vector<std::string>& a
 
 std::map<std::string, std::set<std::string>> registrations_in_sources() {
   namespace fs = std::filesystem;
+  // The schemas in *_options.h (`PluginSchema<O> k("family", "name", ...)`) and the combined
+  // form (`Registration<XFamily, O> k("name", "doc", make)`).
+  const std::regex schema(R"re(PluginSchema<\s*\w+\s*>\s+\w+\(\s*"(\w+)",\s*"([^"]+)")re");
   const std::regex reg(R"re(Registration<\s*(\w+)Family\s*,[^>]*>\s+\w+\(\s*"([^"]+)")re");
   std::map<std::string, std::set<std::string>> out;
   const fs::path root = source_path("");
@@ -110,8 +115,9 @@ std::map<std::string, std::set<std::string>> registrations_in_sources() {
         it.disable_recursion_pending();
       continue;
     }
-    if (!it->is_regular_file() || it->path().extension() != ".cc") continue;
+    if (!it->is_regular_file() || (it->path().extension() != ".cc" && it->path().extension() != ".h")) continue;
     const std::string text = read_text(it->path().string());
+    for (std::sregex_iterator m(text.begin(), text.end(), schema), end; m != end; ++m) out[(*m)[1]].insert((*m)[2]);
     for (std::sregex_iterator m(text.begin(), text.end(), reg), end; m != end; ++m) {
       std::string family = (*m)[1];
       for (auto& c : family) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

@@ -31,15 +31,18 @@ struct CliResult {
   std::string out;  // stdout
   std::string err;  // stderr
 };
-// Runs the built `dul` with the given arguments (each shell-quoted).
-CliResult run_dul(const std::vector<std::string>& args);
+// Runs the built `dul` (the front end) with the given arguments (each shell-quoted), or
+// another executable such as dul_torch_exe().
+CliResult run_dul(const std::vector<std::string>& args, const std::string& exe = "");
+// The full executable beside `dul`.
+std::string dul_torch_exe();
 
 // Path of a file in the source tree.
 std::string source_path(const std::string& rel);
 
-// Every plugin name that a `Registration<XFamily, ...> k(\"name\", ...)` in the project's own
-// sources (not tests/, not third_party/) registers, per family ("loss", "module", ...): the list
-// the linked registries must match, derived rather than kept by hand.
+// Every plugin name that the project's own sources declare (a PluginSchema in an *_options.h, or
+// a Registration with its own name; not tests/, not third_party/), per family ("loss", ...): the
+// list the linked registries must match, derived rather than kept by hand.
 std::map<std::string, std::set<std::string>> registrations_in_sources();
 
 // ../shared beside the checkout (real sample data), or "" when absent.

@@ -10,6 +10,7 @@
 #include <torch/optim/optimizer.h>
 
 #include "core/registry.h"
+#include "core/optim/schedulers_options.h"
 
 namespace dul {
 
@@ -30,22 +31,6 @@ class LrSchedule {
 struct SchedulerFamily {
   using Product = LrSchedule;
   static constexpr const char* name = "scheduler";
-};
-
-// Linear warmup from `start` x to 1 over `steps`, shared by every schedule.
-struct WarmupOptions {
-  int64_t warmup_steps = 0;
-  double warmup_start = 0.01;
-  template <class V>
-  void visit(V& v) {
-    v("warmup_steps", warmup_steps, "steps of linear warmup before the schedule proper");
-    v("warmup_start", warmup_start, "lr factor at step 0 of the warmup");
-  }
-  double factor(int64_t step) const;
-  void validate() const {
-    require(warmup_steps >= 0, "warmup_steps", "must be >= 0, got {}", warmup_steps);
-    require(warmup_start > 0 && warmup_start <= 1, "warmup_start", "must lie in (0, 1], got {}", warmup_start);
-  }
 };
 
 }  // namespace dul

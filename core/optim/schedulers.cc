@@ -1,6 +1,8 @@
 // constant, cosine and step schedules, each after an optional linear warmup, and ramp_cosine.
 // The total step count comes from the loop (build context "total_steps"), not from YAML.
 #include <algorithm>
+#include "core/build_context.h"
+#include "core/optim/schedulers_options.h"
 #include <cmath>
 
 #include "core/optim/scheduler.h"
@@ -24,37 +26,6 @@ double WarmupOptions::factor(int64_t step) const {
 
 namespace {
 
-struct ConstantOptions : WarmupOptions {};
-
-struct CosineOptions : WarmupOptions {
-  double min_factor = 0.0;
-  template <class V>
-  void visit(V& v) {
-    WarmupOptions::visit(v);
-    v("min_factor", min_factor, "lr factor reached at the last step");
-  }
-  void validate() const {
-    WarmupOptions::validate();
-    require(min_factor >= 0 && min_factor <= 1, "min_factor", "must lie in [0, 1]");
-  }
-};
-
-struct StepOptions : WarmupOptions {
-  int64_t step_size = 1000;
-  double gamma = 0.1;
-  template <class V>
-  void visit(V& v) {
-    WarmupOptions::visit(v);
-    v("step_size", step_size, "steps between two decays");
-    v("gamma", gamma, "multiplicative decay at every step_size steps");
-  }
-  void validate() const {
-    WarmupOptions::validate();
-    require(step_size > 0, "step_size", "must be > 0, got {}", step_size);
-    require(gamma > 0, "gamma", "must be > 0, got {}", gamma);
-  }
-};
-
 class Constant final : public LrSchedule {
  public:
   explicit Constant(ConstantOptions o) : o_(o) {}
@@ -77,15 +48,6 @@ class Cosine final : public LrSchedule {
  private:
   CosineOptions o_;
   int64_t total_;
-};
-
-struct RampCosineOptions {
-  int64_t ramp_steps = 20;
-  template <class V>
-  void visit(V& v) {
-    v("ramp_steps", ramp_steps, "the factor (step + 1) / ramp_steps multiplies the cosine until it reaches 1");
-  }
-  void validate() const { require(ramp_steps >= 1, "ramp_steps", "must be >= 1, got {}", ramp_steps); }
 };
 
 // The stand-in pre-trainings' schedule (experiments/stand_in_weights.h): a cosine over the whole
@@ -118,20 +80,12 @@ class Step final : public LrSchedule {
   StepOptions o_;
 };
 
-const Registration<SchedulerFamily, ConstantOptions> kConstant(
-    "constant", "constant learning rate after the warmup",
-    [](const ConstantOptions& o, BuildContext&) { return std::make_shared<Constant>(o); });
-const Registration<SchedulerFamily, CosineOptions> kCosine(
-    "cosine", "cosine decay to min_factor over the run after the warmup",
-    [](const CosineOptions& o, BuildContext& ctx) {
+const Registration<SchedulerFamily, ConstantOptions> kConstant(kConstantSchema, [](const ConstantOptions& o, BuildContext&) { return std::make_shared<Constant>(o); });
+const Registration<SchedulerFamily, CosineOptions> kCosine(kCosineSchema, [](const CosineOptions& o, BuildContext& ctx) {
       return std::make_shared<Cosine>(o, ctx.get_int("total_steps", 1));
     });
-const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(
-    "ramp_cosine", "cosine decay to 0 over the run, times a linear ramp over the first ramp_steps steps",
-    [](const RampCosineOptions& o, BuildContext& ctx) { return std::make_shared<RampCosine>(o, ctx.get_int("total_steps", 1)); });
-const Registration<SchedulerFamily, StepOptions> kStep(
-    "step", "multiply by gamma every step_size steps after the warmup",
-    [](const StepOptions& o, BuildContext&) { return std::make_shared<Step>(o); });
+const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(kRampCosineSchema, [](const RampCosineOptions& o, BuildContext& ctx) { return std::make_shared<RampCosine>(o, ctx.get_int("total_steps", 1)); });
+const Registration<SchedulerFamily, StepOptions> kStep(kStepSchema, [](const StepOptions& o, BuildContext&) { return std::make_shared<Step>(o); });
 
 }  // namespace
 }  // namespace dul

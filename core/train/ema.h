@@ -12,28 +12,9 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
+#include "core/train/loop_options.h"
 
 namespace dul {
-
-struct EmaOptions {
-  double decay = 0.0;      // 0: off
-  int64_t start_step = 0;  // the shadows copy the weights until this step, then average
-  bool evaluate = true;    // eval, descriptors and export take the average when a checkpoint holds one
-
-  bool enabled() const { return decay > 0; }
-  template <class V>
-  void visit(V& v) {
-    v("decay", decay,
-      "keep an exponential moving average of the trainable weights with this decay (0: off); checkpoints save it as "
-      "ema.<name>, and eval, descriptors and export use it");
-    v("start_step", start_step, "the average copies the weights up to this step, then starts averaging");
-    v("evaluate", evaluate, "eval, descriptors, select-t and export take the average when the checkpoint holds one (false: the raw weights)");
-  }
-  void validate() const {
-    require(decay >= 0 && decay < 1, "decay", "must be in [0, 1)");
-    require(start_step >= 0, "start_step", "must be >= 0");
-  }
-};
 
 class WeightAverage {
  public:

@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/optim/scheduler.h"

@@ -193,7 +193,7 @@ int try_in_child(const Builder& build, const PluginInfo& plugin, const ConfigNod
 TEST(OptionDomains, NonFiniteNumbersAreRejectedWhenTheConfigIsRead) {
   int checked = 0;
   for (const auto& [family_name, doc] : family_docs()) {
-    const FamilyBase* family = find_family(family_name);
+    const PluginFamily* family = find_family(family_name);
     if (!family) continue;
     for (const PluginInfo* p : family->plugins())
       for (const KeyDoc& k : p->schema()) {
@@ -213,7 +213,7 @@ TEST(OptionDomains, ZeroAndMinusOneAreRejectedOrBuildCleanly) {
   std::vector<std::string> failures;
   int rejected = 0, built = 0, refused_at_build = 0;
   for (const auto& [family_name, doc] : family_docs()) {
-    const FamilyBase* family = find_family(family_name);
+    const PluginFamily* family = find_family(family_name);
     if (!family) continue;
     ASSERT_TRUE(build.count(family_name)) << "no builder for family " << family_name;
     for (const PluginInfo* p : family->plugins())

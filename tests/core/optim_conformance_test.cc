@@ -10,6 +10,7 @@
 #include <set>
 #include <string>
 
+#include "core/build_context.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
 #include "core/train/checkpoint.h"

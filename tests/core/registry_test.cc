@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
@@ -10,18 +13,44 @@
 namespace dul {
 namespace {
 
+// What registrations record for verify_registries(), taken back out of the process-wide list.
+std::vector<std::string> errors_of(const std::function<void()>& register_them) {
+  auto& all = registration_errors();
+  const size_t before = all.size();
+  register_them();
+  std::vector<std::string> out(all.begin() + static_cast<std::ptrdiff_t>(before), all.end());
+  all.resize(before);
+  return out;
+}
+
+struct OtherOptions {
+  int64_t k = 0;
+  template <class V>
+  void visit(V& v) { v("k", k, "a key"); }
+};
+
 TEST(Registry, DuplicateNamesAreErrorsNamingThem) {
-  auto& r = Registry<SchedulerFamily>::instance();
-  auto make = [](const NoOptions&, BuildContext&) -> std::shared_ptr<LrSchedule> { return nullptr; };
-  r.add<NoOptions>("test_duplicate", "a schedule", "a.cc", make);
-  try {
-    r.add<NoOptions>("test_duplicate", "again", "b.cc", make);
-    FAIL() << "duplicate accepted";
-  } catch (const RegistryError& e) {
-    EXPECT_NE(std::string(e.what()).find("duplicate scheduler plugin 'test_duplicate' (registered by a.cc and by b.cc)"),
-              std::string::npos)
-        << e.what();
-  }
+  PluginFamily f("scheduler");
+  PluginInfo a, b;
+  a.name = b.name = "test_duplicate";
+  a.source = "a_options.h";
+  b.source = "b_options.h";
+  const auto errors = errors_of([&] { f.add(a), f.add(b); });
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "duplicate scheduler plugin 'test_duplicate' (declared by a_options.h and by b_options.h)");
+}
+
+TEST(Registry, AFactoryMustTakeItsSchemasOptionsAndHaveOne) {
+  auto make = [](const OtherOptions&, BuildContext&) -> std::shared_ptr<LrSchedule> { return nullptr; };
+  const auto errors = errors_of([&] {
+    Registry<SchedulerFamily>::instance().add<OtherOptions>("cosine", "x.cc", make);
+    Registry<SchedulerFamily>::instance().add<OtherOptions>("test_no_schema", "y.cc", make);
+  });
+  ASSERT_EQ(errors.size(), 3u);
+  EXPECT_NE(errors[0].find("scheduler factory 'cosine' (x.cc) takes other options than its schema"), std::string::npos) << errors[0];
+  EXPECT_EQ(errors[1], "duplicate scheduler factory 'cosine' (x.cc)");
+  EXPECT_EQ(errors[2], "scheduler factory 'test_no_schema' (y.cc) has no schema");
+  EXPECT_NO_THROW(verify_registries());  // every project plugin has its schema and its factory
 }
 
 TEST(Registry, UnknownNamesListWhatExists) {

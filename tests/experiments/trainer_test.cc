@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "core/train/hook.h"

@@ -15,6 +15,7 @@
 #include <torch/cuda.h>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/torch_compat.h"
 #include "core/train/checkpoint.h"

@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/tensor_io.h"

@@ -3,6 +3,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/tensor_io.h"

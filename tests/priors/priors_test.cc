@@ -7,6 +7,7 @@
 #include <torch/script.h>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"

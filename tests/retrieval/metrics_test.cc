@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/build_context.h"
 #include "core/config/component.h"
 #include "core/formats/npy.h"
 #include "core/config/yaml_io.h"

@@ -1,12 +1,12 @@
-#include "core/registry.h"
+#include "core/plugin_catalog.h"
 
 #include <algorithm>
 
 namespace dul {
 namespace {
 
-std::map<std::string, FamilyBase*>& family_table() {
-  static std::map<std::string, FamilyBase*> table;
+std::map<std::string, PluginFamily>& family_table() {
+  static std::map<std::string, PluginFamily> table;
   return table;
 }
 
@@ -14,6 +14,11 @@ std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
   return s;
+}
+
+bool known_family(const std::string& name) {
+  const auto& docs = family_docs();
+  return std::any_of(docs.begin(), docs.end(), [&](const auto& d) { return d.first == name; });
 }
 
 }  // namespace
@@ -33,21 +38,29 @@ const std::vector<std::pair<std::string, std::string>>& family_docs() {
   return docs;
 }
 
-FamilyBase::FamilyBase(std::string name) : name_(std::move(name)) {
-  const auto& docs = family_docs();
-  bool known = std::any_of(docs.begin(), docs.end(), [&](const auto& d) { return d.first == name_; });
-  if (!known) registration_errors().push_back("registry for unknown family '" + name_ + "'");
-  if (family_table().count(name_)) registration_errors().push_back("two registries claim family '" + name_ + "'");
-  family_table()[name_] = this;
-}
-
-std::vector<std::string> FamilyBase::names() const {
-  std::vector<std::string> out;
-  for (const PluginInfo* p : plugins()) out.push_back(p->name);
+std::vector<const PluginInfo*> PluginFamily::plugins() const {
+  std::vector<const PluginInfo*> out;
+  for (const auto& kv : plugins_) out.push_back(&kv.second);
   return out;
 }
 
-void FamilyBase::unknown(const std::string& plugin, const std::string& where) const {
+const PluginInfo* PluginFamily::find(const std::string& plugin) const {
+  auto it = plugins_.find(plugin);
+  return it == plugins_.end() ? nullptr : &it->second;
+}
+
+PluginInfo* PluginFamily::find_mutable(const std::string& plugin) {
+  auto it = plugins_.find(plugin);
+  return it == plugins_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> PluginFamily::names() const {
+  std::vector<std::string> out;
+  for (const auto& kv : plugins_) out.push_back(kv.first);
+  return out;
+}
+
+void PluginFamily::unknown(const std::string& plugin, const std::string& where) const {
   std::vector<std::string> n = names();
   std::string msg = (where.empty() ? "" : where + ": ") + "unknown " + name_ + " '" + plugin + "'";
   std::string guess = detail::closest(plugin, n);
@@ -56,17 +69,33 @@ void FamilyBase::unknown(const std::string& plugin, const std::string& where) co
   throw RegistryError(msg);
 }
 
-const FamilyBase* find_family(const std::string& name) {
-  auto it = family_table().find(name);
-  return it == family_table().end() ? nullptr : it->second;
+PluginInfo* PluginFamily::add(PluginInfo info) {
+  auto it = plugins_.find(info.name);
+  if (it != plugins_.end()) {
+    registration_errors().push_back("duplicate " + name_ + " plugin '" + info.name + "' (declared by " + it->second.source +
+                                    " and by " + info.source + ")");
+    return &it->second;
+  }
+  std::string key = info.name;
+  return &plugins_.emplace(std::move(key), std::move(info)).first->second;
 }
 
-const FamilyBase* family_or_throw(const std::string& name) {
-  const auto& docs = family_docs();
-  bool known = std::any_of(docs.begin(), docs.end(), [&](const auto& d) { return d.first == name; });
-  if (!known) {
+PluginFamily& family_for_registration(const std::string& name) {
+  if (!known_family(name)) registration_errors().push_back("a plugin of unknown family '" + name + "'");
+  auto it = family_table().find(name);
+  if (it == family_table().end()) it = family_table().emplace(name, PluginFamily(name)).first;
+  return it->second;
+}
+
+const PluginFamily* find_family(const std::string& name) {
+  auto it = family_table().find(name);
+  return it == family_table().end() ? nullptr : &it->second;
+}
+
+const PluginFamily* family_or_throw(const std::string& name) {
+  if (!known_family(name)) {
     std::vector<std::string> names;
-    for (const auto& d : docs) names.push_back(d.first);
+    for (const auto& d : family_docs()) names.push_back(d.first);
     throw RegistryError("unknown plugin family '" + name + "'; families: " + join(names));
   }
   return find_family(name);
@@ -77,8 +106,13 @@ std::vector<std::string>& registration_errors() {
   return errors;
 }
 
-void verify_registries() {
-  const auto& errors = registration_errors();
+void verify_registries(bool require_factories) {
+  std::vector<std::string> errors = registration_errors();
+  if (require_factories)
+    for (const auto& [family, fam] : family_table())
+      for (const PluginInfo* p : fam.plugins())
+        if (!p->has_factory)
+          errors.push_back(family + " plugin '" + p->name + "' (" + p->source + ") has a schema but no factory linked");
   if (errors.empty()) return;
   std::string msg = "plugin registration failed:";
   for (const auto& e : errors) msg += "\n  " + e;
@@ -90,7 +124,7 @@ void verify_registries() {
 namespace {
 
 const PluginInfo& lookup(const ComponentConfig& v, const SourceLoc& loc, const std::string& path) {
-  const FamilyBase* fam = family_or_throw(v.family);
+  const PluginFamily* fam = family_or_throw(v.family);
   const std::string where = loc.str() + ": " + join_path(path, "type");
   if (!fam) throw ConfigError(where + ": no " + v.family + " plugins are linked into this build");
   const PluginInfo* info = fam->find(v.type);
@@ -159,7 +193,7 @@ void FieldDocs<ComponentConfig>::describe(const std::string& path, const Compone
                                           const char* doc, std::vector<KeyDoc>& out) {
   out.push_back(KeyDoc{path, "component (" + value.family + ")", value.type,
                        std::string(doc) + " [see `dul plugins --family " + value.family + "`]"});
-  const FamilyBase* fam = find_family(value.family);
+  const PluginFamily* fam = find_family(value.family);
   if (!fam || !value.enabled()) return;
   if (const PluginInfo* info = fam->find(value.type)) {
     for (KeyDoc k : info->schema()) {

@@ -1,0 +1,62 @@
+#include "apps/cli_main.h"
+
+#include <filesystem>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/plugin_catalog.h"
+
+namespace dul::apps {
+
+int run_cli(int argc, char** argv, const std::vector<Command>& commands, const CliHooks& hooks) {
+  CLI::App app{"dul: cross-view UAV localization with a visually prompted, text-free diffusion model"};
+  app.require_subcommand(1, 1);
+  app.fallthrough();
+  int threads = 0;
+  std::string log_level = "info";
+  app.add_option("--threads", threads, "CPU threads (0: every core)")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+
+  std::vector<std::pair<CLI::App*, Runner>> runners;
+  for (const auto& c : commands) {
+    CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    runners.emplace_back(sub, c.setup ? c.setup(*sub) : Runner{});
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; every usage error 2 (CLI11's own codes vary by kind).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    init_logging(log_level);
+    verify_registries(hooks.require_factories);
+    std::function<void()> finish = hooks.prepare ? hooks.prepare(threads) : std::function<void()>{};
+    for (auto& [sub, run] : runners)
+      if (sub->parsed()) {
+        if (!run) throw Error(std::string("internal error: '") + sub->get_name() + "' is not part of this executable");
+        const int rc = run();
+        if (finish) finish();
+        return rc;
+      }
+  } catch (const Error& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Read-only folders, full disks, missing paths: the user's environment, not a bug.
+    // what(): "filesystem error: cannot create directories: Permission denied [/runs/x]".
+    std::string what = e.what();
+    if (what.rfind("filesystem error: ", 0) == 0) what = what.substr(18);
+    spdlog::error("{}", what);
+    return 1;
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return 1;
+  }
+  return 2;
+}
+
+}  // namespace dul::apps

@@ -1,0 +1,18 @@
+// The options and schemas of datasets/university1652.cc's plugins: torch-free, so the front end knows them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config/fields.h"
+#include "core/plugin_catalog.h"
+#include "datasets/cross_view_options.h"
+
+namespace dul {
+
+struct University1652Options : CrossViewOptions {};
+
+inline const PluginSchema<University1652Options> kUniversity1652Schema("dataset", "university1652", "University-1652 in its official folder layout (drone and satellite views)");
+
+}  // namespace dul

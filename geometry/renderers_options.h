@@ -1,0 +1,18 @@
+// The options and schemas of geometry/renderers.cc's plugins: torch-free, so the front end knows them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config/fields.h"
+#include "core/plugin_catalog.h"
+#include "geometry/ortho_pipeline.h"
+
+namespace dul {
+
+
+inline const PluginSchema<OrthoOptions> kOrthoSchema("renderer", "ortho_layered", "reconstruction, ground plane, layered rasterisation and finishing (falls back to perspective)");
+inline const PluginSchema<PerspectiveOptions> kPerspectiveSchema("renderer", "perspective", "orthorectification of the most nadir view through its ground-plane homography");
+
+}  // namespace dul

@@ -1,0 +1,23 @@
+// The options and schemas of modules/prompt_encoder.cc's plugins: torch-free, so the front end knows them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config/fields.h"
+#include "core/plugin_catalog.h"
+#include "modules/component_options.h"
+
+namespace dul {
+
+struct PromptEncoderOptions : ComponentCommon {
+  template <class V>
+  void visit(V& v) {
+    ComponentCommon::visit(v);
+  }
+};
+
+inline const PluginSchema<PromptEncoderOptions> kPromptEncoderSchema("module", "prompt_encoder", "ResNet-18 of the visual prompt (torchvision names), frozen by default");
+
+}  // namespace dul

@@ -1,0 +1,16 @@
+// The options and schemas of priors/ground_truth.cc's plugins: torch-free, so the front end knows them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config/fields.h"
+#include "core/plugin_catalog.h"
+
+namespace dul {
+
+
+inline const PluginSchema<NoOptions> kGroundTruthSchema("prior", "ground_truth", "the synthetic world's own labels and depth");
+
+}  // namespace dul
