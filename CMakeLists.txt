@@ -60,7 +60,7 @@ else()
   dul_add_folder(retrieval)
 endif()
 dul_add_folder(experiments)
-dul_add_folder(apps EXCLUDE main.cc front_main.cc)
+dul_add_folder(apps EXCLUDE main.cc front_main.cc router_main.cc)
 dul_finish_library()
 
 add_executable(dul-torch apps/main.cc)

@@ -37,7 +37,7 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
     std::function<void()> finish = hooks.prepare ? hooks.prepare(threads) : std::function<void()>{};
     for (auto& [sub, run] : runners)
       if (sub->parsed()) {
-        if (!run) throw Error(std::string("internal error: '") + sub->get_name() + "' is not part of this executable");
+        if (!run) throw Error("'" + sub->get_name() + "' runs in dul-torch, not in this executable (the router `dul` picks the right one)");
         const int rc = run();
         if (finish) finish();
         return rc;

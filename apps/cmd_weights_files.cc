@@ -1,6 +1,6 @@
 // dul weights inspect FILE     every tensor's name, dtype and shape, and the parameter count
 // dul weights diff A B         keys missing on either side, shape or dtype mismatches
-// Torch-free (the safetensors header is all they read): the front end runs them.
+// Torch-free (the safetensors header is all they read): dul-lite runs them.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 

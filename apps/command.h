@@ -22,7 +22,7 @@ using Setup = Runner (*)(CLI::App& sub);
 struct Command {
   const char* name;
   const char* summary;
-  Setup setup;  // null: listed in the help only (the front end hands it to dul-torch)
+  Setup setup;  // null: listed in the help only (dul-lite: the router hands it to dul-torch)
 };
 
 // Every command's name and summary, in help order (apps/command_table.cc, torch-free).

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Start-up of the commands that need no tensors: the front end `dul` against `dul-torch` (the
-# full executable, which loads LibTorch) on the same command lines, and /bin/true as the floor
-# of starting any process. Prints the median wall time of each and the ratio.
+# Start-up through the router `dul` (which runs dul-lite, without LibTorch, for the commands
+# that need no tensors) against `dul-torch` (which loads LibTorch) on the same command lines,
+# and /bin/true as the floor of starting any process. The last row is a command the router
+# hands to dul-torch: what routing costs. Prints the median wall time of each and the ratio.
 #   bench/startup.sh [runs]        (default 5)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -26,9 +27,10 @@ median_s() {  # median wall seconds over $runs of the command line "$@"
 printf '%-40s %9s %9s %7s\n' command "dul (s)" "torch (s)" ratio
 floor=$(median_s /bin/true)
 for args in "--help" "plugins" "config builtin:configs/demo/train.yaml" "config --schema all" \
-            "data check --root $tmp/u --quick" "weights inspect $tmp/w.safetensors"; do
+            "data check --root $tmp/u --quick" "weights inspect $tmp/w.safetensors" "train --help (handed on)"; do
+  args=${args% (handed on)}
   # shellcheck disable=SC2086
   f=$(median_s "$bin/dul" $args); t=$(median_s "$bin/dul-torch" $args)
   printf '%-40s %9s %9s %7s\n' "${args%% $tmp*}" "$f" "$t" "$(awk -v f="$f" -v t="$t" 'BEGIN {printf "%.1fx", t / f}')"
 done
-echo "floor: /bin/true $floor s; goal: every front-end command under 0.3 s"
+echo "floor: /bin/true $floor s; goal: every command dul-lite runs under 0.3 s"

@@ -1,7 +1,8 @@
-# The front end `dul` (apps/front_main.cc): the torch-free sources compiled once more, without
-# LibTorch, into an executable that starts in milliseconds. It runs plugins, config, data check
-# and weights inspect/diff itself and hands every other command to `dul-torch`. Its sources
-# must stay torch-free: it links no LibTorch, so a torch symbol is a link error here, and
+# The router `dul` (apps/router_main.cc, no libraries of ours) and `dul-lite`
+# (apps/front_main.cc): the torch-free sources compiled once more, without LibTorch, into an
+# executable that starts in 0.15 s. dul sends plugins, config, data check and weights
+# inspect/diff to dul-lite and every other command to dul-torch. dul-lite's sources must stay
+# torch-free: it links no LibTorch, so a torch symbol is a link error here, and
 # FrontEnd.LinksNoLibTorch checks its libraries.
 file(GLOB_RECURSE DUL_OPTION_HEADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}
      ${CMAKE_SOURCE_DIR}/core/*_options.h ${CMAKE_SOURCE_DIR}/datasets/*_options.h ${CMAKE_SOURCE_DIR}/geometry/*_options.h
@@ -24,11 +25,17 @@ set(DUL_FRONT_SOURCES
     datasets/folder_scan.cc datasets/transforms.cc
     experiments/experiment_config.cc)
 list(TRANSFORM DUL_FRONT_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
-add_executable(dul ${DUL_FRONT_SOURCES} ${CMAKE_BINARY_DIR}/generated/all_plugin_schemas.cc
+add_executable(dul-lite ${DUL_FRONT_SOURCES} ${CMAKE_BINARY_DIR}/generated/all_plugin_schemas.cc
                ${CMAKE_BINARY_DIR}/generated/embedded_configs.cc ${CMAKE_BINARY_DIR}/generated/version.cc)
-add_dependencies(dul dul_version dul-torch)  # `cmake --build --target dul` builds both executables
-target_include_directories(dul PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(dul PRIVATE opencv_core opencv_imgcodecs opencv_imgproc Eigen3::Eigen yaml-cpp fmt::fmt spdlog::spdlog
+add_dependencies(dul-lite dul_version)
+target_include_directories(dul-lite PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(dul-lite PRIVATE opencv_core opencv_imgcodecs opencv_imgproc Eigen3::Eigen yaml-cpp fmt::fmt spdlog::spdlog
                       nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_compile_options(dul-lite PRIVATE ${DUL_WARNINGS})
+set_target_properties(dul-lite PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)
+
+add_executable(dul ${CMAKE_SOURCE_DIR}/apps/router_main.cc ${CMAKE_SOURCE_DIR}/apps/command_table.cc)
+add_dependencies(dul dul-lite dul-torch)  # `cmake --build --target dul` builds all three
+target_include_directories(dul PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_options(dul PRIVATE ${DUL_WARNINGS})
 set_target_properties(dul PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/apps)

@@ -13,7 +13,7 @@
 namespace dul {
 
 struct BuildContext {
-  // Torch-free, so the front end builds datasets: factories read it as torch::Device(ctx.device).
+  // Torch-free, so dul-lite builds datasets: factories read it as torch::Device(ctx.device).
   std::string device = "cpu";  // cpu, cuda or cuda:N
   std::map<std::string, int64_t> ints;      // e.g. "in_channels", "total_steps"
   std::map<std::string, std::any> objects;  // e.g. "param_groups", "optimizer"

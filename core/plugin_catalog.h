@@ -1,6 +1,6 @@
 // What every plugin offers without being built: its name, one-line doc and options schema, per
-// family. Torch-free, so that the front end (apps/front_main.cc) can list plugins and resolve
-// configs without loading LibTorch. A plugin declares its schema beside its options, in a
+// family. Torch-free, so that dul-lite (apps/front_main.cc) can list plugins and resolve configs
+// without loading LibTorch. A plugin declares its schema beside its options, in a
 // torch-free `*_options.h`:
 //
 //   inline const PluginSchema<LoraOptions> kLoraSchema("module", "lora", "LoRA adapters ...");
@@ -30,7 +30,7 @@ struct PluginInfo {
   // Strictly parses the plugin's keys (everything but `type`) and returns them with defaults.
   std::function<ConfigNode(const ConfigNode& options, const std::string& path)> resolve;
   std::function<std::vector<KeyDoc>()> schema;
-  bool has_factory = false;  // a factory is linked (core/registry.h)
+  bool has_factory = false;  // a factory is linked (core/registry.h; none in dul-lite)
 };
 
 // One family's plugins, by name.
@@ -66,7 +66,7 @@ PluginFamily& family_for_registration(const std::string& name);
 // differ from its schema's); empty when all is well.
 std::vector<std::string>& registration_errors();
 // Throws RegistryError listing them. `require_factories`: also every declared plugin must have
-// a factory linked (the full executable; the front end has none).
+// a factory linked (dul-torch; dul-lite has none).
 void verify_registries(bool require_factories = true);
 
 // Options for plugins without keys.

@@ -5,7 +5,7 @@
 //   const Registration<OptimizerFamily, AdamWOptions> kAdamW(kAdamWSchema, make_adamw);
 //
 // where kAdamWSchema is the PluginSchema in its `*_options.h` and make_adamw(const AdamWOptions&,
-// BuildContext&) returns std::shared_ptr<Product>. A plugin that the front end need not know (a
+// BuildContext&) returns std::shared_ptr<Product>. A plugin that dul-lite need not know (a
 // test's own) may give its name and doc here instead: Registration<F, O>("name", "doc", make).
 // All plugin objects are linked into the shared libdul, so these static registrations always
 // run; a test asserts every expected name. Problems are recorded and reported by
@@ -106,7 +106,7 @@ struct Registration {
                                       ") has a schema of family '" + schema.family + "'");
     Registry<Family>::instance().template add<Options>(schema.name, source, std::move(make));
   }
-  // Schema and factory at once: for plugins the torch-free front end need not list.
+  // Schema and factory at once: for plugins that dul-lite need not list.
   template <class Fn>
   Registration(const char* plugin, const char* doc, Fn make, const char* source = __builtin_FILE())
       : Registration(PluginSchema<Options>(Family::name, plugin, doc, source), std::move(make), source) {}

@@ -31,7 +31,7 @@ torch::Tensor TextPromptTable::at(const std::string& key) const {
   return it->second;
 }
 
-// Here rather than in cross_view_dataset.cc, which stays torch-free for the front end.
+// Here rather than in cross_view_dataset.cc, which stays torch-free for dul-lite.
 std::shared_ptr<const TextPromptTable> CrossViewDataset::text_prompts() {
   std::call_once(text_once_, [&] {
     if (!opts_.text_prompts.empty()) text_ = TextPromptTable::load(opts_.text_prompts);

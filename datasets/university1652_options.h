@@ -1,4 +1,5 @@
-// The options and schemas of datasets/university1652.cc's plugins: torch-free, so the front end knows them.
+// The options and schemas of datasets/university1652.cc's plugins: torch-free, so dul-lite knows
+// them.
 #pragma once
 
 #include <cstdint>

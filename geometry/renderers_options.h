@@ -1,4 +1,4 @@
-// The options and schemas of geometry/renderers.cc's plugins: torch-free, so the front end knows them.
+// The options and schemas of geometry/renderers.cc's plugins: torch-free, so dul-lite knows them.
 #pragma once
 
 #include <cstdint>

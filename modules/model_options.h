@@ -1,5 +1,5 @@
 // The model's config: which plugin fills each slot, and the options of the model itself.
-// Torch-free, so the front end resolves experiment configs without LibTorch.
+// Torch-free, so dul-lite resolves experiment configs without LibTorch.
 #pragma once
 
 #include <cstdint>

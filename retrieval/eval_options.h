@@ -1,4 +1,5 @@
-// The retrieval options (scoring, descriptors, dataset evaluation) and the metric plugins' schemas: torch-free, so the front end knows them.
+// The retrieval options (scoring, descriptors, dataset evaluation) and the metric plugins' schemas:
+// torch-free, so dul-lite knows them.
 #pragma once
 
 #include <cstdint>

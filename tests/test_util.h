@@ -31,7 +31,7 @@ struct CliResult {
   std::string out;  // stdout
   std::string err;  // stderr
 };
-// Runs the built `dul` (the front end) with the given arguments (each shell-quoted), or
+// Runs the built `dul` (the router) with the given arguments (each shell-quoted), or
 // another executable such as dul_torch_exe().
 CliResult run_dul(const std::vector<std::string>& args, const std::string& exe = "");
 // The full executable beside `dul`.

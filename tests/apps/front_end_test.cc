@@ -1,8 +1,9 @@
-// The front end `dul`: it links no LibTorch, answers the commands that need no tensors exactly
-// as dul-torch does, and hands every other command to dul-torch.
+// The router `dul` and dul-lite: no LibTorch; the commands that need no tensors answered
+// exactly as dul-torch answers them; every other command handed to dul-torch.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <regex>
 
 #include "core/safetensors.h"
@@ -21,12 +22,17 @@ std::string command_output(const std::string& cmd) {
   return out;
 }
 
+// dul (the router) and dul-lite: no LibTorch; the router not even OpenCV.
 TEST(FrontEnd, LinksNoLibTorch) {
-  const std::string libs = command_output("ldd " + std::string(DUL_EXE));
-  ASSERT_NE(libs.find("libc.so"), std::string::npos) << libs;
-  EXPECT_EQ(libs.find("libtorch"), std::string::npos) << libs;
-  EXPECT_EQ(libs.find("libc10"), std::string::npos) << libs;
-  EXPECT_EQ(libs.find("libdul"), std::string::npos) << libs;
+  const std::string dir = std::filesystem::path(DUL_EXE).parent_path().string();
+  for (const std::string exe : {"dul", "dul-lite"}) {
+    const std::string libs = command_output("ldd " + dir + "/" + exe);
+    ASSERT_NE(libs.find("libc.so"), std::string::npos) << exe << ": " << libs;
+    EXPECT_EQ(libs.find("libtorch"), std::string::npos) << exe << ": " << libs;
+    EXPECT_EQ(libs.find("libc10"), std::string::npos) << exe << ": " << libs;
+    EXPECT_EQ(libs.find("libdul"), std::string::npos) << exe << ": " << libs;
+    if (exe == "dul") EXPECT_EQ(libs.find("libopencv"), std::string::npos) << libs;
+  }
 }
 
 // Without what differs by design: the log's clock and the program name in the usage lines.
