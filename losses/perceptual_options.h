@@ -34,7 +34,6 @@ inline const std::map<std::string, int>& vgg16_tap_table() {
   return t;
 }
 
-
 struct PerceptualOptions : LossCommon {
   std::string weights;  // safetensors with features.N.{weight,bias}; empty: random init (warned)
   std::vector<std::string> layers{"relu1_2", "relu2_2", "relu3_3", "relu4_3"};

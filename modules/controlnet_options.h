@@ -56,7 +56,6 @@ inline int64_t ControlNetConfig::num_down_residuals() const {
   return n;
 }
 
-
 struct ControlNetOptions : ComponentCommon {
   CondEmbeddingTraining cond_embedding = CondEmbeddingTraining::Auto;
   std::string init_from_unet;  // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block

@@ -17,7 +17,6 @@ inline const EnumTable<BetaSchedule>& enum_table(BetaSchedule) {
   return t;
 }
 
-
 struct NoiseScheduleOptions {
   int64_t num_train_timesteps = 1000;
   double beta_start = 0.00085, beta_end = 0.012;

@@ -10,7 +10,6 @@
 
 namespace dul {
 
-
 inline const PluginSchema<NoOptions> kGroundTruthSchema("prior", "ground_truth", "the synthetic world's own labels and depth");
 
 }  // namespace dul

@@ -76,8 +76,6 @@ struct ScoringOptions {
   }
 };
 
-
-
 struct EvalOptions {
   Backend backend = Backend::matmul;
   ScoringOptions scoring;                 // its keys sit at this level
@@ -152,7 +150,6 @@ struct DatasetEvalOptions {
   }
   void validate() const { require(max_queries >= 0, "max_queries", "must be >= 0 (0: all), got {}", max_queries); }
 };
-
 
 inline const PluginSchema<EvalOptions> kOfficialSchema("metric", "official", "University-1652 / SUES-200 official CMC and AP (junk: label -1)");
 inline const PluginSchema<EvalOptions> kSample4GeoSchema("metric", "sample4geo", "Sample4Geo's CMC and AP (also junk: gallery labels without a query)");
