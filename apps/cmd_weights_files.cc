@@ -24,7 +24,7 @@ std::string human_count(int64_t n) {
 }
 
 int inspect(const std::string& path, bool show_metadata) {
-  SafetensorsFile f = SafetensorsFile::open(path, /*populate=*/false);  // the header is all it reads
+  SafetensorsFile f = SafetensorsFile::open(path);  // mapped: the header is all it reads
   size_t wn = 4, wd = 5;
   for (const auto& t : f.tensors()) {
     wn = std::max(wn, t.name.size());
@@ -41,8 +41,8 @@ int inspect(const std::string& path, bool show_metadata) {
 }
 
 int diff(const std::string& a_path, const std::string& b_path) {
-  SafetensorsFile a = SafetensorsFile::open(a_path, /*populate=*/false);
-  SafetensorsFile b = SafetensorsFile::open(b_path, /*populate=*/false);
+  SafetensorsFile a = SafetensorsFile::open(a_path);
+  SafetensorsFile b = SafetensorsFile::open(b_path);
   int only_a = 0, only_b = 0, mismatched = 0;
   for (const auto& t : a.tensors()) {
     const TensorInfo* u = b.find(t.name);

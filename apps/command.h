@@ -2,8 +2,9 @@
 // a setup function that declares its options on a CLI11 subcommand and returns the function
 // that runs it (an exit code: 0 ok, 1 failure, 2 usage or not implemented).
 //
-// Two executables share them: `dul` (apps/front_main.cc) links no LibTorch and runs the
-// commands that need no tensors; it hands every other command to `dul-torch` (apps/main.cc).
+// Two executables share them: dul-lite (apps/front_main.cc) links no LibTorch and runs the
+// commands that need no tensors, dul-torch (apps/main.cc) every command; the router `dul`
+// (apps/router_main.cc) picks one by the table's `lite` column.
 #pragma once
 
 #include <functional>
@@ -22,8 +23,14 @@ using Setup = Runner (*)(CLI::App& sub);
 struct Command {
   const char* name;
   const char* summary;
+  // Which forms of the command dul-lite runs: "" none, "*" all, else the first words after the
+  // command that it runs, separated by spaces ("check": `data check` only).
+  const char* lite;
   Setup setup;  // null: listed in the help only (dul-lite: the router hands it to dul-torch)
 };
+
+// Whether dul-lite runs `command` with `sub`, the first word after it (empty if none).
+bool runs_in_lite(const Command& command, const std::string& sub);
 
 // Every command's name and summary, in help order (apps/command_table.cc, torch-free).
 const std::vector<Command>& command_table();

@@ -1,5 +1,5 @@
-// dul-torch: every subcommand, with LibTorch (apps/commands.cc). `dul` (apps/front_main.cc)
-// runs the ones that need no tensors itself and hands the others to this executable.
+// dul-torch: every subcommand, with LibTorch (apps/commands.cc). The router `dul`
+// (apps/router_main.cc) hands it every command that dul-lite (apps/front_main.cc) does not run.
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -14,10 +14,12 @@ int main(int argc, char** argv) {
   apps::CliHooks hooks;
   hooks.prepare = [](int threads) -> std::function<void()> {
     configure_threads(threads);
-    // DUL_OP_SHARES=1: where the command's time went, per LibTorch operator, printed at the end.
+    spdlog::debug("{}", runtime_summary());  // what this process runs on (--log-level debug)
+    // DUL_OP_SHARES=1: where the command's time went, per LibTorch operator, printed at the end;
+    // DUL_OP_SHARES=shapes: per operator and input shapes.
     const char* v = std::getenv("DUL_OP_SHARES");
     if (!v || std::strcmp(v, "0") == 0) return {};
-    auto shares = std::make_shared<OpShares>();
+    auto shares = std::make_shared<OpShares>(std::strcmp(v, "shapes") == 0 ? OpShares::By::Shape : OpShares::By::Name);
     return [shares] { spdlog::info("self time per LibTorch operator (DUL_OP_SHARES):\n{}", shares->table(25)); };
   };
   return apps::run_cli(argc, argv, apps::commands(), hooks);

@@ -3,7 +3,10 @@
 // same process id, the same exit status): dul-lite (apps/front_main.cc, no LibTorch) for the
 // commands that need no tensors (plugins, config, data check, weights inspect and diff, the
 // help), dul-torch (apps/main.cc) for every other. docs/performance.md has the start-up times.
+// For dul-torch it also asks glibc for transparent huge pages (below).
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <cerrno>
 #include <cstdio>
@@ -17,8 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Whether dul-lite runs this command line. Global options come before the
-// command; `--help` before it is dul-lite's too (it lists every command).
+// Whether dul-lite runs this command line (the command table's `lite` column). Global options
+// come before the command; `--help` before it is dul-lite's too (it lists every command).
 bool runs_here(int argc, char** argv) {
   int i = 1;
   while (i < argc) {
@@ -36,13 +39,9 @@ bool runs_here(int argc, char** argv) {
   std::string sub;  // the first word after the command
   for (int j = i + 1; j < argc && sub.empty(); ++j)
     if (argv[j][0] != '-') sub = argv[j];
-  if (cmd == "plugins" || cmd == "config") return true;
-  if (cmd == "data") return sub == "check";
-  if (cmd == "weights") return sub == "inspect" || sub == "diff";
-  // An unknown command: dul-lite's usage error names the commands.
   for (const auto& c : dul::apps::command_table())
-    if (cmd == c.name) return false;
-  return true;
+    if (cmd == c.name) return dul::apps::runs_in_lite(c, sub);
+  return true;  // an unknown command: dul-lite's usage error names the commands
 }
 
 // `name` beside this executable.
@@ -52,10 +51,30 @@ std::string beside_me(const char* name) {
   return ((ec ? fs::path("dul") : self).parent_path() / name).string();
 }
 
+// Large heap blocks in transparent huge pages: with the tunable glibc.malloc.hugetlb=1, glibc
+// advises the kernel (madvise) to back the heap it grows with 2 MiB pages, where the system's
+// THP mode is `madvise` or `always`. A fresh 4 KiB page costs about 20 us to touch on these
+// machines, a huge page much less per byte: 144 MiB first touched in 0.36 s with 4 KiB pages,
+// 0.012 s with huge pages; `dul eval-descriptors` at 37,854 x 951 x 4,096 took 2.45 s against
+// 2.85 s (docs/performance.md). glibc reads tunables only when a process starts, hence here,
+// before dul-torch starts. A GLIBC_TUNABLES that already names the tunable is left as it is;
+// DUL_HUGE_PAGES=0 leaves the environment alone.
+void ask_for_huge_pages() {
+  const char* off = std::getenv("DUL_HUGE_PAGES");
+  if (off && (std::strcmp(off, "0") == 0 || std::strcmp(off, "off") == 0 || std::strcmp(off, "false") == 0)) return;
+  const char* now = std::getenv("GLIBC_TUNABLES");
+  std::string tunables = now ? now : "";
+  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  tunables += (tunables.empty() ? "" : ":") + std::string("glibc.malloc.hugetlb=1");
+  ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string exe = beside_me(runs_here(argc, argv) ? "dul-lite" : "dul-torch");
+  const bool lite = runs_here(argc, argv);
+  if (!lite) ask_for_huge_pages();
+  const std::string exe = beside_me(lite ? "dul-lite" : "dul-torch");
   ::execv(exe.c_str(), argv);
   std::fprintf(stderr, "dul: cannot run %s: %s (it is built beside dul: cmake --build --preset release)\n", exe.c_str(),
                std::strerror(errno));

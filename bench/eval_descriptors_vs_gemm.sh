@@ -26,6 +26,7 @@ def side(name, places, per, dim=4096):
     np.save(f"{d}/{name}_labels.npy", labels)
 side("drone", 701, 54)          # 37,854 queries of the 701 test places
 side("satellite", 951, 1)       # 951 satellites (250 distractor places)
+side("satellite_test", 701, 1)  # the 701 test places' satellites: the satellite -> drone queries
 side("drone_gallery", 951, 54)  # 51,354 drone images of the 951 places
 EOF
 
@@ -53,7 +54,7 @@ dul_s() {  # the median over $runs of the whole process, in seconds
   done | median
 }
 
-for pair in "drone satellite" "satellite drone_gallery"; do
+for pair in "drone satellite" "satellite_test drone_gallery"; do
   set -- $pair
   g=$(gemm_s "$1" "$2")
   t=$(dul_s "$1" "$2")

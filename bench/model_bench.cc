@@ -76,6 +76,11 @@ int main() {
       fn();
       shares += fmt::format("  {}, {}: self time per op\n{}", sd ? "sd15" : "tiny", name, ops.table(12));
     }
+    if (sd) {  // which calls: the same ops keyed by their input shapes
+      OpShares ops(OpShares::By::Shape);
+      forward();
+      shares += fmt::format("  sd15, forward: self time per op and input shapes\n{}", ops.table(20));
+    }
   }
   fmt::print("{}", shares);
   return 0;

@@ -45,7 +45,7 @@ int main() {
   auto save = bench::measure([&] { save_safetensors(path + ".w", t); }, 1.0, 2);
   fmt::print("file: {:.0f} MiB, {} tensors\n", size / 1048576.0, t.size());
   bench::report("read(2) into one buffer", raw);
-  bench::report("load_safetensors (mmap populate, validate, view)", load, &raw,
+  bench::report("load_safetensors (mmap, validate, view)", load, &raw,
                 fmt::format("{:.2f} GB/s", size / load.median_s / 1e9));
   bench::report("load_safetensors + one pass over the data", load_pass, &raw,
                 fmt::format("{:.2f} GB/s", size / load_pass.median_s / 1e9));

@@ -12,7 +12,7 @@
 
 namespace dul {
 
-std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path, bool populate) {
+std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw FormatError(path + ": cannot open: " + std::strerror(errno));
   struct stat st {};
@@ -24,7 +24,7 @@ std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path, bool
   f->path_ = path;
   f->size_ = static_cast<size_t>(st.st_size);
   if (f->size_ > 0) {
-    void* m = ::mmap(nullptr, f->size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | (populate ? MAP_POPULATE : 0), fd, 0);
+    void* m = ::mmap(nullptr, f->size_, PROT_READ | PROT_WRITE, MAP_PRIVATE, fd, 0);
     const int err = errno;
     ::close(fd);
     if (m == MAP_FAILED) throw FormatError(path + ": mmap failed: " + std::strerror(err));

@@ -1,7 +1,10 @@
 // A whole file mapped into memory, read-only as far as the file is concerned: MAP_PRIVATE with
 // write access, so a tensor that views the mapping may be modified in place (copy on write) and
-// the file never changes. MAP_POPULATE reads the file in one sequential pass at open, instead
-// of one page fault per 4 KiB page on first touch (about 20 us each on this kind of machine).
+// the file never changes. Mapped lazily: a read fault maps the page cache's pages (the kernel
+// maps 16 pages around each fault, about 1,100 faults for 840 MB). MAP_POPULATE is not used:
+// on a writable private mapping it breaks copy-on-write for every page at open, i.e. copies the
+// file into fresh memory, whose first touch is the slow kind here (measured on 840 MB: open and
+// one pass 2.1-2.3 s populated, 0.17-0.24 s lazily; read-only, 0.23 s either way).
 //
 // Files dul writes are replaced by rename (core/atomic_file.h), which leaves a live mapping of
 // the old file intact; a file truncated in place by another program while mapped would not be.
@@ -18,7 +21,7 @@ class MappedFile {
  public:
   // Throws FormatError naming the file when it cannot be opened, is not a regular file, or the
   // mapping fails. An empty file maps to size() == 0 and data() == nullptr.
-  static std::shared_ptr<const MappedFile> open(const std::string& path, bool populate = true);
+  static std::shared_ptr<const MappedFile> open(const std::string& path);
   ~MappedFile();
   MappedFile(const MappedFile&) = delete;
   MappedFile& operator=(const MappedFile&) = delete;

@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <string>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -36,6 +38,17 @@ void set_keep_freed_memory(bool on) {
   g_keep = false;  // other C libraries keep their own policy
   (void)on;
 #endif
+}
+
+std::string heap_huge_pages() {
+  const char* t = std::getenv("GLIBC_TUNABLES");
+  const std::string tunables = t ? t : "";
+  const size_t at = tunables.find("glibc.malloc.hugetlb=");
+  if (at == std::string::npos || tunables.compare(at + 21, 1, "0") == 0) return "off (GLIBC_TUNABLES does not set glibc.malloc.hugetlb; the dul router sets it)";
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");  // e.g. "always [madvise] never"
+  std::string modes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (modes.find("[never]") != std::string::npos) return "off (the kernel's THP mode is never)";
+  return modes.empty() ? "asked for (THP mode unknown)" : "on";
 }
 
 namespace {

@@ -2,6 +2,8 @@
 // called), summed per op name over every thread, through LibTorch's RecordFunction callbacks.
 // Used by bench/model_bench and by `DUL_OP_SHARES=1 dul <command>`, which prints the table when
 // the command ends. The callbacks cost a few microseconds per op, so totals run a little long.
+// By::Shape keys each op by its name and its tensor inputs' shapes as well
+// (`DUL_OP_SHARES=shapes`), which tells which call of a common op (a convolution, mm) is slow.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +15,8 @@ namespace dul {
 
 class OpShares {
  public:
-  OpShares();   // starts recording
+  enum class By { Name, Shape };
+  explicit OpShares(By by = By::Name);  // starts recording
   ~OpShares();  // stops
   OpShares(const OpShares&) = delete;
   OpShares& operator=(const OpShares&) = delete;

@@ -67,10 +67,10 @@ int64_t TensorInfo::numel() const {
   return n;
 }
 
-SafetensorsFile SafetensorsFile::open(const std::string& path, bool populate) {
+SafetensorsFile SafetensorsFile::open(const std::string& path) {
   SafetensorsFile f;
   f.path_ = path;
-  f.map_ = MappedFile::open(path, populate);
+  f.map_ = MappedFile::open(path);
   if (f.map_->size() < 8)
     throw FormatError(path + ": file is " + std::to_string(f.map_->size()) +
                       " bytes, too short for the 8-byte header length of a safetensors file");

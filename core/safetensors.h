@@ -46,8 +46,8 @@ constexpr uint64_t kMaxSafetensorsHeader = 100ull * 1024 * 1024;
 class SafetensorsFile {
  public:
   // Maps and validates `path`; throws FormatError naming the file (and the tensor) on any defect.
-  // `populate` reads the whole file at open (for loading); false maps lazily (for the header only).
-  static SafetensorsFile open(const std::string& path, bool populate = true);
+  // The data is mapped, not read: a tensor's pages come in when it is first used.
+  static SafetensorsFile open(const std::string& path);
   // Validates an in-memory image (the bytes must outlive the object).
   static SafetensorsFile from_bytes(const uint8_t* data, size_t size, const std::string& name);
 

@@ -46,9 +46,9 @@ torch::Tensor load_descriptors(const std::string& path) {
   else
     throw FormatError(path + ": descriptors must be float32 or float64 (little-endian), got dtype '" + h.descr + "'");
   in.close();
-  // Mapped and read in one pass (MAP_POPULATE), then viewed without a copy: a fresh tensor would
-  // cost a page fault per 4 KiB on its first touch. The header's size check above guarantees
-  // that the file holds the data.
+  // Mapped (core/mapped_file.h) and viewed without a copy: a fresh tensor would cost a page
+  // fault per 4 KiB on its first touch. The finiteness check below is the first pass over the
+  // data. The header's size check above guarantees that the file holds the data.
   const auto map = MappedFile::open(path);
   if (map->size() < h.data_offset + h.data_bytes) throw FormatError(path + ": the file changed while it was read");
   uint8_t* data = map->mutable_data() + h.data_offset;

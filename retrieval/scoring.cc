@@ -15,6 +15,24 @@ namespace {
 // Ranked before: higher score, or the same score and a lower index.
 inline bool before(float sa, int64_t ia, float sb, int64_t ib) { return sa > sb || (sa == sb && ia < ib); }
 
+// How many of the n keys (sorted in ranking order) are ranked before (s, i): a lower bound
+// without branches on the comparison, which is random for every gallery item between the goods
+// (measured: most of rank_by_counting's time went to mispredicted branches in std::lower_bound).
+// The loop runs ceil(log2 n) times whatever the data; `ahead_of` is computed with bitwise
+// operators, so the compiler selects (cmov) instead of branching.
+inline size_t keys_before(const float* ks, const int64_t* ki, size_t n, float s, int64_t i) {
+  auto ahead_of = [&](size_t k) {
+    return static_cast<size_t>(static_cast<unsigned>(ks[k] > s) | (static_cast<unsigned>(ks[k] == s) & static_cast<unsigned>(ki[k] < i)));
+  };
+  size_t base = 0;
+  while (n > 1) {
+    const size_t half = n / 2;
+    base += ahead_of(base + half - 1) * half;
+    n -= half;
+  }
+  return base + ahead_of(base);
+}
+
 // Runs fn(i) for i in [0, n) on `threads` workers, handing out blocks of consecutive items.
 void parallel_blocks(int64_t n, int threads, const std::function<void(int64_t)>& fn) {
   if (threads <= 1 || n <= 1) {
@@ -115,23 +133,18 @@ QueryResult rank_by_counting(const float* s, int64_t n, const int64_t* labels, c
   for (size_t i = 0; i < ng; ++i) keys[i] = {s[goods[i]], goods[i]};
   std::sort(keys.begin(), keys.end(),
             [](const auto& a, const auto& b) { return before(a.first, a.second, b.first, b.second); });
-  const float ws = keys.back().first;
-  const int64_t wi = keys.back().second;
+  std::vector<float> ks(ng);
+  std::vector<int64_t> ki(ng);
+  for (size_t i = 0; i < ng; ++i) ks[i] = keys[i].first, ki[i] = keys[i].second;
+  const float ws = ks.back();
+  const int64_t wi = ki.back();
   // ahead[p]: items that precede goods p..ng-1 but not goods 0..p-1.
   std::vector<int64_t> ahead(ng, 0);
   for (int64_t j = 0; j < n; ++j) {
     const float sj = s[j];
     if (sj < ws || (sj == ws && j > wi)) continue;        // behind every good item
     if (junk[j] || labels[j] == query_label) continue;  // removed, or a good item itself
-    size_t p = 0;
-    if (ng > 1) {
-      p = static_cast<size_t>(std::lower_bound(keys.begin(), keys.end(), std::make_pair(sj, j),
-                                               [](const auto& k, const auto& probe) {
-                                                 return before(k.first, k.second, probe.first, probe.second);
-                                               }) -
-                              keys.begin());
-    }
-    ++ahead[p];
+    ++ahead[ng > 1 ? keys_before(ks.data(), ki.data(), ng, sj, j) : 0];
   }
   std::vector<int64_t> rows(ng);
   int64_t cum = 0;

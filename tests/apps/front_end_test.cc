@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <regex>
 
@@ -87,6 +88,27 @@ TEST(FrontEnd, HandsOtherCommandsToTheFullExecutable) {
   const test::CliResult help = test::run_dul({"train", "--help"});
   EXPECT_EQ(help.exit_code, 0) << help.err;
   EXPECT_EQ(help.out, normalized(test::run_dul({"train", "--help"}, test::dul_torch_exe())).out);
+}
+
+// The router starts dul-torch with glibc's huge-page tunable (apps/router_main.cc), unless
+// DUL_HUGE_PAGES=0; dul-torch reports it in its runtime line at --log-level debug.
+TEST(FrontEnd, StartsTheFullExecutableWithHeapHugePages) {
+  const char* had = std::getenv("GLIBC_TUNABLES");
+  const std::string saved = had ? had : "";
+  ::unsetenv("GLIBC_TUNABLES");
+  const std::vector<std::string> args = {"--log-level", "debug", "weights", "keys", "--module", "lora", "--preset", "tiny"};
+  const std::string not_asked = "heap huge pages off (GLIBC_TUNABLES does not set";
+  const test::CliResult routed = test::run_dul(args);
+  EXPECT_EQ(routed.exit_code, 0) << routed.err;
+  EXPECT_NE(routed.err.find("heap huge pages "), std::string::npos) << routed.err;
+  EXPECT_EQ(routed.err.find(not_asked), std::string::npos) << routed.err;
+  const test::CliResult direct = test::run_dul(args, test::dul_torch_exe());
+  EXPECT_NE(direct.err.find(not_asked), std::string::npos) << direct.err;
+  ::setenv("DUL_HUGE_PAGES", "0", 1);
+  const test::CliResult off = test::run_dul(args);
+  ::unsetenv("DUL_HUGE_PAGES");
+  EXPECT_NE(off.err.find(not_asked), std::string::npos) << off.err;
+  if (had) ::setenv("GLIBC_TUNABLES", saved.c_str(), 1);
 }
 
 }  // namespace
