@@ -3,7 +3,8 @@
 // same process id, the same exit status): dul-lite (apps/front_main.cc, no LibTorch) for the
 // commands that need no tensors (plugins, config, data check, weights inspect and diff, the
 // help), dul-torch (apps/main.cc) for every other. docs/performance.md has the start-up times.
-// For dul-torch it also asks glibc for transparent huge pages (below).
+// dul-torch starts with two process settings in its environment (below): the heap in huge
+// pages, and OpenBLAS's idle threads put to sleep soon.
 #include <unistd.h>
 
 #include <cstdlib>
@@ -69,11 +70,23 @@ void ask_for_huge_pages() {
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
 }
 
+// OpenBLAS's worker threads spin for 2^28 cycles (about 0.1 s) after each call before they
+// sleep. LibTorch's own operators run on OpenMP threads on the same cores, so after every
+// matrix product its convolutions, norms and element-wise ops competed with a spinning thread
+// (measured: `add_` of a [16, 10240] bias took 23 ms in one sd15 forward pass). 2^12 cycles
+// (about 1.5 us): sd15 forward at 256 px 912 -> 681 ms, forward + backward 2,609 -> 1,980 ms;
+// 4 and 18 measured the same within noise (docs/performance.md). OpenBLAS reads it when it is
+// loaded, hence here. An OPENBLAS_THREAD_TIMEOUT already set stands.
+void quiet_idle_blas_threads() { ::setenv("OPENBLAS_THREAD_TIMEOUT", "12", /*overwrite=*/0); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool lite = runs_here(argc, argv);
-  if (!lite) ask_for_huge_pages();
+  if (!lite) {
+    ask_for_huge_pages();
+    quiet_idle_blas_threads();
+  }
   const std::string exe = beside_me(lite ? "dul-lite" : "dul-torch");
   ::execv(exe.c_str(), argv);
   std::fprintf(stderr, "dul: cannot run %s: %s (it is built beside dul: cmake --build --preset release)\n", exe.c_str(),

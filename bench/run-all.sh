@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every benchmark of bench/, each twice in fresh processes: with dul's process settings (freed
-# memory kept for reuse, the heap in huge pages as the router `dul` asks for them, subnormals
-# flushed) and with glibc's and the CPU's defaults (DUL_KEEP_FREED_MEMORY=0
-# DUL_FLUSH_DENORMALS=0, no tunable). All are process-wide, so each run is its own process;
+# memory kept for reuse; the heap in huge pages and OpenBLAS's idle threads asleep after 2^12
+# cycles, as the router `dul` starts dul-torch; subnormals flushed) and with glibc's, OpenBLAS's
+# and the CPU's defaults (DUL_KEEP_FREED_MEMORY=0 DUL_FLUSH_DENORMALS=0, nothing else set). All are process-wide, so each run is its own process;
 # every benchmark still prints its ratios against its own in-process baseline.
 #   bench/run-all.sh                 # all of them
 #   bench/run-all.sh model_bench     # some
@@ -13,7 +13,7 @@ benches=("$@")
 [[ ${#benches[@]} -gt 0 ]] || benches=(eval_bench model_bench raster_bench safetensors_bench train_bench)
 for b in "${benches[@]}"; do
   [[ -x "$bin/$b" ]] || { echo "run-all: $bin/$b not built (./dul build)" >&2; exit 1; }
-  for setting in "dul's settings (freed memory kept, heap huge pages, subnormals flushed)|GLIBC_TUNABLES=glibc.malloc.hugetlb=1" \
+  for setting in "dul's settings (freed memory kept, heap huge pages, BLAS threads quiet, subnormals flushed)|GLIBC_TUNABLES=glibc.malloc.hugetlb=1 OPENBLAS_THREAD_TIMEOUT=12" \
                  "defaults (DUL_KEEP_FREED_MEMORY=0 DUL_FLUSH_DENORMALS=0)|DUL_KEEP_FREED_MEMORY=0 DUL_FLUSH_DENORMALS=0"; do
     echo "== $b, ${setting%%|*}"
     env ${setting#*|} "$bin/$b"

@@ -56,7 +56,9 @@ c10::ScalarType parse_float_dtype(const std::string& name) {
 
 std::string runtime_summary() {
   const compat::OneDnnConvCheck& onednn = compat::onednn_conv_check();
-  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}, heap huge pages {}, subnormals {}",
+  const char* blas_timeout = std::getenv("OPENBLAS_THREAD_TIMEOUT");
+  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}, heap huge pages {}, "
+                     "OPENBLAS_THREAD_TIMEOUT {}, subnormals {}",
                      TORCH_VERSION,
                      at::get_num_threads(),
                      torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
@@ -66,6 +68,7 @@ std::string runtime_summary() {
                                        : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error),
                      keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)",
                      heap_huge_pages(),
+                     blas_timeout ? std::string(blas_timeout) : std::string("unset (OpenBLAS's 28; the dul router sets 12)"),
                      flushes_denormals() ? "flushed to zero" : "kept (DUL_FLUSH_DENORMALS=0)");
 }
 

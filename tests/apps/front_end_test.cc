@@ -91,24 +91,34 @@ TEST(FrontEnd, HandsOtherCommandsToTheFullExecutable) {
 }
 
 // The router starts dul-torch with glibc's huge-page tunable (apps/router_main.cc), unless
-// DUL_HUGE_PAGES=0; dul-torch reports it in its runtime line at --log-level debug.
-TEST(FrontEnd, StartsTheFullExecutableWithHeapHugePages) {
+// DUL_HUGE_PAGES=0, and OpenBLAS's thread timeout; dul-torch reports both in its runtime line
+// at --log-level debug.
+TEST(FrontEnd, StartsTheFullExecutableWithHeapHugePagesAndQuietBlasThreads) {
   const char* had = std::getenv("GLIBC_TUNABLES");
   const std::string saved = had ? had : "";
   ::unsetenv("GLIBC_TUNABLES");
+  const char* had_timeout = std::getenv("OPENBLAS_THREAD_TIMEOUT");
+  const std::string saved_timeout = had_timeout ? had_timeout : "";
+  ::unsetenv("OPENBLAS_THREAD_TIMEOUT");
   const std::vector<std::string> args = {"--log-level", "debug", "weights", "keys", "--module", "lora", "--preset", "tiny"};
   const std::string not_asked = "heap huge pages off (GLIBC_TUNABLES does not set";
   const test::CliResult routed = test::run_dul(args);
   EXPECT_EQ(routed.exit_code, 0) << routed.err;
   EXPECT_NE(routed.err.find("heap huge pages "), std::string::npos) << routed.err;
   EXPECT_EQ(routed.err.find(not_asked), std::string::npos) << routed.err;
+  EXPECT_NE(routed.err.find("OPENBLAS_THREAD_TIMEOUT 12,"), std::string::npos) << routed.err;
   const test::CliResult direct = test::run_dul(args, test::dul_torch_exe());
   EXPECT_NE(direct.err.find(not_asked), std::string::npos) << direct.err;
+  EXPECT_NE(direct.err.find("OPENBLAS_THREAD_TIMEOUT unset"), std::string::npos) << direct.err;
+  ::setenv("OPENBLAS_THREAD_TIMEOUT", "20", 1);  // the user's value stands
+  EXPECT_NE(test::run_dul(args).err.find("OPENBLAS_THREAD_TIMEOUT 20,"), std::string::npos);
+  ::unsetenv("OPENBLAS_THREAD_TIMEOUT");
   ::setenv("DUL_HUGE_PAGES", "0", 1);
   const test::CliResult off = test::run_dul(args);
   ::unsetenv("DUL_HUGE_PAGES");
   EXPECT_NE(off.err.find(not_asked), std::string::npos) << off.err;
   if (had) ::setenv("GLIBC_TUNABLES", saved.c_str(), 1);
+  if (had_timeout) ::setenv("OPENBLAS_THREAD_TIMEOUT", saved_timeout.c_str(), 1);
 }
 
 }  // namespace
