@@ -7,10 +7,9 @@
 // pages, and OpenBLAS's idle threads put to sleep soon.
 #include <unistd.h>
 
-#include <cstdlib>
-
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #if defined(__GLIBC__)
@@ -43,8 +44,10 @@ void set_keep_freed_memory(bool on) {
 std::string heap_huge_pages() {
   const char* t = std::getenv("GLIBC_TUNABLES");
   const std::string tunables = t ? t : "";
-  const size_t at = tunables.find("glibc.malloc.hugetlb=");
-  if (at == std::string::npos || tunables.compare(at + 21, 1, "0") == 0) return "off (GLIBC_TUNABLES does not set glibc.malloc.hugetlb; the dul router sets it)";
+  const std::string key = "glibc.malloc.hugetlb=";
+  const size_t at = tunables.find(key);
+  if (at == std::string::npos || tunables.compare(at + key.size(), 1, "0") == 0)
+    return "off (GLIBC_TUNABLES does not set glibc.malloc.hugetlb; the dul router sets it)";
   std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");  // e.g. "always [madvise] never"
   std::string modes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (modes.find("[never]") != std::string::npos) return "off (the kernel's THP mode is never)";
