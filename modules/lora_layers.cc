@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <ATen/Context.h>
+#include <ATen/Functions.h>
 #include <torch/nn/functional.h>
 #include <torch/nn/init.h>
 
@@ -17,6 +19,22 @@ struct Holder : torch::nn::Module {
   torch::Tensor w;
   explicit Holder(torch::Tensor t) { w = register_parameter("weight", std::move(t)); }
 };
+
+// LibTorch sends the convolution of one image to its single-threaded im2col path whenever the
+// input holds at most 20,480 values, which is every convolution of sd15's 1280-channel 4 x 4
+// level; oneDNN does those 2.2x faster (a 3 x 3 one: 5.6 ms against 12.2 ms, measured with the
+// process settings of docs/performance.md). So a CPU float32 image goes to oneDNN directly when
+// the weight has at least 1 M values (sd15's sizes), and only where oneDNN is on (it is turned
+// off where its backward fails the check of core/torch_compat.h). Smaller layers, the tiny
+// preset's among them, keep LibTorch's choice and so their numbers, bit for bit.
+torch::Tensor conv2d(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, int64_t stride, int64_t padding) {
+  const bool one_large = x.dim() == 4 && x.size(0) == 1 && w.numel() >= (int64_t{1} << 20) && x.device().is_cpu() &&
+                         x.scalar_type() == torch::kFloat && w.scalar_type() == torch::kFloat;
+  if (one_large && at::hasMKLDNN() && at::globalContext().userEnabledMkldnn())
+    return at::mkldnn_convolution(x.contiguous(), w, b.defined() ? c10::optional<at::Tensor>(b) : c10::optional<at::Tensor>(),
+                                  {padding, padding}, {stride, stride}, {1, 1}, 1);
+  return F::conv2d(x, w, F::Conv2dFuncOptions().bias(b).stride(stride).padding(padding));
+}
 }  // namespace
 
 LoraLinearImpl::LoraLinearImpl(int64_t in, int64_t out, bool with_bias) {
@@ -79,7 +97,7 @@ LoraConv2dImpl::LoraConv2dImpl(int64_t in, int64_t out, int64_t k, int64_t strid
 }
 
 torch::Tensor LoraConv2dImpl::forward(const torch::Tensor& x) {
-  torch::Tensor y = F::conv2d(x, weight, F::Conv2dFuncOptions().bias(bias).stride(stride_).padding(padding_));
+  torch::Tensor y = conv2d(x, weight, bias, stride_, padding_);
   add_flops(2 * y.numel() * weight.size(1) * weight.size(2) * weight.size(3));
   if (lora_A_.defined() && !merged_) {
     torch::Tensor h = dropout_ > 0 && is_training() ? F::dropout(x, F::DropoutFuncOptions().p(dropout_).training(true)) : x;

@@ -6,8 +6,10 @@
 #include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
+#include "core/op_shares.h"
 #include "core/tensor_io.h"
 #include "modules/component_keys.h"
+#include "modules/lora_layers.h"
 #include "modules/model.h"
 #include "modules/weights.h"
 #include "tests/test_util.h"
@@ -153,6 +155,31 @@ TEST(Lora, ZeroBGivesExactlyTheBaseOutputAndMergeIsExact) {
   for (auto& p : lora.adapter_parameters()) p.zero_();
   lora.load_adapter(d.file("lora.safetensors"));
   EXPECT_TRUE(torch::equal(cn->forward(z, t, h, c).mid_feature, unmerged));
+}
+
+// sd15-sized convolutions of one image go to oneDNN directly (modules/lora_layers.cc); their
+// output and all three gradients agree with LibTorch's own choice, its im2col path.
+TEST(Lora, LargeOneImageConvolutionsAgreeWithLibTorchsPath) {
+  torch::manual_seed(5);
+  for (int64_t k : {3, 1}) {
+    LoraConv2d conv(1280, 1280, k, 1, k / 2);
+    const torch::Tensor x = torch::randn({1, 1280, 4, 4}, torch::requires_grad()), g = torch::randn({1, 1280, 4, 4});
+    const torch::Tensor y = conv(x);
+    const auto grads = torch::autograd::grad({y}, {x, conv->weight, conv->bias}, {g});
+    const torch::Tensor ref = torch::conv2d(x, conv->weight, conv->bias, 1, k / 2);
+    const auto ref_grads = torch::autograd::grad({ref}, {x, conv->weight, conv->bias}, {g});
+    auto close = [](const torch::Tensor& a, const torch::Tensor& b) {
+      return (a - b).abs().max().item<double>() <= 1e-5 * b.abs().max().item<double>();
+    };
+    EXPECT_TRUE(close(y, ref)) << k;
+    for (size_t i = 0; i < 3; ++i) EXPECT_TRUE(close(grads[i], ref_grads[i])) << k << " " << i;
+    if (!at::hasMKLDNN() || !at::globalContext().userEnabledMkldnn()) continue;
+    OpShares ops;  // and the layer took oneDNN
+    conv(x.detach());
+    bool onednn = false;
+    for (const auto& [name, s] : ops.self_seconds()) onednn = onednn || name == "aten::mkldnn_convolution";
+    EXPECT_TRUE(onednn) << k;
+  }
 }
 
 TEST(Weights, SaveAndLoadThroughSafetensorsIsExact) {
