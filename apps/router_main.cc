@@ -15,6 +15,7 @@
 #include <string>
 
 #include "apps/command.h"
+#include "core/env_switch.h"
 
 namespace {
 
@@ -60,8 +61,7 @@ std::string beside_me(const char* name) {
 // before dul-torch starts. A GLIBC_TUNABLES that already names the tunable is left as it is;
 // DUL_HUGE_PAGES=0 leaves the environment alone.
 void ask_for_huge_pages() {
-  const char* off = std::getenv("DUL_HUGE_PAGES");
-  if (off && (std::strcmp(off, "0") == 0 || std::strcmp(off, "off") == 0 || std::strcmp(off, "false") == 0)) return;
+  if (!dul::env_switch_on("DUL_HUGE_PAGES")) return;
   const char* now = std::getenv("GLIBC_TUNABLES");
   std::string tunables = now ? now : "";
   if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;

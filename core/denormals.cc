@@ -1,9 +1,8 @@
 #include "core/denormals.h"
 
-#include <cstdlib>
-#include <cstring>
-
 #include <ATen/Context.h>
+
+#include "core/env_switch.h"
 
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -13,10 +12,7 @@ namespace dul {
 
 namespace {
 
-bool wanted_from_env() {
-  const char* v = std::getenv("DUL_FLUSH_DENORMALS");
-  return !(v && (std::strcmp(v, "0") == 0 || std::strcmp(v, "off") == 0 || std::strcmp(v, "false") == 0));
-}
+bool wanted_from_env() { return env_switch_on("DUL_FLUSH_DENORMALS"); }
 
 }  // namespace
 

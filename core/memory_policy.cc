@@ -1,7 +1,6 @@
 #include "core/memory_policy.h"
 
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -10,16 +9,15 @@
 #include <malloc.h>
 #endif
 
+#include "core/env_switch.h"
+
 namespace dul {
 
 namespace {
 
 bool g_keep = false;
 
-bool wanted_from_env() {
-  const char* v = std::getenv("DUL_KEEP_FREED_MEMORY");
-  return !(v && (std::strcmp(v, "0") == 0 || std::strcmp(v, "off") == 0 || std::strcmp(v, "false") == 0));
-}
+bool wanted_from_env() { return env_switch_on("DUL_KEEP_FREED_MEMORY"); }
 
 }  // namespace
 
