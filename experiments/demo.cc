@@ -104,9 +104,12 @@ DemoOutcome run_demo(const DemoOptions& o) {
   for (int64_t side : {8, 16, 32})
     describers.emplace_back(fmt::format("visual prompt, raw-pixel cosine ({} px)", side),
                             std::make_unique<RawPixelDescriber>(side, BaselineInput::Prompt));
-  // The strongest prompt-only baseline found by a checker outside the project (docs/demo-findings.md).
+  // The strongest prompt-only baselines found by a checker outside the project
+  // (docs/demo-findings.md): each descriptor minus its own mean, and each view minus its mean.
   describers.emplace_back("visual prompt, mean-centred raw-pixel cosine (8 px)",
                           std::make_unique<RawPixelDescriber>(8, BaselineInput::Prompt, true));
+  const std::string set_centred = "visual prompt, raw-pixel cosine (8 px), each view minus its mean";
+  describers.emplace_back(set_centred, std::make_unique<RawPixelDescriber>(8, BaselineInput::Prompt));
   describers.emplace_back("visual prompt, VAE latent", std::make_unique<VaeLatentDescriber>(untrained, sat_side, BaselineInput::Prompt));
   if (fs::exists(enc_dir / "prompt_encoder_probe.safetensors")) {
     PromptEncoderProbe probe = load_prompt_encoder_probe(enc_dir.string(), untrained->vae->config().latent_channels);
@@ -118,7 +121,10 @@ DemoOutcome run_demo(const DemoOptions& o) {
   describers.emplace_back("VAE latents of the UAV image", std::make_unique<VaeLatentDescriber>(untrained, sat_side));
   describers.emplace_back("UAV image, raw-pixel cosine (32 px)", std::make_unique<RawPixelDescriber>(32));
   std::vector<DatasetEvalResult> scores;
-  for (auto& [name, d] : describers) scores.push_back(score_sets(extract_sets(*d, *data, sets, eo), eo));
+  for (auto& [name, d] : describers) {
+    std::vector<SetDescriptors> described = extract_sets(*d, *data, sets, eo);
+    scores.push_back(score_sets(name == set_centred ? centre_each_view(std::move(described)) : std::move(described), eo));
+  }
   const DatasetEvalResult& r_trained = scores.front();
   // Diagnostics, not baselines: the trained model with one input blanked shows what its
   // retrieval owes to each input (docs/demo-findings.md).

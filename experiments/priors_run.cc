@@ -1,10 +1,7 @@
 #include "experiments/priors_run.h"
 
-#include <sys/stat.h>
-
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -15,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/build_context.h"
 #include "core/error.h"
+#include "core/file_identity.h"
 #include "core/image_io.h"
 #include "core/log.h"
 #include "core/parallel.h"
@@ -66,20 +64,6 @@ std::vector<PriorsJob> folder_prior_jobs(const std::string& dir) {
 
 namespace {
 
-// Files with the same device and inode, or else the same size and bytes, are one image.
-std::string content_key(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return path;
-  if (st.st_nlink > 1) return fmt::format("ino:{}:{}", st.st_dev, st.st_ino);
-  const std::string bytes = [&] {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  }();
-  uint64_t h = 1469598103934665603ULL;  // FNV-1a
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
-  return fmt::format("sum:{}:{:016x}", bytes.size(), h);
-}
-
 std::string out_base(const PriorsRunOptions& o, const PriorsJob& j) {
   const fs::path rel(j.rel);
   return (fs::path(o.out) / rel.parent_path() / rel.stem()).string();
@@ -114,7 +98,7 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
   std::map<std::string, std::vector<const PriorsJob*>> groups;
   std::vector<std::string> order;
   for (const PriorsJob* j : mine) {
-    const std::string key = content_key(j->image);
+    const std::string key = file_content_key(j->image);  // links and copies of one image
     if (!groups.count(key)) order.push_back(key);
     groups[key].push_back(j);
   }

@@ -52,4 +52,13 @@ torch::Tensor PromptEncoderProbeDescriber::drone(const DroneBatch& b) {
   return torch::pixel_shuffle(probe_(model_->prompt_encoder->forward(x).spatial), up_).flatten(1);
 }
 
+std::vector<SetDescriptors> centre_each_view(std::vector<SetDescriptors> sets) {
+  for (SetDescriptors& s : sets)
+    for (DescriptorSet* view : {&s.drone, &s.satellite}) {
+      const torch::Tensor d = view->descriptors - view->descriptors.mean(0, true);
+      view->descriptors = F::normalize(d, F::NormalizeFuncOptions().dim(1));
+    }
+  return sets;
+}
+
 }  // namespace dul

@@ -8,10 +8,14 @@
 //   prompt_encoder_probe: the prompt encoder alone, its feature map through the linear probe it
 //                was pre-trained with (prompt -> satellite latent), against the satellite latent;
 //   the untrained model is a ModelDescriber of a freshly built model (experiments/inference.h).
+// centre_each_view turns any of them into its set-centred variant.
 #pragma once
+
+#include <vector>
 
 #include <torch/nn/modules/conv.h>
 
+#include "retrieval/dataset_eval.h"
 #include "retrieval/descriptors.h"
 
 namespace dul {
@@ -67,5 +71,11 @@ class PromptEncoderProbeDescriber : public Describer {
   int64_t up_;
   VaeLatentDescriber vae_;
 };
+
+// Each view's descriptors minus that view's mean over the set (all drone-side rows, all
+// satellites), L2-normalised again: what every orthophoto, or every satellite, has in common
+// then counts for nothing. Transductive (it needs the whole gallery), so a baseline only; the
+// strongest prompt-only variant an outside check of the demo found (docs/demo-findings.md).
+std::vector<SetDescriptors> centre_each_view(std::vector<SetDescriptors> sets);
 
 }  // namespace dul

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include "core/file_identity.h"
 #include "core/log.h"
 
 namespace dul {
@@ -28,6 +29,39 @@ std::vector<DroneItem> subset(const std::vector<DroneItem>& q, int64_t max) {
   if (max <= 0 || static_cast<int64_t>(q.size()) <= max) return q;
   std::vector<DroneItem> out;
   for (int64_t k = 0; k < max; ++k) out.push_back(q[static_cast<size_t>(k * static_cast<int64_t>(q.size()) / max)]);
+  return out;
+}
+
+// What a descriptor depends on: the bytes of every file it reads, the place, the prompt. The query
+// noise is one fixed tensor (DiffusionUavLocImpl::predict_latent), so two items with equal keys
+// get the same descriptor.
+std::string identity(const DroneItem& it) {
+  std::string k = file_content_key(it.image) + "|" + std::to_string(it.label) + "|" + it.prompt + "|" + it.text_key;
+  for (const std::string& p : it.priors) k += "|" + (p.empty() ? std::string() : file_content_key(p));
+  return k;
+}
+std::string identity(const SatelliteItem& it) { return file_content_key(it.image) + "|" + std::to_string(it.label); }
+
+// Describes each distinct content once and gives every item its row: University-1652's
+// query_drone images are gallery_drone's again (37,855 of 51,355), the demo world links them.
+template <class Item, class Describe>
+DescriptorSet describe_once(const std::vector<Item>& items, Describe describe) {
+  std::map<std::string, int64_t> first;
+  std::vector<Item> distinct;
+  std::vector<int64_t> row;
+  for (const Item& it : items) {
+    const auto [pos, added] = first.emplace(identity(it), static_cast<int64_t>(distinct.size()));
+    if (added) distinct.push_back(it);
+    row.push_back(pos->second);
+  }
+  DescriptorSet d = describe(distinct);
+  if (distinct.size() == items.size()) return d;
+  DescriptorSet out;
+  out.descriptors = d.descriptors.index_select(0, torch::tensor(row, torch::kLong));
+  for (const Item& it : items) {
+    out.labels.push_back(it.label);
+    out.paths.push_back(it.image);
+  }
   return out;
 }
 
@@ -87,8 +121,12 @@ std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset&
     s.query_satellite = rows_of(es.query_satellite, si, sats);
     s.gallery_satellite = rows_of(es.gallery_satellite, si, sats);
     const std::string tag = es.name.empty() ? "" : es.name + ": ";
-    s.drone = drone_descriptors(describer, reader, drones, o.descriptors, tag + "drone descriptors");
-    s.satellite = reuse ? reuse->at(k).satellite : satellite_descriptors(describer, reader, sats, o.descriptors, tag + "satellite descriptors");
+    s.drone = describe_once(drones, [&](const std::vector<DroneItem>& d) {
+      return drone_descriptors(describer, reader, d, o.descriptors, tag + "drone descriptors");
+    });
+    s.satellite = reuse ? reuse->at(k).satellite : describe_once(sats, [&](const std::vector<SatelliteItem>& d) {
+      return satellite_descriptors(describer, reader, d, o.descriptors, tag + "satellite descriptors");
+    });
     sets.push_back(std::move(s));
   }
   return sets;

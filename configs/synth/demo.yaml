@@ -3,8 +3,13 @@
 # them (train accuracy 1.0 by step 100; test R@1 22.22 / 8.33 against 38.19 / 66.67 with 120,
 # measured with the shipped train config).
 train_places: 120
-test_places: 24
-distractor_places: 12
+# SUES-200's split: 120 training and 80 test places. With 24 test places (until 2026-12-18) one
+# place was 4.17 points of R@1 and those 24 favoured the prompt's own pixels (its mean-centred
+# 8 px row 95.83 there, 70.00 on these 80); docs/demo-findings.md, "80 test places".
+test_places: 80
+# 40 distractor satellites: between University-1652's 250 for 701 test places and SUES-200's
+# gallery, which keeps the 120 training satellites beside the 80 test ones.
+distractor_places: 40
 scenes: 40           # SUES-200 layout
 drone_size: 96
 satellite_size: 96

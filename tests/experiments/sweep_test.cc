@@ -110,6 +110,7 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
                                          "visual prompt, raw-pixel cosine (16 px)",
                                          "visual prompt, raw-pixel cosine (32 px)",
                                          "visual prompt, mean-centred raw-pixel cosine (8 px)",
+                                         "visual prompt, raw-pixel cosine (8 px), each view minus its mean",
                                          "visual prompt, VAE latent",
                                          "prompt encoder alone (its pre-training probe)",
                                          "untrained model",

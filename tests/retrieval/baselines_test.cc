@@ -44,5 +44,22 @@ TEST(Baselines, CentredRawPixelsIgnoreAGlobalOffset) {
   EXPECT_TRUE(torch::allclose(centred.drone(brighter), d, 1e-5, 1e-5));
 }
 
+// Each view minus its own mean over the set: an offset that every satellite shares (another
+// sensor) no longer decides the nearest neighbour, and each view's rows are unit length again.
+TEST(Baselines, CentringEachViewRemovesWhatTheViewShares) {
+  torch::manual_seed(3);
+  const torch::Tensor places = torch::randn({4, 16});
+  SetDescriptors s;
+  s.drone.descriptors = F::normalize(places, F::NormalizeFuncOptions().dim(1));
+  // The satellites: the same places plus a large offset common to all of them.
+  s.satellite.descriptors = F::normalize(places + 4.0 * torch::ones({1, 16}) + 0.05 * torch::randn({4, 16}), F::NormalizeFuncOptions().dim(1));
+  const auto nearest = [](const SetDescriptors& x) { return x.drone.descriptors.mm(x.satellite.descriptors.t()).argmax(1); };
+  const std::vector<SetDescriptors> centred = centre_each_view({s});
+  ASSERT_EQ(centred.size(), 1U);
+  EXPECT_TRUE(torch::equal(nearest(centred[0]), torch::arange(4)));
+  for (const DescriptorSet* view : {&centred[0].drone, &centred[0].satellite})
+    EXPECT_TRUE(torch::allclose(view->descriptors.norm(2, 1), torch::ones({4}), 1e-5, 1e-5));
+}
+
 }  // namespace
 }  // namespace dul

@@ -2,10 +2,19 @@
 // the descriptor readouts.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include <opencv2/core.hpp>
 #include <torch/torch.h>
 
+#include "core/build_context.h"
+#include "core/config/loader.h"
+#include "core/config/yaml_io.h"
+#include "core/image_io.h"
+#include "datasets/cross_view_dataset.h"
 #include "retrieval/dataset_eval.h"
 #include "retrieval/descriptors.h"
+#include "tests/test_util.h"
 
 namespace dul {
 namespace {
@@ -65,6 +74,67 @@ TEST(DatasetEval, AltitudeSetsGetTheirOwnColumn) {
   EXPECT_NE(md.find("| dul | 150 m | 100.00 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| dul | 300 m |"), std::string::npos) << md;
   EXPECT_DOUBLE_EQ(r.flat().at("300/satellite->drone/AP"), 100.0);
+}
+
+// Counts what it describes; each image's descriptor is its mean colour.
+class CountingDescriber : public Describer {
+ public:
+  int64_t drones = 0, satellites = 0;
+  torch::Tensor drone(const DroneBatch& b) override {
+    drones += b.image.size(0);
+    return b.image.mean({2, 3});
+  }
+  torch::Tensor satellite(const SatelliteBatch& b) override {
+    satellites += b.image.size(0);
+    return b.image.mean({2, 3});
+  }
+};
+
+// University-1652's query_drone images are gallery_drone's again: each content is described
+// once and every path keeps its row, its label and its own path. The same bytes under another
+// place stay apart (the label is part of what a descriptor may depend on).
+TEST(DatasetEval, CopiesOfOneImageAreDescribedOnce) {
+  namespace fs = std::filesystem;
+  test::TempDir d;
+  const fs::path r(d.path());
+  auto img = [&](const std::string& rel, int shade) {
+    fs::create_directories((r / rel).parent_path());
+    write_image((r / rel).string(), cv::Mat(16, 16, CV_8UC3, cv::Scalar(shade, 40, 200 - shade)));
+  };
+  img("test/gallery_drone/0001/image-01.jpeg", 10);
+  img("test/gallery_drone/0001/image-02.jpeg", 60);
+  img("test/gallery_drone/0002/image-01.jpeg", 10);  // the bytes of 0001's first image, another place
+  img("test/gallery_drone/0003/image-01.jpeg", 120);
+  fs::create_directories(r / "test/query_drone/0001");
+  fs::copy_file(r / "test/gallery_drone/0001/image-01.jpeg", r / "test/query_drone/0001/image-01.jpeg");  // a copy
+  fs::create_hard_link(r / "test/gallery_drone/0001/image-02.jpeg", r / "test/query_drone/0001/image-02.jpeg");  // a link
+  for (const char* p : {"0001", "0002", "0003"}) img(std::string("test/gallery_satellite/") + p + "/" + p + ".jpg", 30 * std::stoi(p));
+  fs::create_directories(r / "test/query_satellite/0001");
+  fs::copy_file(r / "test/gallery_satellite/0001/0001.jpg", r / "test/query_satellite/0001/0001.jpg");
+
+  ComponentConfig spec("dataset", "university1652");
+  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + r.string() + "\n", "test.yaml"), spec, "data");
+  BuildContext ctx;
+  auto data = build_component<DatasetFamily>(spec, ctx);
+  CountingDescriber c;
+  const std::vector<SetDescriptors> sets = extract_sets(c, *data, data->eval_sets(), DatasetEvalOptions{});
+  ASSERT_EQ(sets.size(), 1U);
+  const SetDescriptors& s = sets[0];
+  EXPECT_EQ(c.drones, 4);      // 6 paths: two of the query's are the gallery's again
+  EXPECT_EQ(c.satellites, 3);  // 4 paths
+  ASSERT_EQ(s.drone.paths.size(), 6U);
+  ASSERT_EQ(s.drone.descriptors.size(0), 6);
+  ASSERT_EQ(s.query_drone.size(), 2U);
+  for (size_t k = 0; k < 2; ++k) {
+    const size_t q = s.query_drone[k], g = s.gallery_drone[k];  // both lists in sorted order: 0001's images first
+    EXPECT_NE(s.drone.paths[q], s.drone.paths[g]);
+    EXPECT_NE(s.drone.paths[q].find("query_drone"), std::string::npos) << s.drone.paths[q];
+    EXPECT_EQ(s.drone.labels[q], s.drone.labels[g]);
+    EXPECT_TRUE(torch::equal(s.drone.descriptors[static_cast<int64_t>(q)], s.drone.descriptors[static_cast<int64_t>(g)]));
+  }
+  const DatasetEvalResult res = score_sets(sets, DatasetEvalOptions{});
+  EXPECT_EQ(res.rows[0].report.metrics.queries, 2);
+  EXPECT_EQ(res.rows[1].report.metrics.gallery, 4);
 }
 
 TEST(Descriptors, Readouts) {
