@@ -42,8 +42,8 @@ std::string identity(const DroneItem& it) {
 }
 std::string identity(const SatelliteItem& it) { return file_content_key(it.image) + "|" + std::to_string(it.label); }
 
-// Describes each distinct content once and gives every item its row: University-1652's
-// query_drone images are gallery_drone's again (37,855 of 51,355), the demo world links them.
+// Describes each distinct content once and gives every item its row: a layout may list one
+// image under two folders (the demo world links query_drone's images to gallery_drone's).
 template <class Item, class Describe>
 DescriptorSet describe_once(const std::vector<Item>& items, Describe describe) {
   std::map<std::string, int64_t> first;

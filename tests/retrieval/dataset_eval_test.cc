@@ -90,7 +90,7 @@ class CountingDescriber : public Describer {
   }
 };
 
-// University-1652's query_drone images are gallery_drone's again: each content is described
+// A query_drone image that is a gallery_drone image again (a copy or a link): each content is described
 // once and every path keeps its row, its label and its own path. The same bytes under another
 // place stay apart (the label is part of what a descriptor may depend on).
 TEST(DatasetEval, CopiesOfOneImageAreDescribedOnce) {
