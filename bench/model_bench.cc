@@ -12,8 +12,9 @@
 #include <torch/torch.h>
 
 #include "bench/bench_util.h"
-#include "core/op_shares.h"
 #include "core/flops.h"
+#include "core/op_shares.h"
+#include "core/runtime.h"
 #include "modules/component_keys.h"
 #include "modules/controlnet.h"
 #include "modules/heads.h"
@@ -31,7 +32,7 @@ int main() {
     torch::NoGradGuard ng;
     conv(x);
   }, 2.0, 3);
-  fmt::print("{} threads\n", threads);
+  fmt::print("{} threads, OpenBLAS kernels {}\n", threads, blas_core());
   bench::report("baseline: conv3x3 320->320 @64x64", tc, nullptr, fmt::format("{:.1f} GFLOP/s", conv_flops / tc.median_s / 1e9));
 
   for (Preset p : {Preset::Tiny, Preset::Sd15}) {

@@ -1,5 +1,7 @@
 #include "core/runtime.h"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <thread>
 
@@ -54,11 +56,20 @@ c10::ScalarType parse_float_dtype(const std::string& name) {
   throw Error("unknown dtype '" + name + "' (float32, float16, bfloat16, float64)");
 }
 
+std::string blas_core() {
+  // Looked up at run time: LibTorch reaches OpenBLAS through Debian's libblas.so.3 alternative.
+  using CoreName = char* (*)();
+  const auto name = reinterpret_cast<CoreName>(::dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  if (!name) return "not OpenBLAS";
+  const char* forced = std::getenv("OPENBLAS_CORETYPE");
+  return std::string(name()) + (forced && *forced ? " (OPENBLAS_CORETYPE)" : "");
+}
+
 std::string runtime_summary() {
   const compat::OneDnnConvCheck& onednn = compat::onednn_conv_check();
   const char* blas_timeout = std::getenv("OPENBLAS_THREAD_TIMEOUT");
   return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}, heap huge pages {}, "
-                     "OPENBLAS_THREAD_TIMEOUT {}, subnormals {}",
+                     "OpenBLAS kernels {}, OPENBLAS_THREAD_TIMEOUT {}, subnormals {}",
                      TORCH_VERSION,
                      at::get_num_threads(),
                      torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
@@ -68,6 +79,7 @@ std::string runtime_summary() {
                                        : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error),
                      keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)",
                      heap_huge_pages(),
+                     blas_core(),
                      blas_timeout ? std::string(blas_timeout) : std::string("unset (OpenBLAS's 28; the dul router sets 12)"),
                      flushes_denormals() ? "flushed to zero" : "kept (DUL_FLUSH_DENORMALS=0)");
 }
