@@ -1,6 +1,6 @@
-// One file's identity by what it holds: two paths with the same key are the same bytes. Datasets
-// hold copies (University-1652's query_drone and gallery_drone are the same images; the demo's
-// world links them), and work done per image is done once per key.
+// One file's identity by what it holds: two paths with the same key are the same bytes. A dataset
+// may list one image under two folders (the demo world links query_drone's images to
+// gallery_drone's), and work done per image is then done once per key.
 #pragma once
 
 #include <string>
