@@ -24,7 +24,7 @@ Runner setup_train(CLI::App& sub) {
       "(SIGINT 130, SIGTERM 143) after writing a checkpoint: rerun with --resume auto to continue.");
   sub.add_option("config", a->config, "experiment config (YAML)")->required();
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. optim.lr=1e-4 train.epochs=2");
-  sub.add_option("--resume", a->resume, "auto (the newest run of this name, from its last checkpoint) or a run / checkpoint folder");
+  sub.add_option("--resume", a->resume, "auto (the newest run of this name and seed, from its last checkpoint) or a run / checkpoint folder");
   sub.add_option("--nproc", a->nproc, "spawn N local ranks (data-parallel over c10d: Gloo on CPU, NCCL on CUDA)");
   return [a] {
     if (a->nproc > 0) {

@@ -10,9 +10,11 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core/version.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -44,6 +46,31 @@ std::string last_checkpoint(const fs::path& run) {
   return all.empty() ? std::string() : all.back();
 }
 
+// The seed a config names (`run.seed`, or a top-level `seed` as the stand-ins write theirs), or
+// nothing when it names none or is not YAML.
+std::optional<std::string> seed_of(const std::string& config_text) {
+  try {
+    const YAML::Node n = YAML::Load(config_text);
+    if (!n.IsMap()) return std::nullopt;
+    if (n["run"] && n["run"].IsMap() && n["run"]["seed"] && n["run"]["seed"].IsScalar()) return n["run"]["seed"].Scalar();
+    if (n["seed"] && n["seed"].IsScalar()) return n["seed"].Scalar();
+  } catch (const YAML::Exception&) {
+  }
+  return std::nullopt;
+}
+
+// Another seed is another run, never the continuation of this one: `dul demo run.seed=1` in the
+// folder of a finished seed-0 demo must train, not evaluate seed 0's model again. Other changes
+// (more epochs, say) still resume, with the warning of write_files.
+bool other_seed(const fs::path& run, const RunFolderRequest& r) {
+  const fs::path saved = run / "config.yaml";
+  if (!fs::exists(saved)) return false;
+  const std::optional<std::string> was = seed_of(read_all(saved)), now = seed_of(r.config_yaml);
+  if (!was || !now || *was == *now) return false;
+  spdlog::info("resume auto: {} is a run of seed {}, this one has seed {}: not resumed", run.string(), *was, *now);
+  return true;
+}
+
 // Where to resume from and in which folder, on rank 0.
 RunFolder choose(const RunFolderRequest& r) {
   RunFolder f;
@@ -69,6 +96,7 @@ RunFolder choose(const RunFolderRequest& r) {
       if (e.is_directory()) runs.push_back(e.path());
     std::sort(runs.rbegin(), runs.rend());  // newest timestamp first
     for (const auto& run : runs) {
+      if (other_seed(run, r)) continue;
       f.resume_from = last_checkpoint(run);
       if (!f.resume_from.empty()) {
         f.dir = run.string();

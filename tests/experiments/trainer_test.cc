@@ -124,6 +124,24 @@ TEST(Trainer, ResumeReproducesTheUninterruptedRunBitwise) {
   for (const auto& [n, t] : ma) EXPECT_TRUE(torch::equal(t, mb.at(n))) << n;
 }
 
+// resume auto never continues a run of another seed: that is another run (a finished seed-0
+// demo must not stand in for seed 1). The same seed resumes its own run, even when it is older.
+TEST(Trainer, ResumeAutoSkipsARunOfAnotherSeed) {
+  test::TempDir d;
+  const TrainResult seed0 = train(d, {"train.max_steps=3", "run.seed=0"});
+  ASSERT_TRUE(seed0.completed);
+  const TrainResult seed1 = train(d, {"train.max_steps=3", "run.seed=1"}, "auto");
+  EXPECT_TRUE(seed1.completed);
+  EXPECT_NE(seed1.run_dir, seed0.run_dir);
+  EXPECT_EQ(seed1.state.step, 3);
+  const auto m0 = model_of(list_checkpoints(seed0.run_dir + "/checkpoints").back());
+  const auto m1 = model_of(list_checkpoints(seed1.run_dir + "/checkpoints").back());
+  bool differs = false;
+  for (const auto& [n, t] : m0) differs = differs || !torch::equal(t, m1.at(n));
+  EXPECT_TRUE(differs) << "seed 1 ended with seed 0's weights";
+  EXPECT_EQ(train(d, {"train.max_steps=3", "run.seed=0"}, "auto").run_dir, seed0.run_dir);  // older, same seed
+}
+
 TEST(Trainer, TheWeightAverageIsCheckpointedResumedBitwiseAndTakenForDescriptors) {
   test::TempDir a, b;
   const std::vector<std::string> ema = {"train.max_steps=7", "train.ema.decay=0.9"};
