@@ -14,9 +14,9 @@
 #include <vector>
 
 #include <opencv2/core/version.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "core/atomic_file.h"
+#include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/train/checkpoint.h"
@@ -48,13 +48,13 @@ std::string last_checkpoint(const fs::path& run) {
 
 // The seed a config names (`run.seed`, or a top-level `seed` as the stand-ins write theirs), or
 // nothing when it names none or is not YAML.
-std::optional<std::string> seed_of(const std::string& config_text) {
+std::optional<std::string> seed_of(const std::string& config_text, const std::string& source) {
   try {
-    const YAML::Node n = YAML::Load(config_text);
-    if (!n.IsMap()) return std::nullopt;
-    if (n["run"] && n["run"].IsMap() && n["run"]["seed"] && n["run"]["seed"].IsScalar()) return n["run"]["seed"].Scalar();
-    if (n["seed"] && n["seed"].IsScalar()) return n["seed"].Scalar();
-  } catch (const YAML::Exception&) {
+    const ConfigNode n = parse_yaml(config_text, source);
+    const ConfigNode* run = n.is_map() ? n.find("run") : nullptr;
+    const ConfigNode* seed = run && run->is_map() ? run->find("seed") : n.is_map() ? n.find("seed") : nullptr;
+    if (seed && seed->is_scalar()) return seed->text();
+  } catch (const Error&) {
   }
   return std::nullopt;
 }
@@ -62,11 +62,11 @@ std::optional<std::string> seed_of(const std::string& config_text) {
 // Another seed is another run, never the continuation of this one: `dul demo run.seed=1` in the
 // folder of a finished seed-0 demo must train, not evaluate seed 0's model again. Other changes
 // (more epochs, say) still resume, with the warning of write_files.
-bool other_seed(const fs::path& run, const RunFolderRequest& r) {
+bool other_seed(const fs::path& run, const std::optional<std::string>& now) {
   const fs::path saved = run / "config.yaml";
-  if (!fs::exists(saved)) return false;
-  const std::optional<std::string> was = seed_of(read_all(saved)), now = seed_of(r.config_yaml);
-  if (!was || !now || *was == *now) return false;
+  if (!now || !fs::exists(saved)) return false;
+  const std::optional<std::string> was = seed_of(read_all(saved), saved.string());
+  if (!was || *was == *now) return false;
   spdlog::info("resume auto: {} is a run of seed {}, this one has seed {}: not resumed", run.string(), *was, *now);
   return true;
 }
@@ -95,8 +95,9 @@ RunFolder choose(const RunFolderRequest& r) {
     for (const auto& e : fs::directory_iterator(base))
       if (e.is_directory()) runs.push_back(e.path());
     std::sort(runs.rbegin(), runs.rend());  // newest timestamp first
+    const std::optional<std::string> seed = seed_of(r.config_yaml, "the run's config");
     for (const auto& run : runs) {
-      if (other_seed(run, r)) continue;
+      if (other_seed(run, seed)) continue;
       f.resume_from = last_checkpoint(run);
       if (!f.resume_from.empty()) {
         f.dir = run.string();
