@@ -14,6 +14,7 @@
 #include "core/log.h"
 #include "datasets/folder_scan.h"
 #include "experiments/experiment_config.h"
+#include "datasets/synthetic/stage1_views.h"
 #include "experiments/render_dataset.h"
 #include "geometry/renderer.h"
 
@@ -98,17 +99,19 @@ Runner setup_render_dataset(CLI::App& sub) {
     std::string dataset, format = "university1652", out, config, shard = "0/1", work, priors_root;
     GeometrySource source = GeometrySource::Auto;
     std::string source_name = "auto";
-    int jobs = 1;
+    int jobs = 1, view_size = 0;
     bool debug = false, keep_geometry = false;
     std::vector<std::string> overrides;
   };
   auto a = std::make_shared<Args>();
   sub.add_option("--dataset", a->dataset, "dataset root (official layout)")->required();
+  sub.add_option("--view-size", a->view_size,
+                 "a synthetic world: reconstruct from its views rendered again at this size (px), as dul demo --colmap does; 0: the images");
   sub.add_option("--format", a->format, "university1652 or sues200")->capture_default_str();
   sub.add_option("--out", a->out, "prompts root to write")->required();
   sub.add_option("--shard", a->shard, "this shard of the places, i/N")->capture_default_str();
   sub.add_option("--jobs", a->jobs, "places rendered in parallel")->capture_default_str();
-  sub.add_option("--source", a->source_name, "auto (synthetic ground truth when present, else COLMAP), colmap or synthetic")
+  sub.add_option("--source", a->source_name, "auto (reconstructed on a synthetic world, else COLMAP), reconstructed (the known cameras as a reconstruction gives them), synthetic (the known poses in the world's own frame: an upper bound) or colmap")
       ->capture_default_str();
   sub.add_option("--priors-root", a->priors_root, "depth priors for depth fusion (the priors layout)");
   sub.add_option("--work", a->work, "work folder (default <out>/.work)");
@@ -131,6 +134,10 @@ Runner setup_render_dataset(CLI::App& sub) {
     o.debug = a->debug;
     o.keep_geometry = a->keep_geometry;
     Field<GeometrySource>::read(ConfigNode::scalar(a->source_name, false, SourceLoc{"--source", 0, 0}), o.source, "--source");
+    if (a->view_size > 0) {
+      synth::write_stage1_views(a->dataset, a->view_size, a->jobs);
+      o.views_folder = synth::stage1_views_folder(a->view_size);
+    }
     if (std::sscanf(a->shard.c_str(), "%d/%d", &o.shard, &o.shards) != 2) throw Error("--shard: expected i/N, got " + a->shard);
     const RenderDatasetSummary s = render_dataset(data, rc.config.render, o);
     fmt::print("{}", format_summary(s));

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -39,6 +40,11 @@ class Rng {
   }
   // Uniform in [a, b).
   double uniform(double a, double b) { return a + (b - a) * static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  // A standard normal draw (Box-Muller, one of the pair), as portable as the rest.
+  double normal() {
+    const double u = uniform(0, 1), v = uniform(0, 1);
+    return std::sqrt(-2 * std::log(u > 0 ? u : 0x1.0p-53)) * std::cos(6.283185307179586 * v);
+  }
   // Uniform integer in [lo, hi].
   int range(int lo, int hi) {
     if (hi <= lo) return lo;

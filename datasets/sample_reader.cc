@@ -1,4 +1,5 @@
 #include "datasets/sample_reader.h"
+#include "datasets/image_turns.h"
 
 #include <filesystem>
 
@@ -128,17 +129,18 @@ std::optional<DroneSample> SampleReader::drone(const DroneItem& item, uint64_t s
   return guarded(item.image, [&] { return read_drone(item, seed, train); });
 }
 
+SatelliteSample SampleReader::read_satellite(const SatelliteItem& item, uint64_t seed, bool train, double turn_deg) const {
+  Rng rng(seed);
+  const cv::Mat img = turn_image(read_image(item.image, cv::IMREAD_COLOR), turn_deg);
+  const GeometricDraw g = draw_transform(t_.satellite, train, rng);
+  SatelliteSample s;
+  s.label = item.label;
+  s.image = image_to_tensor(apply_jitter(apply_geometry(img, t_.satellite, g, train, t_.satellite.interpolation), g), t_.satellite);
+  return s;
+}
+
 std::optional<SatelliteSample> SampleReader::satellite(const SatelliteItem& item, uint64_t seed, bool train) const {
-  return guarded(item.image, [&] {
-    Rng rng(seed);
-    const cv::Mat img = read_image(item.image, cv::IMREAD_COLOR);
-    const GeometricDraw g = draw_transform(t_.satellite, train, rng);
-    SatelliteSample s;
-    s.label = item.label;
-    s.image = image_to_tensor(apply_jitter(apply_geometry(img, t_.satellite, g, train, t_.satellite.interpolation), g),
-                              t_.satellite);
-    return s;
-  });
+  return guarded(item.image, [&] { return read_satellite(item, seed, train, 0.0); });
 }
 
 std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed, bool train) const {
@@ -151,7 +153,12 @@ std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const Satellit
   }
   auto dr = guarded(d.image, [&] { return read_drone(d, derive_seed(seed, 2, 0), train, shared ? &turn : nullptr); });
   if (!dr) return std::nullopt;
-  auto sa = satellite(s, sat_seed, train);
+  double turn_deg = 0;
+  if (sat_turns_) {
+    auto it = sat_turns_->find(d.prompt);
+    if (it != sat_turns_->end()) turn_deg = it->second;
+  }
+  auto sa = guarded(s.image, [&] { return read_satellite(s, sat_seed, train, turn_deg); });
   if (!sa) return std::nullopt;
   return TrainSample{std::move(*dr), std::move(*sa)};
 }

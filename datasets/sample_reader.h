@@ -4,7 +4,10 @@
 // another size than its image. Under on_bad_sample: skip, the sample is dropped and counted.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <torch/types.h>
@@ -62,12 +65,16 @@ class SampleReader {
   std::optional<TrainSample> pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed, bool train) const;
 
   const TransformOptions& transform() const { return t_; }
+  // Training pairs: per prompt path, the turn (deg) that brings its place's satellite into the
+  // prompt's frame (datasets/prompt_registration.h), applied before the satellite's own draws.
+  void set_satellite_turns(std::shared_ptr<const std::map<std::string, double>> turns) { sat_turns_ = std::move(turns); }
 
  private:
   // `turn`: the satellite's draw, which the prompt takes (flip and quarter turns) instead of its
   // own when `prompt_follows_satellite`, and whose flip the UAV image takes when
   // `drone_mirrors_with_satellite`.
   DroneSample read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* turn = nullptr) const;
+  SatelliteSample read_satellite(const SatelliteItem& item, uint64_t seed, bool train, double turn_deg) const;
   template <class F>
   auto guarded(const std::string& what, F f) const -> std::optional<decltype(f())>;
 
@@ -76,6 +83,7 @@ class SampleReader {
   BadSampleLog* log_;
   bool need_prompt_;
   std::shared_ptr<const TextPromptTable> text_;
+  std::shared_ptr<const std::map<std::string, double>> sat_turns_;
 };
 
 // HxWx3 BGR 8-bit -> [3, H, W] float RGB, (x / 255 - mean) / std.

@@ -77,6 +77,11 @@ struct TransformOptions {
   // view unchanged). So a training pair stays a pair of one possible place when the UAV image and
   // its priors flip exactly when the satellite does, whatever the satellite's turn.
   bool drone_mirrors_with_satellite = false;
+  // > 1: prompts lie in a reconstruction's own frame; each training pair's satellite is first
+  // turned into its prompt's frame, the best of this many turns (datasets/prompt_registration.h),
+  // so the model learns to predict the satellite as the prompt sees it (retrieval then meets it at
+  // the best of eval.descriptors.satellite_turns). 0 or 1: the satellite as it is.
+  int satellite_to_prompt_turns = 0;
   template <class V>
   void visit(V& v) {
     v("drone", drone, "UAV images and their priors");
@@ -88,6 +93,8 @@ struct TransformOptions {
     v("drone_mirrors_with_satellite", drone_mirrors_with_satellite,
       "training pairs: the UAV image and its priors flip left-right exactly when the satellite flips (the mirrored "
       "world's view; the drone's own hflip is then unused)");
+    v("satellite_to_prompt_turns", satellite_to_prompt_turns,
+      "training pairs: turn each satellite into its prompt's frame, the best of this many turns by the pixels (0 or 1: off)");
   }
 };
 

@@ -20,6 +20,7 @@ struct DemoOptions {
   std::string out = "runs/demo";
   std::string config = "builtin:configs/demo/train.yaml";
   std::string synth = "builtin:configs/synth/demo.yaml";
+  std::string contrastive_config = "builtin:configs/demo/contrastive.yaml";  // the field's standard baseline
   std::vector<std::string> overrides;  // on the training config (after the demo's own)
   bool colmap = false;
   int colmap_view_size = 384;  // px of the views COLMAP reconstructs from (the model keeps the world's)

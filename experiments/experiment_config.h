@@ -8,6 +8,7 @@
 
 #include "core/config/component.h"
 #include "core/config/fields.h"
+#include "experiments/contrastive_options.h"
 #include "experiments/priors_run.h"
 #include "experiments/train_options.h"
 #include "experiments/stand_in_weights_options.h"
@@ -44,6 +45,7 @@ ComponentList default_hooks();
 
 struct ExperimentConfig {
   RunOptions run;
+  TaskKind task = TaskKind::Method;
   ComponentConfig data{"dataset", "none", /*can_be_none=*/true};
   ComponentConfig render{"renderer", "ortho_layered"};
   PriorsConfig priors;
@@ -56,10 +58,12 @@ struct ExperimentConfig {
   DatasetEvalOptions eval;
   VaePretrainOptions vae_pretrain;
   PromptEncoderPretrainOptions prompt_encoder_pretrain;
+  ContrastiveOptions contrastive;
 
   template <class V>
   void visit(V& v) {
     v("run", run, "run identity, seed and runtime");
+    v("task", task, "what dul train trains: method (DiffusionUavLoc) or contrastive (the field's standard baseline)");
     v("data", data, "the benchmark (or synthetic world) to train and evaluate on");
     v("render", render, "stage 1: the visual prompt renderer");
     v("priors", priors, "the structural priors' sources");
@@ -72,6 +76,7 @@ struct ExperimentConfig {
     v("eval", eval, "evaluation: descriptors, protocol, scoring (dul eval, select-t, descriptors)");
     v("vae_pretrain", vae_pretrain, "synthetic worlds: the self-supervised VAE stand-in for SD's pretrained VAE");
     v("prompt_encoder_pretrain", prompt_encoder_pretrain, "synthetic worlds: the stand-in for the prompt encoder's ImageNet weights");
+    v("contrastive", contrastive, "task: contrastive: the shared-encoder InfoNCE baseline (Sample4Geo's recipe)");
   }
 };
 

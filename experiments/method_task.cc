@@ -4,15 +4,21 @@
 
 #include <torch/torch.h>
 
-#include <fmt/format.h>
+#include <filesystem>
 
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/stopwatch.h"
 #include "core/rng.h"
 #include "core/train/distributed.h"
 #include "datasets/batch_loader.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/data_check.h"
+#include "datasets/prompt_registration.h"
 #include "datasets/sample_reader.h"
 #include "datasets/transforms.h"
 #include "experiments/grad_norms.h"
@@ -22,6 +28,8 @@
 #include "losses/loss.h"
 #include "modules/model.h"
 #include "modules/weights.h"
+
+namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
@@ -74,6 +82,7 @@ class MethodTask final : public TrainTask, public ModelTask {
   bool main_ = true;
   std::shared_ptr<CrossViewDataset> data_;
   std::unique_ptr<SampleReader> reader_;
+  std::shared_ptr<const std::map<std::string, double>> sat_turns_;  // satellite_to_prompt_turns
   std::unique_ptr<BatchLoader<TrainBatch>> loader_;
   std::vector<TrainBatch> micro_;  // the fetched step
   DiffusionUavLoc model_{nullptr};
@@ -87,6 +96,12 @@ void MethodTask::setup(const TaskContext& ctx) {
   main_ = ctx.dist->is_main();
   torch::manual_seed(seed_);
   build_data(ctx.dist->rank(), ctx.dist->world());
+  if (sat_turns_ && main_ && !ctx.run_dir.empty()) {
+    // For the record (and docs/stage1.md's check against a synthetic world's truth).
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [prompt, deg] : *sat_turns_) j[prompt] = deg;
+    write_file_atomic((fs::path(ctx.run_dir) / "satellite_turns.json").string(), j.dump(1) + "\n");
+  }
   model_ = build_model(cfg_, device_);
   // Continuous random changes of the prompt make every training prompt new: no cache then.
   const auto& tr = data_->options().transform;
@@ -110,6 +125,14 @@ void MethodTask::build_data(int rank, int world) {
   check_training_files(*data_, 0);
   reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), true,
                                            data_->text_prompts());
+  if (const int turns = data_->options().transform.satellite_to_prompt_turns; turns > 1) {
+    // Prompts in a reconstruction's own frame: each satellite target turned into its prompt's.
+    const auto t0 = SteadyClock::now();
+    sat_turns_ = std::make_shared<const std::map<std::string, double>>(
+        register_satellites_to_prompts(data_->train_drone(), data_->train_satellite(), turns, cfg_.run.threads));
+    reader_->set_satellite_turns(sat_turns_);
+    spdlog::info("train: satellites registered to their prompts' frames (best of {} turns) in {:.1f} s", turns, seconds_since(t0));
+  }
   loader_ = std::make_unique<BatchLoader<TrainBatch>>(
       data_->train_pairs().size(), cfg_.train.loader, seed_,
       [this](const std::vector<size_t>& idx, int64_t epoch) {

@@ -1,6 +1,7 @@
 #include "experiments/render_dataset.h"
 
 #include <chrono>
+#include <fstream>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -20,7 +21,10 @@
 #include "core/progress.h"
 #include "core/stopwatch.h"
 #include "datasets/cross_view_dataset.h"
+#include "datasets/synthetic/simulated_reconstruction.h"
+#include "datasets/synthetic/world.h"
 #include "geometry/finishing.h"
+#include "geometry/frame_vs_truth.h"
 #include "geometry/renderer.h"
 
 namespace fs = std::filesystem;
@@ -29,7 +33,10 @@ namespace dul {
 
 const EnumTable<GeometrySource>& enum_table(GeometrySource) {
   static const EnumTable<GeometrySource> t = {
-      {"auto", GeometrySource::Auto}, {"colmap", GeometrySource::Colmap}, {"synthetic", GeometrySource::Synthetic}};
+      {"auto", GeometrySource::Auto},
+      {"colmap", GeometrySource::Colmap},
+      {"synthetic", GeometrySource::Synthetic},
+      {"reconstructed", GeometrySource::Reconstructed}};
   return t;
 }
 
@@ -107,6 +114,14 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
   }
   auto renderer = build_component<RendererFamily>(spec, ctx);
 
+  // A synthetic world's own record of how its reconstruction behaves (reconstructed source).
+  const fs::path manifest = fs::path(ds->options().root) / "synthetic" / "manifest.json";
+  const bool world = fs::exists(manifest);
+  const GeometrySource source =
+      o.source == GeometrySource::Auto ? (world ? GeometrySource::Reconstructed : GeometrySource::Colmap) : o.source;
+  synth::SynthOptions world_options;
+  if (world) world_options = synth::recorded_options(ds->options().root);
+
   const std::vector<PlaceGroup> all = place_groups(*ds);
   std::vector<const PlaceGroup*> mine;
   for (size_t k = 0; k < all.size(); ++k)
@@ -129,22 +144,35 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
     RenderInput in;
     for (const DroneItem* d : g.items) in.images.push_back(d->image);
     const fs::path gt = fs::path(ds->options().root) / "synthetic" / g.place / (g.altitude ? std::to_string(g.altitude) : "");
-    const bool synthetic = o.source != GeometrySource::Colmap && fs::exists(gt / "sparse");
-    if (o.source == GeometrySource::Synthetic && !synthetic)
+    const bool has_truth = fs::exists(gt / "sparse");
+    const bool known = source != GeometrySource::Colmap && has_truth;
+    if (source != GeometrySource::Colmap && !has_truth)
       throw Error(gt.string() + ": no synthetic ground truth for place " + g.place);
-    if (synthetic) {
+    in.work_dir = (work / (g.altitude ? std::to_string(g.altitude) + "_" + g.place : g.place)).string();
+    if (known) {
       in.poses_dir = (gt / "sparse").string();
       for (const auto& img : in.images) in.depth_maps.push_back((gt / "depth" / (fs::path(img).stem().string() + ".png")).string());
       in.depth_png_scale_m = 0.01;
+      if (source == GeometrySource::Reconstructed) {
+        // The known cameras in a frame of their own, with a reconstruction's pose errors; the
+        // depth maps in its units (1 cm of the PNG = 0.01 x scale units).
+        const synth::SimulatedReconstruction sim = synth::simulate_reconstruction(
+            colmap::read_model(in.poses_dir), world_options.reconstruction,
+            synth::place_seed(world_options.seed, g.place) + static_cast<uint64_t>(g.altitude));
+        in.poses_dir = (fs::path(in.work_dir) / "reconstruction").string();
+        colmap::write_text_model(in.poses_dir, sim.model);
+        in.depth_png_scale_m = 0.01 * sim.scale;
+        in.depth_in_model_units = true;
+      }
     } else {
       for (const DroneItem* d : g.items) in.depth_maps.push_back(d->priors[kPriorDepth]);
       // Depth fusion resizes each prior to its view, so the larger views keep the same priors.
       if (!o.views_folder.empty() && fs::is_directory(gt / o.views_folder))
         for (auto& img : in.images) img = (gt / o.views_folder / fs::path(img).filename()).string();
     }
-    in.work_dir = (work / (g.altitude ? std::to_string(g.altitude) + "_" + g.place : g.place)).string();
     in.debug = o.debug;
     std::string path, reason;
+    nlohmann::json frame;
     try {
       RenderResult r = renderer->render(in);
       r.sidecar["place"] = g.place;
@@ -156,6 +184,17 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
         write_ply((gdir / "cloud.ply").string(), r.cloud);
         colmap::write_text_model((gdir / "sparse").string(), r.poses);
       }
+      if (has_truth && r.poses.images.size() >= 3 && r.sidecar.contains("plane")) {
+        // For the report: the prompt's frame against the satellite's (no stage reads it).
+        nlohmann::json scene;
+        std::ifstream(fs::path(ds->options().root) / "synthetic" / g.place / "scene.json") >> scene;
+        const auto& c = scene.at("satellite").at("center");
+        const FrameVsTruth f = frame_vs_truth(r.sidecar, r.poses, colmap::read_model((gt / "sparse").string()),
+                                              {c.at(0).get<double>(), c.at(1).get<double>()});
+        r.sidecar["evaluation_only"] = {{"note", "the synthetic world's ground truth, for the report: no stage reads it"},
+                                        {"frame_vs_truth", f.json()}};
+      }
+      if (r.sidecar.contains("evaluation_only")) frame = {{"place", g.place}, {"altitude", g.altitude}, {"frame", r.sidecar["evaluation_only"]["frame_vs_truth"]}};
       write_image(png.string(), r.image);
       write_file_atomic(side.string(), r.sidecar.dump(2) + "\n");
       path = r.sidecar.value("path", "?");
@@ -173,6 +212,7 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
       ++sum.paths[path];
     }
     if (!reason.empty()) ++sum.reasons[reason.substr(0, 120)];
+    if (!frame.is_null()) sum.frames.push_back(frame);
     progress.advance();
   });
   progress.finish();
@@ -181,11 +221,29 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
   return sum;
 }
 
+std::string format_frames(const std::vector<nlohmann::json>& frames) {
+  std::map<std::string, std::vector<double>> v;
+  for (const auto& f : frames)
+    for (const char* k : {"turn_deg", "scale", "offset_m", "center_error_rel", "center_error_m", "rotation_error_deg"}) {
+      const double x = f.at("frame").at(k).get<double>();
+      v[k].push_back(std::string(k) == "turn_deg" ? std::abs(x) : x);
+    }
+  auto q = [](std::vector<double> x, double p) {
+    std::sort(x.begin(), x.end());
+    return x[static_cast<size_t>(std::lround(p * static_cast<double>(x.size() - 1)))];
+  };
+  std::string out = fmt::format("  the prompts' frame against the satellite's (ground truth, {} places): 10% / median / 90%\n", frames.size());
+  for (const auto& [k, x] : v)
+    out += fmt::format("    {:<20} {:8.4g} {:8.4g} {:8.4g}\n", k == "turn_deg" ? "|turn_deg|" : k, q(x, 0.1), q(x, 0.5), q(x, 0.9));
+  return out;
+}
+
 std::string format_summary(const RenderDatasetSummary& s) {
   std::string out = fmt::format("{} places: {} rendered, {} already done, {} failed, in {:.1f} s\n", s.places, s.rendered,
                                 s.skipped, s.failed, s.seconds);
   for (const auto& [p, n] : s.paths) out += fmt::format("  path {:<14} {}\n", p, n);
   for (const auto& [r, n] : s.reasons) out += fmt::format("  {} x {}\n", n, r);
+  if (!s.frames.empty()) out += format_frames(s.frames);
   return out;
 }
 

@@ -66,7 +66,7 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   t = SteadyClock::now();
   RenderDatasetOptions ro;
   ro.out = option(cfg.data, "prompts_root");
-  ro.source = o.colmap ? GeometrySource::Colmap : GeometrySource::Synthetic;
+  ro.source = o.colmap ? GeometrySource::Colmap : GeometrySource::Reconstructed;
   if (o.colmap && o.colmap_view_size > 0) {
     r.stage1_views = synth::write_stage1_views(option(cfg.data, "root"), o.colmap_view_size, o.jobs);
     ro.views_folder = synth::stage1_views_folder(o.colmap_view_size);
@@ -76,8 +76,24 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   r.render = render_dataset(cfg.data, cfg.render, ro);
   spdlog::info("stage 1: {}", format_summary(r.render));
   if (r.render.failed) throw Error(fmt::format("stage 1 failed for {} places (see above)", r.render.failed));
+  if (o.other_conditions && !o.colmap) {
+    for (const char* c : {"truth", "flight_log"}) {
+      RenderDatasetOptions co = ro;
+      co.out = condition_prompts_root(ro.out, c);
+      co.source = std::string(c) == "truth" ? GeometrySource::Synthetic : GeometrySource::Reconstructed;
+      ComponentConfig spec = cfg.render;
+      if (std::string(c) == "flight_log") spec.options.set("heading_from_flight_log", ConfigNode::scalar("true"));
+      r.conditions[c] = render_dataset(cfg.data, spec, co);
+      spdlog::info("stage 1 ({}): {}", c, format_summary(r.conditions[c]));
+      if (r.conditions[c].failed) throw Error(fmt::format("stage 1 ({}) failed for {} places", c, r.conditions[c].failed));
+    }
+  }
   r.render_s = seconds_since(t);
   return r;
+}
+
+std::string condition_prompts_root(const std::string& prompts_root, const std::string& condition) {
+  return (fs::path(prompts_root).parent_path() / (fs::path(prompts_root).filename().string() + "_" + condition)).string();
 }
 
 std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, const std::string& dir) {
@@ -101,7 +117,11 @@ std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConf
 Stage1Report stage1_report(const std::string& prompts_root, bool colmap) {
   Stage1Report rep;
   std::string& md = rep.markdown;
-  md = "| Place | Geometry | Path | Note |\n|---|---|---|---|\n";
+  // The frame columns come from the world's ground truth (the sidecars' evaluation_only): the
+  // prompt's turn against north (deg), true metres per prompt metre, its centre's offset from the
+  // satellite's (m), and the cameras' errors after the best similarity (% of the orbit, deg).
+  md = "| Place | Geometry | Path | turn (deg) | scale | offset (m) | camera centre error (%) | camera turn error (deg) | Note |\n"
+       "|---|---|---|---:|---:|---:|---:|---:|---|\n";
   std::vector<fs::path> sidecars;
   for (const auto& e : fs::directory_iterator(prompts_root))
     if (e.path().extension() == ".json" && e.path().filename() != "harmonization.json") sidecars.push_back(e.path());
@@ -112,8 +132,17 @@ Stage1Report stage1_report(const std::string& prompts_root, bool colmap) {
     in >> j;
     const std::string path = j.value("path", "?");
     ++rep.paths[path];
-    const std::string geometry = path == "perspective" ? "none (fallback)" : (colmap ? "COLMAP" : "known poses + depth");
-    md += fmt::format("| {} | {} | {} | {} |\n", j.value("place", p.stem().string()), geometry, path, j.value("reason", ""));
+    const std::string geometry =
+        path == "perspective" ? "none (fallback)" : (colmap ? "COLMAP" : "known cameras as a reconstruction gives them");
+    std::string frame;
+    if (j.contains("evaluation_only")) {
+      const auto& f = j["evaluation_only"]["frame_vs_truth"];
+      frame = fmt::format("{:.1f} | {:.3f} | {:.2f} | {:.3f} | {:.3f}", f.value("turn_deg", 0.0), f.value("scale", 1.0),
+                          f.value("offset_m", 0.0), 100 * f.value("center_error_rel", 0.0), f.value("rotation_error_deg", 0.0));
+    } else {
+      frame = " | | | | ";
+    }
+    md += fmt::format("| {} | {} | {} | {} | {} |\n", j.value("place", p.stem().string()), geometry, path, frame, j.value("reason", ""));
   }
   return rep;
 }

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "core/config/yaml_io.h"
+#include "experiments/contrastive_task.h"
 #include "experiments/method_task.h"
 
 namespace dul {
@@ -21,7 +22,7 @@ TrainResult run_training(const ResolvedConfig& rc, const TrainInvocation& inv) {
   s.folder.config_yaml = emit_yaml(rc.resolved());
   s.folder.command_line = inv.command_line;
   s.folder.environment = {{"seed", cfg.run.seed}};
-  const auto task = make_method_task(cfg);
+  const auto task = cfg.task == TaskKind::Contrastive ? make_contrastive_task(cfg) : make_method_task(cfg);
   return run_loop(*task, s);
 }
 

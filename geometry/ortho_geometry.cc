@@ -149,11 +149,12 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     g.has_known = true;
     g.poses = g.known;
     add_cameras(g.known, g);
-    g.metric = in.depth_png_scale_m > 0;
-    auto views = fusion_views(in, g.known, g.metric);
+    const bool depth_scaled = in.depth_png_scale_m > 0;
+    g.metric = depth_scaled && !in.depth_in_model_units;
+    auto views = fusion_views(in, g.known, depth_scaled);
     if (!views.empty()) {
-      g.cloud = fused_cloud(in, views, g.known, o, g.metric, fusion_info);
-      g.source = "known_poses+depth_fusion";
+      g.cloud = fused_cloud(in, views, g.known, o, depth_scaled, fusion_info);
+      g.source = g.metric ? "known_poses+depth_fusion" : "reconstruction+depth_fusion";
     } else {
       if (o.densify_sparse && !g.known.points.empty()) {
         FusionReport rep;

@@ -61,6 +61,43 @@ Eigen::Vector3d look_at(const std::vector<Eigen::Vector3d>& c, const std::vector
   return A.colPivHouseholderQr().solve(b);
 }
 
+// The recorded yaw of each registered view with a flight log, against its forward direction in
+// the plane: the circular mean of the differences turns the plane's axes (u east, v north).
+nlohmann::json turn_to_flight_log(GroundPlane& plane, const RenderInput& in, const colmap::Model& poses) {
+  std::map<std::string, std::string> path_of;
+  for (const auto& img : in.images) path_of[fs::path(img).filename().string()] = img;
+  double sx = 0, sy = 0;
+  int n = 0;
+  for (const auto& [id, im] : poses.images) {
+    auto it = path_of.find(fs::path(im.name).filename().string());
+    if (it == path_of.end()) continue;
+    const fs::path log = fs::path(it->second).replace_extension(".json");
+    if (!fs::exists(log)) continue;
+    nlohmann::json j;
+    try {
+      std::ifstream(log) >> j;
+    } catch (const nlohmann::json::exception& e) {
+      throw FormatError(log.string() + ": not a flight log (" + e.what() + ")");
+    }
+    if (!j.contains("yaw_deg") || !j["yaw_deg"].is_number()) continue;
+    const auto R = im.rotation();
+    const Eigen::Vector3d f(R[6], R[7], R[8]);
+    const double in_plane = std::atan2(f.dot(plane.v), f.dot(plane.u));
+    const double d = j["yaw_deg"].get<double>() * M_PI / 180 - in_plane;
+    sx += std::cos(d);
+    sy += std::sin(d);
+    ++n;
+  }
+  if (n < 2) return {{"source", "model axes"}, {"logged_views", n}};
+  const double delta = std::atan2(sy, sx);
+  const Eigen::Vector3d u = std::cos(delta) * plane.u - std::sin(delta) * plane.v;
+  const Eigen::Vector3d v = std::sin(delta) * plane.u + std::cos(delta) * plane.v;
+  plane.u = u;
+  plane.v = v;
+  return {{"source", "flight log"}, {"logged_views", n}, {"turn_deg", delta * 180 / M_PI},
+          {"agreement", std::hypot(sx, sy) / n}};
+}
+
 }  // namespace
 
 namespace {
@@ -148,8 +185,10 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     for (auto& x : p) x = static_cast<float>(x * pre);
   std::vector<Eigen::Vector3d> fit_centers;
   for (const auto& c : g.centers) fit_centers.push_back(c * pre);
-  const GroundPlane plane = fit_ground_plane(fit_cloud, o.plane, fit_centers, g.first_right);
+  GroundPlane plane = fit_ground_plane(fit_cloud, o.plane, fit_centers, g.first_right);
   timings["plane"] = seconds_since(t0);
+  nlohmann::json heading;
+  if (o.heading_from_flight_log && plane.holds) heading = turn_to_flight_log(plane, in, g.poses);
   if (!plane.holds)
     return fallback("the ground plane fit does not hold (" + std::to_string(plane.inliers) + " inliers of " +
                     std::to_string(plane.fitted) + " points)");
@@ -252,11 +291,14 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   if (!g.colmap_info.is_null()) s["colmap"] = g.colmap_info;
   s["plane"] = {{"normal", {plane.normal[0], plane.normal[1], plane.normal[2]}},
                 {"origin", {plane.origin[0], plane.origin[1], plane.origin[2]}},
+                // The fit ran on the cloud times the pre-scale: the origin in the model's own units.
+                {"origin_model", {plane.origin[0] / pre, plane.origin[1] / pre, plane.origin[2] / pre}},
                 {"u", {plane.u[0], plane.u[1], plane.u[2]}},
                 {"inliers", plane.inliers},
                 {"fitted", plane.fitted},
                 {"rmse", plane.rmse},
                 {"flipped", plane.flipped}};
+  if (!heading.is_null()) s["heading"] = heading;
   s["scale_to_m"] = scale;
   s["ground_band_m"] = raster.ground_band_m;
   s["splat_radius_px"] = raster.splat_radius_px;

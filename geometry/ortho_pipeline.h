@@ -56,6 +56,11 @@ struct OrthoOptions {
   double ground_band_sigmas = 2.0;  // widen b to this many robust sigma of the ground's heights (0: b as given)
   int min_cloud_points = 200;
   double max_hole_fraction = 0.85;  // more holes than this before inpainting: take the fallback
+  // A flight that records its heading: turn the plane axes so that the cameras' forward
+  // directions meet their recorded yaw (<image>.json `yaw_deg`, counter-clockwise from east):
+  // the orthophoto comes out north-up up to the compass's error. Fewer than 2 logged views: the
+  // model's own axes, noted in the sidecar.
+  bool heading_from_flight_log = false;
   bool use_fallback = true;         // false: fail instead
 
   template <class V>
@@ -79,6 +84,8 @@ struct OrthoOptions {
       "widen the ground band b to this many robust sigma (1.4826 MAD) of the heights near the plane when larger; 0 keeps b (the paper's fixed band)");
     v("min_cloud_points", min_cloud_points, "smaller clouds take the fallback");
     v("max_hole_fraction", max_hole_fraction, "an orthophoto with more holes (before inpainting) takes the fallback");
+    v("heading_from_flight_log", heading_from_flight_log,
+      "turn the orthophoto north-up from the flight logs' recorded yaw (<image>.json yaw_deg) where they exist");
     v("use_fallback", use_fallback, "take the perspective fallback on failure (else fail)");
   }
   void validate() const {

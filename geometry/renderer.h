@@ -23,6 +23,10 @@ struct RenderInput {
   std::string poses_dir;                // a COLMAP model of known poses instead of running COLMAP
   std::vector<std::string> depth_maps;  // per image: a 16-bit depth PNG ("" = none), for depth fusion
   double depth_png_scale_m = 0;         // > 0: the depth PNGs are metric (metres per unit); 0: relative priors
+  // With depth_png_scale_m > 0: the poses and the depth are in a reconstruction's own units (a
+  // dense reconstruction's depth maps), not metres: fused as they are, then scaled to metres by
+  // the assumed altitude as a COLMAP model is.
+  bool depth_in_model_units = false;
   bool debug = false;                   // write layer images and the cloud into work_dir
 };
 

@@ -32,6 +32,7 @@ class RawPixelDescriber : public Describer {
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override;
   bool needs_prompt() const override { return in_ == BaselineInput::Prompt; }
+  bool drone_reads_prompt_only() const override { return in_ == BaselineInput::Prompt; }
 
  private:
   torch::Tensor describe(const torch::Tensor& image) const;
@@ -47,6 +48,7 @@ class VaeLatentDescriber : public Describer {
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override;
   bool needs_prompt() const override { return in_ == BaselineInput::Prompt; }
+  bool drone_reads_prompt_only() const override { return in_ == BaselineInput::Prompt; }
 
  private:
   torch::Tensor encode(const torch::Tensor& image);
@@ -64,6 +66,7 @@ class PromptEncoderProbeDescriber : public Describer {
   torch::Tensor drone(const DroneBatch& b) override;
   torch::Tensor satellite(const SatelliteBatch& b) override { return vae_.satellite(b); }
   bool needs_prompt() const override { return true; }
+  bool drone_reads_prompt_only() const override { return true; }
 
  private:
   DiffusionUavLoc model_;

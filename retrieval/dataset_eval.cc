@@ -1,4 +1,5 @@
 #include "retrieval/dataset_eval.h"
+#include "retrieval/pooled_scoring.h"
 
 #include <algorithm>
 #include <cctype>
@@ -41,23 +42,27 @@ std::string identity(const DroneItem& it) {
   return k;
 }
 std::string identity(const SatelliteItem& it) { return file_content_key(it.image) + "|" + std::to_string(it.label); }
+// A prompt-only describer's (Describer::drone_reads_prompt_only): the prompt and the place.
+std::string prompt_identity(const DroneItem& it) { return it.prompt + "|" + it.text_key + "|" + std::to_string(it.label); }
+std::string prompt_identity(const SatelliteItem& it) { return identity(it); }
 
 // Describes each distinct content once and gives every item its row: a layout may list one
 // image under two folders (the demo world links query_drone's images to gallery_drone's).
 template <class Item, class Describe>
-DescriptorSet describe_once(const std::vector<Item>& items, Describe describe) {
+DescriptorSet describe_once(const std::vector<Item>& items, Describe describe, bool prompt_only = false) {
   std::map<std::string, int64_t> first;
   std::vector<Item> distinct;
   std::vector<int64_t> row;
   for (const Item& it : items) {
-    const auto [pos, added] = first.emplace(identity(it), static_cast<int64_t>(distinct.size()));
+    const auto [pos, added] = first.emplace(prompt_only ? prompt_identity(it) : identity(it), static_cast<int64_t>(distinct.size()));
     if (added) distinct.push_back(it);
     row.push_back(pos->second);
   }
   DescriptorSet d = describe(distinct);
   if (distinct.size() == items.size()) return d;
   DescriptorSet out;
-  out.descriptors = d.descriptors.index_select(0, torch::tensor(row, torch::kLong));
+  out.variants = d.variants;
+  out.descriptors = d.descriptors.index_select(0, d.rows_of(row));
   for (const Item& it : items) {
     out.labels.push_back(it.label);
     out.paths.push_back(it.image);
@@ -68,6 +73,8 @@ DescriptorSet describe_once(const std::vector<Item>& items, Describe describe) {
 EvalReport score(const DescriptorSet& qs, const std::vector<size_t>& qr, const DescriptorSet& gs, const std::vector<size_t>& gr,
                  const DatasetEvalOptions& o) {
   const DescriptorSet q = pick_rows(qs, qr), g = pick_rows(gs, gr);
+  if (q.variants > 1 || g.variants > 1)
+    return evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels, o.protocol, o.scoring.scoring);
   return evaluate(q.descriptors, q.labels, g.descriptors, g.labels, o.protocol, o.scoring);
 }
 
@@ -75,12 +82,13 @@ EvalReport score(const DescriptorSet& qs, const std::vector<size_t>& qr, const D
 
 DescriptorSet pick_rows(const DescriptorSet& s, const std::vector<size_t>& rows) {
   DescriptorSet out;
+  out.variants = s.variants;
   std::vector<int64_t> idx(rows.begin(), rows.end());
   for (size_t r : rows) {
     out.labels.push_back(s.labels[r]);
     out.paths.push_back(s.paths[r]);
   }
-  out.descriptors = s.descriptors.index_select(0, torch::tensor(idx, torch::kLong));
+  out.descriptors = s.descriptors.index_select(0, s.rows_of(idx));
   return out;
 }
 
@@ -123,7 +131,7 @@ std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset&
     const std::string tag = es.name.empty() ? "" : es.name + ": ";
     s.drone = describe_once(drones, [&](const std::vector<DroneItem>& d) {
       return drone_descriptors(describer, reader, d, o.descriptors, tag + "drone descriptors");
-    });
+    }, describer.drone_reads_prompt_only());
     s.satellite = reuse ? reuse->at(k).satellite : describe_once(sats, [&](const std::vector<SatelliteItem>& d) {
       return satellite_descriptors(describer, reader, d, o.descriptors, tag + "satellite descriptors");
     });

@@ -9,6 +9,7 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "retrieval/scoring.h"
+#include "datasets/image_turns.h"
 
 namespace dul {
 
@@ -55,9 +56,10 @@ DroneBatch flipped(const DroneBatch& b) {
 
 // The shared loop: batches of `items` read in parallel, described, normalised, concatenated.
 template <class Item, class Sample, class Read, class Describe>
-DescriptorSet describe_all(const std::vector<Item>& items, const DescriptorOptions& o, const std::string& what, Read read,
-                           Describe describe) {
+DescriptorSet describe_all(const std::vector<Item>& items, const DescriptorOptions& o, const std::string& what, int64_t variants,
+                           Read read, Describe describe) {
   DescriptorSet out;
+  out.variants = variants;
   torch::NoGradGuard ng;
   std::vector<torch::Tensor> chunks;
   Progress bar(what, static_cast<int64_t>(items.size()), {10.0, 0.2, 24, "img"});
@@ -91,12 +93,18 @@ torch::Tensor ModelDescriber::drone(const DroneBatch& b) {
   return apply_readout(model_->predict_latent(uav.to(device_), prompt.to(device_), b.priors.to(device_), mask.to(device_), o_.t_star), o_);
 }
 
-torch::Tensor ModelDescriber::satellite(const SatelliteBatch& b) { return apply_readout(model_->satellite_latent(b.image.to(device_)), o_); }
+torch::Tensor ModelDescriber::satellite(const SatelliteBatch& b) {
+  if (o_.satellite_turns <= 1) return apply_readout(model_->satellite_latent(b.image.to(device_)), o_);
+  std::vector<torch::Tensor> v;
+  for (double a : turn_angles(o_.satellite_turns))
+    v.push_back(apply_readout(model_->satellite_latent(turn_images(b.image, a).to(device_)), o_));
+  return torch::stack(v, 1).flatten(0, 1);  // item-major
+}
 
 DescriptorSet drone_descriptors(Describer& d, const SampleReader& reader, const std::vector<DroneItem>& items,
                                 const DescriptorOptions& o, const std::string& what) {
   return describe_all<DroneItem, DroneSample>(
-      items, o, what, [&](const DroneItem& it) { return reader.drone(it, 0, false); },
+      items, o, what, d.drone_variants(), [&](const DroneItem& it) { return reader.drone(it, 0, false); },
       [&](const DroneBatch& b) {
         torch::Tensor x = d.drone(b);
         return o.flip_tta ? l2_normalize(x) + l2_normalize(d.drone(flipped(b))) : x;
@@ -106,7 +114,7 @@ DescriptorSet drone_descriptors(Describer& d, const SampleReader& reader, const 
 DescriptorSet satellite_descriptors(Describer& d, const SampleReader& reader, const std::vector<SatelliteItem>& items,
                                     const DescriptorOptions& o, const std::string& what) {
   return describe_all<SatelliteItem, SatelliteSample>(
-      items, o, what, [&](const SatelliteItem& it) { return reader.satellite(it, 0, false); },
+      items, o, what, d.satellite_variants(), [&](const SatelliteItem& it) { return reader.satellite(it, 0, false); },
       [&](const SatelliteBatch& b) {
         torch::Tensor x = d.satellite(b);
         if (!o.flip_tta) return x;
@@ -128,7 +136,16 @@ DescriptorSet satellite_descriptors(DiffusionUavLoc& model, const SampleReader& 
   return satellite_descriptors(d, reader, items, o, what);
 }
 
+torch::Tensor DescriptorSet::rows_of(const std::vector<int64_t>& items) const {
+  std::vector<int64_t> rows;
+  rows.reserve(items.size() * static_cast<size_t>(variants));
+  for (int64_t i : items)
+    for (int64_t v = 0; v < variants; ++v) rows.push_back(i * variants + v);
+  return torch::tensor(rows, torch::kLong);
+}
+
 void write_descriptor_set(const std::string& prefix, const DescriptorSet& s) {
+  if (s.variants != 1) throw Error("write_descriptor_set: " + std::to_string(s.variants) + " descriptors per item; the files hold one");
   const torch::Tensor d = s.descriptors.to(torch::kFloat).contiguous();
   write_npy_f32(prefix + ".npy", d.data_ptr<float>(), {d.size(0), d.dim() > 1 ? d.size(1) : 0});
   write_npy_i64(prefix + "_labels.npy", s.labels.data(), {static_cast<int64_t>(s.labels.size())});

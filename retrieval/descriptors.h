@@ -24,9 +24,14 @@ namespace dul {
 torch::Tensor apply_readout(const torch::Tensor& latent, const DescriptorOptions& o);  // [B, D], not normalised
 
 struct DescriptorSet {
-  torch::Tensor descriptors;  // [N, D] float32 on the CPU, L2-normalised
+  torch::Tensor descriptors;  // [N x variants, D] float32 on the CPU, L2-normalised, item-major
   std::vector<int64_t> labels;
   std::vector<std::string> paths;
+  // Descriptors per item (turns of its image, retrieval/turns.h): an item scores against another
+  // by the best cosine over their variants' pairs.
+  int64_t variants = 1;
+  // The descriptor rows of these items, in order.
+  torch::Tensor rows_of(const std::vector<int64_t>& items) const;
 };
 
 // What turns a batch into raw descriptors [B, D] (before normalisation): the method's model, or
@@ -37,6 +42,12 @@ class Describer {
   virtual torch::Tensor drone(const DroneBatch& b) = 0;
   virtual torch::Tensor satellite(const SatelliteBatch& b) = 0;
   virtual bool needs_prompt() const { return false; }
+  // drone() reads the item's visual prompt and nothing else of it (the prompt-only baselines): the
+  // items of one place are then described once.
+  virtual bool drone_reads_prompt_only() const { return false; }
+  // Rows per item that drone() and satellite() return, item-major ([B x variants, D]).
+  virtual int64_t drone_variants() const { return 1; }
+  virtual int64_t satellite_variants() const { return 1; }
 };
 
 // Which input of the model a diagnostic blanks (to mid-grey, or marks the priors absent): what
@@ -48,8 +59,10 @@ class ModelDescriber : public Describer {
  public:
   ModelDescriber(DiffusionUavLoc model, DescriptorOptions o, InputAblation ablate = InputAblation::None);
   torch::Tensor drone(const DroneBatch& b) override;
+  // With o.satellite_turns > 1: mu_s of each turn of the satellite (retrieval/turns.h).
   torch::Tensor satellite(const SatelliteBatch& b) override;
   bool needs_prompt() const override { return true; }
+  int64_t satellite_variants() const override { return o_.satellite_turns; }
 
  private:
   DiffusionUavLoc model_;

@@ -117,9 +117,15 @@ struct DescriptorOptions {
   int64_t t_star = -1;      // -1: the noise schedule's t_star
   int64_t batch_size = 16;
   int workers = 2;          // image loading threads
+  // > 1: each satellite is described at this many turns and a query meets it at the best one
+  // (retrieval/turns.h): for prompts in a reconstruction's own frame, whose turn against the
+  // north-up satellite is unknown. 1: the satellite as it is (the paper's).
+  int satellite_turns = 1;
   template <class V>
   void visit(V& v) {
     v("readout", readout, "flatten (the paper's), avgpool or gem to a pool_size grid");
+    v("satellite_turns", satellite_turns,
+      "describe each satellite at this many turns; a query scores the best (1: as it is, the paper's)");
     v("pool_size", pool_size, "avgpool / gem: side of the pooled grid");
     v("gem_p", gem_p, "gem: the power p");
     v("flip_tta", flip_tta, "add the descriptor of the horizontally flipped image, then normalise (as the benchmarks' code)");
@@ -133,6 +139,7 @@ struct DescriptorOptions {
     require(batch_size >= 1, "batch_size", "must be >= 1");
     require(t_star >= -1, "t_star", "must be >= 0, or -1 for model.noise.t_star; got {}", t_star);
     require(workers >= 0, "workers", "must be >= 0, got {}", workers);
+    require(satellite_turns >= 1 && satellite_turns <= 360, "satellite_turns", "must lie in [1, 360], got {}", satellite_turns);
   }
 };
 

@@ -82,13 +82,16 @@ std::string write_report(const std::string& dir, const DatasetEvalResult& r, Dif
     const SampleReader reader(data.options().transform, BadSamplePolicy::Error, nullptr, true, data.text_prompts());
     const int64_t nq = std::min<int64_t>(o.queries, static_cast<int64_t>(s.query_drone.size()));
     std::vector<int64_t> grows(s.gallery_satellite.begin(), s.gallery_satellite.end());
-    const torch::Tensor gallery = s.satellite.descriptors.index_select(0, torch::tensor(grows, torch::kLong));
+    const torch::Tensor gallery = s.satellite.descriptors.index_select(0, s.satellite.rows_of(grows));
+    const int64_t vq = s.drone.variants, vg = s.satellite.variants;
     torch::NoGradGuard ng;
     const torch::Device dev = model->parameters().front().device();
     for (int64_t i = 0; i < nq; ++i) {
       const size_t qi = static_cast<size_t>(i * static_cast<int64_t>(s.query_drone.size()) / std::max<int64_t>(1, nq));
       const size_t row = s.query_drone[qi];
-      const torch::Tensor scores = torch::mv(gallery, s.drone.descriptors[static_cast<int64_t>(row)]);
+      // The best over both sides' variants (turns), as the scoring takes it.
+      const torch::Tensor q = s.drone.descriptors.slice(0, static_cast<int64_t>(row) * vq, static_cast<int64_t>(row + 1) * vq);
+      const torch::Tensor scores = torch::mm(q, gallery.t()).amax(0).view({-1, vg}).amax(1);
       const auto top = std::get<1>(scores.topk(std::min<int64_t>(o.top_k, scores.size(0))));
       const int64_t label = s.drone.labels[row];
       const std::string uav_path = s.drone.paths[row];

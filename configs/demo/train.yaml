@@ -19,6 +19,11 @@ data:
     # 72.92 / 79.17 -> 87.15 / 91.67.
     satellite: {size: 64, rot90: 0.75, hflip: 0.5}
     prompt_follows_satellite: true
+    # Stage 1's prompts lie in a reconstruction's own frame (docs/stage1.md): each training
+    # satellite is first turned into its prompt's frame, the best of 72 turns (5 degrees) by the
+    # pixels, so the model predicts the satellite as the prompt sees it; retrieval then meets
+    # each satellite at the best of eval.descriptors.satellite_turns below.
+    satellite_to_prompt_turns: 72
     # Half of them are mirrored too: the satellite and the prompt, and the UAV image left-right
     # with its priors (the mirrored world's view). Seed 0, same machine and build, D->S / S->D
     # R@1: 95.83 / 95.83 with the turns alone, 97.92 / 100.00 with the mirrors too.
@@ -77,7 +82,14 @@ hooks:
   - {type: logger, every_steps: 10}
   - tensorboard
   - timing
+eval:
+  descriptors:
+    satellite_turns: 24   # 15 degrees apart: a prompt's unknown turn is at most 7.5 degrees from one
 render:
+  # A reconstruction's scale comes from the flight's altitude, which the benchmarks do not give
+  # per place: the demo assumes the flight plan's nominal median (90 m: orbits at 110, 90 and 70
+  # m); each place's true altitude is off by its own factor (configs/synth/demo.yaml).
+  assumed_altitude_m: 90
   finish: {output_size: 128}   # the size the prompts enter the model at (data.transform.prompt)
 # No SD weights here: the VAE is first trained on the world's training images as SD's was
 # (experiments/stand_in_weights.h), then frozen. With a random frozen VAE the latents that both

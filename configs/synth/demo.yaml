@@ -17,6 +17,14 @@ altitudes_m: [110, 90, 70]
 pitches_deg: [58, 50, 42]
 azimuth_steps: 4
 supersample: 2
+# What the benchmarks do not give stage 1 (docs/stage1.md, "The reconstruction's frame"): each
+# place's orbit starts at a heading of its own, and flies its altitudes times a factor of its own
+# (log-normal, sigma 0.1: an altitude guess within +-20% for 95% of the places).
+random_heading: true
+altitude_jitter: 0.1
+# A flight log per view (<image>.json, the recorded yaw off by a 5 degree compass error) for the
+# demo's third condition; only render.heading_from_flight_log reads it.
+flight_log_compass_error_deg: 5
 satellite_extent_m: 100
 scene:
   extent_m: 150

@@ -24,22 +24,6 @@ std::string stage1_views_folder(int size) { return "views_" + std::to_string(siz
 
 namespace {
 
-SynthOptions recorded_options(const fs::path& root) {
-  const fs::path manifest = root / "synthetic" / "manifest.json";
-  std::ifstream in(manifest);
-  if (!in) throw FormatError(manifest.string() + ": no synthetic world here (manifest missing)");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json m;
-  try {
-    m = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(manifest.string() + ": not JSON (" + e.what() + ")");
-  }
-  if (!m.contains("options_yaml") || !m["options_yaml"].is_string())
-    throw FormatError(manifest.string() + ": no options_yaml (written by an older dul synth?)");
-  return parse_options<SynthOptions>(parse_yaml(m["options_yaml"].get<std::string>(), manifest.string()), "");
-}
 
 // One place's cameras at the world's own size, then re-sized: the same poses and field of view.
 struct ViewSet {
@@ -51,12 +35,12 @@ struct ViewSet {
 std::vector<ViewSet> place_views(const SynthOptions& o, const Scene& sc, const fs::path& gt) {
   std::vector<ViewSet> out;
   if (o.format == "university1652") {
-    ViewSet v{gt, university_cameras(o, sc), {}};
+    ViewSet v{gt, university_cameras(o, sc, sc.seed), {}};
     for (size_t k = 0; k < v.cams.size(); ++k) v.names.push_back(fmt::format("image-{:02d}.jpeg", k + 1));
     out.push_back(std::move(v));
   } else {
     for (int h : o.sues_altitudes) {
-      ViewSet v{gt / std::to_string(h), sues_cameras(o, sc, h), {}};
+      ViewSet v{gt / std::to_string(h), sues_cameras(o, sc, h, sc.seed), {}};
       for (size_t k = 0; k < v.cams.size(); ++k) v.names.push_back(fmt::format("{}.jpg", k));
       out.push_back(std::move(v));
     }

@@ -7,12 +7,15 @@
 #include <mutex>
 #include <numeric>
 #include <set>
+#include <sstream>
+#include <fstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/config/fields.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/formats/colmap_model.h"
@@ -47,6 +50,10 @@ void SynthOptions::validate() const {
           "must lie in (0, scene.extent_m]");
   require(cloud_spacing_m > 0, "cloud_spacing_m", "must be > 0");
   require(jpeg_quality >= 50 && jpeg_quality <= 100, "jpeg_quality", "must lie in [50, 100]");
+  reconstruction.validate();
+  require(altitude_jitter >= 0 && altitude_jitter <= 0.5, "altitude_jitter", "must lie in [0, 0.5], got {}", altitude_jitter);
+  require(flight_log_compass_error_deg <= 90, "flight_log_compass_error_deg", "must be at most 90, got {}",
+          flight_log_compass_error_deg);
 }
 
 namespace {
@@ -132,16 +139,32 @@ struct PlaceJob {
   std::vector<fs::path> satellite_files;  // every path of its satellite image
 };
 
+// The flight log of one view: the camera's heading as its compass recorded it.
+nlohmann::ordered_json flight_log(const PinholeCamera& cam, double compass_error_deg, Rng& rng) {
+  const double yaw = std::atan2(cam.R[7], cam.R[6]) * 180 / M_PI + compass_error_deg * rng.normal();
+  const double pitch = std::asin(std::clamp(-cam.R[8], -1.0, 1.0)) * 180 / M_PI;
+  return {{"yaw_deg", std::remainder(yaw, 360.0)},
+          {"pitch_deg", pitch},
+          {"yaw_convention", "heading of the optical axis, counter-clockwise from east (deg)"},
+          {"compass_error_sigma_deg", compass_error_deg}};
+}
+
 // Renders one set of views and writes their images and ground truth.
 int write_views(const SynthOptions& o, const Scene& sc, const std::vector<uint8_t>& lit,
                 const std::vector<PinholeCamera>& cams, const std::vector<std::string>& names,
                 const std::vector<fs::path>& dirs, const fs::path& gt) {
   colmap::Model model;
+  Rng compass(mix_seed(sc.seed, 0xc0a55));
   for (size_t v = 0; v < cams.size(); ++v) {
     const ViewRender r = render_view(sc, lit, o.drone_light, cams[v], o.supersample);
     const fs::path first = dirs.front() / names[v];
     write_image(first.string(), r.color, o.jpeg_quality);
     for (size_t d = 1; d < dirs.size(); ++d) link_or_copy(first, dirs[d] / names[v]);
+    if (o.flight_log_compass_error_deg >= 0) {
+      const fs::path log = fs::path(first).replace_extension(".json");
+      write_file_atomic(log.string(), flight_log(cams[v], o.flight_log_compass_error_deg, compass).dump(2) + "\n");
+      for (size_t d = 1; d < dirs.size(); ++d) link_or_copy(log, fs::path(dirs[d] / names[v]).replace_extension(".json"));
+    }
     const std::string stem = fs::path(names[v]).stem().string();
     write_image((gt / "depth" / (stem + ".png")).string(), depth_png(r.depth));
     write_image((gt / "semantics" / (stem + ".png")).string(), r.label);
@@ -155,19 +178,48 @@ int write_views(const SynthOptions& o, const Scene& sc, const std::vector<uint8_
 
 }  // namespace
 
-std::vector<PinholeCamera> university_cameras(const SynthOptions& o, const Scene& sc) {
+PlaceFlight place_flight(const SynthOptions& o, uint64_t seed) {
+  Rng rng(mix_seed(seed, 0xf119));
+  PlaceFlight f;
+  const double heading = rng.uniform(0, 2 * M_PI), z = rng.normal();  // both drawn, so each option keeps the other's draw
+  if (o.random_heading) f.heading = heading;
+  if (o.altitude_jitter > 0) f.altitude_factor = std::exp(o.altitude_jitter * z);
+  return f;
+}
+
+std::vector<PinholeCamera> university_cameras(const SynthOptions& o, const Scene& sc, uint64_t seed) {
+  const PlaceFlight f = place_flight(o, seed);
   std::vector<PinholeCamera> cams;
   for (size_t l = 0; l < o.altitudes_m.size(); ++l) {
     // Stagger the orbits so that no two views share an azimuth.
-    const double offset = M_PI * static_cast<double>(l) / (o.azimuth_steps * o.altitudes_m.size());
-    auto ring = orbit(o, sc, o.altitudes_m[l], o.pitches_deg[l], offset);
+    const double offset = f.heading + M_PI * static_cast<double>(l) / (o.azimuth_steps * o.altitudes_m.size());
+    auto ring = orbit(o, sc, o.altitudes_m[l] * f.altitude_factor, o.pitches_deg[l], offset);
     cams.insert(cams.end(), ring.begin(), ring.end());
   }
   return cams;
 }
 
-std::vector<PinholeCamera> sues_cameras(const SynthOptions& o, const Scene& sc, int altitude_name) {
-  return orbit(o, sc, altitude_name * o.sues_altitude_scale, o.sues_pitch_deg, 0.0);
+std::vector<PinholeCamera> sues_cameras(const SynthOptions& o, const Scene& sc, int altitude_name, uint64_t seed) {
+  const PlaceFlight f = place_flight(o, seed);
+  return orbit(o, sc, altitude_name * o.sues_altitude_scale * f.altitude_factor, o.sues_pitch_deg, f.heading);
+}
+
+SynthOptions recorded_options(const std::string& root_dir) {
+  const fs::path root(root_dir);
+  const fs::path manifest = root / "synthetic" / "manifest.json";
+  std::ifstream in(manifest);
+  if (!in) throw FormatError(manifest.string() + ": no synthetic world here (manifest missing)");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json m;
+  try {
+    m = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(manifest.string() + ": not JSON (" + e.what() + ")");
+  }
+  if (!m.contains("options_yaml") || !m["options_yaml"].is_string())
+    throw FormatError(manifest.string() + ": no options_yaml (written by an older dul synth?)");
+  return parse_options<SynthOptions>(parse_yaml(m["options_yaml"].get<std::string>(), manifest.string()), "");
 }
 
 uint64_t place_seed(int64_t world_seed, const std::string& id) {
@@ -245,7 +297,7 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
     const fs::path gt = out / "synthetic" / job.id;
     int drone = 0, sats = 1;
     if (u1652) {
-      const auto cams = university_cameras(o, sc);
+      const auto cams = university_cameras(o, sc, seed);
       std::vector<std::string> names;
       for (size_t v = 0; v < cams.size(); ++v) names.push_back(fmt::format("image-{:02d}.jpeg", v + 1));
       drone += write_views(o, sc, lit_drone, cams, names, job.drone_dirs, gt);
@@ -253,7 +305,7 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
       const bool train = train_set.count(job.id) > 0;
       for (int h : o.sues_altitudes) {
         const std::string hs = std::to_string(h);
-        const auto cams = sues_cameras(o, sc, h);
+        const auto cams = sues_cameras(o, sc, h, seed);
         std::vector<std::string> names;
         for (size_t v = 0; v < cams.size(); ++v) names.push_back(fmt::format("{}.jpg", v));
         std::vector<fs::path> dirs = {out / "drone_view_512" / job.id / hs, out / "Testing" / hs / "gallery_drone" / job.id};

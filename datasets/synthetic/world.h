@@ -18,6 +18,7 @@
 #include "core/config/fields.h"
 #include "datasets/synthetic/render.h"
 #include "datasets/synthetic/scene.h"
+#include "datasets/synthetic/simulated_reconstruction.h"
 
 namespace dul::synth {
 
@@ -41,6 +42,19 @@ struct SynthOptions {
   double sues_altitude_scale = 0.4;  // metres flown per unit of the folder name
   double sues_pitch_deg = 60;
   int supersample = 2;
+  // What a benchmark does not give (issue 32): each place's orbit starts at its own random
+  // heading (no image index points north), and flies its altitudes times a factor of its own
+  // (exp of a normal draw with this standard deviation: the error of an altitude guess).
+  bool random_heading = false;
+  double altitude_jitter = 0.0;
+  // The flight log a real flight keeps: <image>.json beside each UAV image with the camera's
+  // recorded heading `yaw_deg` (counter-clockwise from east, as the perspective fallback reads
+  // it), off by a compass error drawn per view with this standard deviation (deg). Negative:
+  // no flight log (University-1652 and SUES-200 ship none).
+  double flight_log_compass_error_deg = -1;
+  // What stage 1's default source (render-dataset --source reconstructed) makes of the known
+  // cameras: a reconstruction's own frame and pose errors.
+  ReconstructionSimOptions reconstruction;
   // Satellite.
   int satellite_size = 64;
   double satellite_extent_m = 100;
@@ -72,6 +86,12 @@ struct SynthOptions {
     v("sues_altitude_scale", sues_altitude_scale, "SUES-200: metres flown per unit of the folder name");
     v("sues_pitch_deg", sues_pitch_deg, "SUES-200: camera pitch below the horizon (deg)");
     v("supersample", supersample, "rays per pixel along each axis (anti-aliasing)");
+    v("random_heading", random_heading, "each place's orbit starts at a random heading of its own");
+    v("altitude_jitter", altitude_jitter,
+      "standard deviation of the log of each place's altitude factor (0: every place flies the nominal altitudes)");
+    v("flight_log_compass_error_deg", flight_log_compass_error_deg,
+      "write <image>.json flight logs with the recorded yaw_deg, off by this compass error (deg); negative: none");
+    v("reconstruction", reconstruction, "the simulated reconstruction stage 1 reads by default (frame and pose errors)");
     v("satellite_size", satellite_size, "satellite image width and height (px)");
     v("satellite_extent_m", satellite_extent_m, "ground side covered by the satellite image (m)");
     v("scene", scene, "procedural scene settings");
@@ -97,8 +117,19 @@ struct SynthSummary {
 SynthSummary write_world(const SynthOptions& opts, const std::string& out);
 
 // Drone cameras of one place: University-1652 orbits, or one SUES-200 altitude.
-std::vector<PinholeCamera> university_cameras(const SynthOptions& opts, const Scene& scene);
-std::vector<PinholeCamera> sues_cameras(const SynthOptions& opts, const Scene& scene, int altitude_name);
+// `seed` (the place's, place_seed()) draws the place's heading and altitude factor (random_heading, altitude_jitter).
+std::vector<PinholeCamera> university_cameras(const SynthOptions& opts, const Scene& scene, uint64_t seed = 0);
+std::vector<PinholeCamera> sues_cameras(const SynthOptions& opts, const Scene& scene, int altitude_name, uint64_t seed = 0);
+
+// A place's flight: its orbit's starting heading (rad) and its altitude factor.
+struct PlaceFlight {
+  double heading = 0;
+  double altitude_factor = 1;
+};
+PlaceFlight place_flight(const SynthOptions& opts, uint64_t seed);
+
+// The options a world at `root` was written with (its manifest); FormatError names the file.
+SynthOptions recorded_options(const std::string& root);
 
 // The seed of one place's scene (and of its satellite's noise).
 uint64_t place_seed(int64_t world_seed, const std::string& id);

@@ -105,22 +105,24 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   // 0 when the model beats every baseline, 3 when not: three steps decide nothing here.
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.err;
   // Stage 1's own output against the satellite (the prompt rows) stands beside the UAV baselines.
-  const std::vector<std::string> rows = {"dul (trained, tiny)",
-                                         "visual prompt, raw-pixel cosine (8 px)",
-                                         "visual prompt, raw-pixel cosine (16 px)",
-                                         "visual prompt, raw-pixel cosine (32 px)",
-                                         "visual prompt, mean-centred raw-pixel cosine (8 px)",
-                                         "visual prompt, raw-pixel cosine (8 px), each view minus its mean",
-                                         "visual prompt, VAE latent",
-                                         "prompt encoder alone (its pre-training probe)",
+  // Stage 1's prompt lies in a reconstruction's own frame: every row that compares it with the
+  // satellite meets it at the best of the config's 24 turns.
+  const std::vector<std::string> rows = {"dul (trained, tiny; satellite at the best of 24 turns)",
+                                         "visual prompt, raw-pixel cosine (8 px), best of 24 turns and mirrors",
+                                         "visual prompt, raw-pixel cosine (16 px), best of 24 turns and mirrors",
+                                         "visual prompt, mean-centred raw-pixel cosine (8 px), best of 24 turns and mirrors",
+                                         "visual prompt, raw-pixel cosine (8 px), each view minus its mean, best of 24 turns and mirrors",
+                                         "visual prompt, VAE latent, satellite at the best of 24 turns",
+                                         "prompt encoder alone (its pre-training probe), satellite at the best of 24 turns",
                                          "untrained model",
                                          "VAE latents of the UAV image",
-                                         "UAV image, raw-pixel cosine (32 px)"};
+                                         "UAV image, raw-pixel cosine (32 px)",
+                                         "contrastive retrieval model (Sample4Geo's recipe, ResNet-18, UAV image <-> satellite)"};
   for (const auto& m : rows) EXPECT_TRUE(contains(r.out, "| " + m + " |")) << m << "\n" << r.out;
   EXPECT_TRUE(contains(r.out, "R@1 over the best baseline"));
   const std::string stage1 = test::read_text(d.file("demo/stage1.md"));
-  EXPECT_TRUE(contains(stage1, "| Place | Geometry | Path | Note |"));
-  EXPECT_TRUE(contains(stage1, "known poses + depth | ortho_layered"));
+  EXPECT_TRUE(contains(stage1, "| Place | Geometry | Path | turn (deg) | scale |"));
+  EXPECT_TRUE(contains(stage1, "known cameras as a reconstruction gives them | ortho_layered"));
   const auto j = nlohmann::json::parse(test::read_text(d.file("demo/results.json")));
   EXPECT_EQ(j["methods"].size(), rows.size());
   // Places per stage-1 path, over every prompt on disk.
@@ -128,6 +130,10 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   for (const auto& [path, n] : j["stage1"]["places"].items()) places += n.get<int>();
   EXPECT_EQ(places, 9) << j["stage1"].dump();  // the tiny world: 4 training, 3 test, 2 distractor places
   for (const char* a : {"dul, prompt blanked", "dul, priors absent", "dul, UAV image blanked"}) EXPECT_TRUE(j["diagnostics"].contains(a)) << a;
+  // The other stage-1 conditions are reported, not counted: the world's own frame and the flight log.
+  EXPECT_EQ(j["other_conditions"].size(), 4u) << j["other_conditions"].dump();
+  EXPECT_TRUE(j["other_conditions"].contains("dul, prompts in the world's own frame (upper bound), satellite as it is"));
+  EXPECT_EQ(j["stage1"]["frames"].size(), 9u);
   EXPECT_EQ(j["beats_baselines"].get<bool>(), r.exit_code == 0);
   EXPECT_TRUE(fs::exists(d.file("demo/report/report.html")));
   // The VAE stand-in was trained first, and the run's config points at it.
