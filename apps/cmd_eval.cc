@@ -12,6 +12,7 @@
 #include "apps/model_source.h"
 #include "core/atomic_file.h"
 #include "core/log.h"
+#include "experiments/contrastive_task.h"
 #include "retrieval/dataset_eval.h"
 #include "retrieval/report.h"
 
@@ -40,15 +41,19 @@ Runner setup_eval(CLI::App& sub) {
     if (!a->protocol.empty()) o.protocol = parse_protocol(a->protocol);
     auto data = dataset_of(m.config.config);
     const auto& sets = sets_of_split(*data, a->split);
-    const DatasetEvalResult r = evaluate_model(m.model, *data, sets, o);
+    // A contrastive baseline's run (task: contrastive) is scored through its own describer.
+    const bool contrastive = m.config.config.task == TaskKind::Contrastive;
+    const DatasetEvalResult r =
+        contrastive ? score_sets(extract_sets(*load_contrastive_describer(m.config.config, m.checkpoint), *data, sets, o), o)
+                    : evaluate_model(m.model, *data, sets, o);
     const std::string out = a->out.empty() ? default_output_dir(a->src, m, "eval") : a->out;
     fs::create_directories(out);
-    const std::string md = r.markdown();
+    const std::string md = r.markdown(contrastive ? "contrastive baseline" : "dul");
     write_file_atomic((fs::path(out) / "metrics.json").string(), r.json().dump(2) + "\n");
     write_file_atomic((fs::path(out) / "metrics.md").string(), md);
     if (!a->json.empty()) write_file_atomic(a->json, r.json().dump(2) + "\n");
     fmt::print("{}\n", md);
-    if (!a->no_report) {
+    if (!a->no_report && !contrastive) {  // the report shows the method's own maps
       ReportOptions ro;
       ro.queries = a->report_queries;
       ro.title = "dul eval: " + (a->src.bundle.empty() ? m.checkpoint : a->src.bundle);

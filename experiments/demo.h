@@ -1,14 +1,17 @@
 // `dul demo`: the method end to end on the embedded synthetic world, resumable stage by stage:
 //   world    dul synth --preset demo (University-1652 layout, appearance shift between views)
 //   priors   the config's prior sources for every UAV image
-//   prompts  stage 1 through the layered rasterizer: from the world's known poses and depth by
-//            default, or COLMAP on each place's views rendered again at --colmap-view-size
-//            (--colmap; the perspective fallback takes over where it fails); stage1.md lists the
-//            path every place took
-//   train    the tiny model (configs/demo/train.yaml)
+//   prompts  stage 1 through the layered rasterizer, in the benchmarks' condition by default:
+//            the world's known cameras as a reconstruction gives them (a frame of their own,
+//            COLMAP's camera errors; docs/stage1.md), or COLMAP on each place's views rendered
+//            again at --colmap-view-size (--colmap; the perspective fallback takes over where it
+//            fails); also the world's own frame (an upper bound) and the flight-log heading, two
+//            conditions reported beside it; stage1.md lists the path and frame of every place
+//   train    the tiny model (configs/demo/train.yaml), then the contrastive baseline
+//            (configs/demo/contrastive.yaml)
 //   eval     both directions on the test split, the trained model beside the baselines (stage
-//            1's prompt alone, the prompt encoder alone, the untrained model, the UAV image),
-//            results.md/json and the visual report
+//            1's prompt alone at the best of its turns, the prompt encoder alone, the untrained
+//            model, the UAV image, the contrastive model), results.md/json and the visual report
 #pragma once
 
 #include <string>
