@@ -1,7 +1,7 @@
 #include "datasets/prompt_registration.h"
 
+#include <algorithm>
 #include <cmath>
-#include <mutex>
 
 #include <opencv2/imgproc.hpp>
 

@@ -16,7 +16,7 @@
 
 namespace dul {
 
-// The turn (deg, counter-clockwise, retrieval/turns.h's) that brings `satellite` into `prompt`'s
+// The turn (deg, counter-clockwise: datasets/image_turns.h's) that brings `satellite` into `prompt`'s
 // frame, among `turns` evenly spaced ones; `score` (optional) gets its cosine.
 double register_satellite_to_prompt(const cv::Mat& prompt, const cv::Mat& satellite, int turns, double* score = nullptr);
 

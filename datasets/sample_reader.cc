@@ -1,5 +1,4 @@
 #include "datasets/sample_reader.h"
-#include "datasets/image_turns.h"
 
 #include <filesystem>
 
@@ -9,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/image_io.h"
+#include "datasets/image_turns.h"
 
 namespace fs = std::filesystem;
 

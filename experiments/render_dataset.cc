@@ -1,8 +1,8 @@
 #include "experiments/render_dataset.h"
 
 #include <chrono>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <thread>

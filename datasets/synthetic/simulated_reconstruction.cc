@@ -76,9 +76,10 @@ SimulatedReconstruction simulate_reconstruction(const colmap::Model& truth, cons
   for (const auto& [id, im] : truth.images) {
     const auto c = im.center();
     // x_cam = R X + t with X = Q^T (X' - T) / s: the camera's rotation becomes R Q^T.
-    const Eigen::Vector3d axis = draw3();
-    const Eigen::Matrix3d dR = Eigen::AngleAxisd((axis * rot_sigma).norm(), (axis * rot_sigma).normalized()).toRotationMatrix();
-    const Eigen::Matrix3d R = (rot_sigma > 0 ? dR : Eigen::Matrix3d::Identity()) * row_major(im.rotation()) * Q.transpose();
+    const Eigen::Vector3d axis = draw3() * rot_sigma;  // drawn either way: the stream stays the same
+    const Eigen::Matrix3d dR =
+        axis.norm() > 0 ? Eigen::AngleAxisd(axis.norm(), axis.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R = dR * row_major(im.rotation()) * Q.transpose();
     Eigen::Vector3d C = sim.scale * (Q * Eigen::Vector3d(c[0], c[1], c[2])) + T;
     for (int k = 0; k < 3; ++k) C[k] += sim.scale * center_sigma * spread * rng.normal();
     const Eigen::Vector3d t = -R * C;
