@@ -163,6 +163,25 @@ std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const Satellit
   return TrainSample{std::move(*dr), std::move(*sa)};
 }
 
+TrainBatch read_train_batch(CrossViewDataset& data, const SampleReader& reader, const std::vector<size_t>& idx,
+                            uint64_t seed, int64_t epoch) {
+  std::vector<DroneSample> drones;
+  std::vector<SatelliteSample> sats;
+  TrainBatch b;
+  const auto& pr = data.train_pairs();
+  for (size_t i : idx) {
+    auto s = reader.pair(data.train_drone()[pr[i].drone], data.train_satellite()[pr[i].satellite],
+                         derive_seed(seed, static_cast<uint64_t>(epoch), i), true);
+    if (!s) continue;
+    drones.push_back(std::move(s->drone));
+    sats.push_back(std::move(s->satellite));
+    b.indices.push_back(i);
+  }
+  b.drone = collate(drones);
+  b.satellite = collate(sats);
+  return b;
+}
+
 DroneBatch collate(const std::vector<DroneSample>& s) {
   DroneBatch b;
   if (s.empty()) return b;

@@ -86,6 +86,12 @@ class SampleReader {
   std::shared_ptr<const std::map<std::string, double>> sat_turns_;
 };
 
+// The training pairs `idx` of `data` (its train_pairs()) read as one batch, each augmented by
+// its own seed from (seed, epoch, index); pairs that fail to read under on_bad_sample: skip are
+// left out (TrainBatch::indices lists those kept). What every trainer's loader makes.
+TrainBatch read_train_batch(CrossViewDataset& data, const SampleReader& reader, const std::vector<size_t>& idx,
+                            uint64_t seed, int64_t epoch);
+
 // HxWx3 BGR 8-bit -> [3, H, W] float RGB, (x / 255 - mean) / std.
 torch::Tensor image_to_tensor(const cv::Mat& bgr, const ViewTransformOptions& o);
 // The inverse, for reports: [3, H, W] -> 8-bit BGR.

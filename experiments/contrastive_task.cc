@@ -55,23 +55,7 @@ class ContrastiveTask final : public TrainTask {
     reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), false);
     loader_ = std::make_unique<BatchLoader<TrainBatch>>(
         data_->train_pairs().size(), cfg_.train.loader, seed_,
-        [this](const std::vector<size_t>& idx, int64_t epoch) {
-          std::vector<DroneSample> drones;
-          std::vector<SatelliteSample> sats;
-          TrainBatch b;
-          const auto& pr = data_->train_pairs();
-          for (size_t i : idx) {
-            auto s = reader_->pair(data_->train_drone()[pr[i].drone], data_->train_satellite()[pr[i].satellite],
-                                   derive_seed(seed_, static_cast<uint64_t>(epoch), i), true);
-            if (!s) continue;
-            drones.push_back(std::move(s->drone));
-            sats.push_back(std::move(s->satellite));
-            b.indices.push_back(i);
-          }
-          b.drone = collate(drones);
-          b.satellite = collate(sats);
-          return b;
-        },
+        [this](const std::vector<size_t>& idx, int64_t epoch) { return read_train_batch(*data_, *reader_, idx, seed_, epoch); },
         ctx.dist->rank(), ctx.dist->world());
     DiffusionUavLoc model = build_model(cfg_, device_);
     enc_ = model->prompt_encoder;

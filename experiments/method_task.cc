@@ -135,23 +135,7 @@ void MethodTask::build_data(int rank, int world) {
   }
   loader_ = std::make_unique<BatchLoader<TrainBatch>>(
       data_->train_pairs().size(), cfg_.train.loader, seed_,
-      [this](const std::vector<size_t>& idx, int64_t epoch) {
-        std::vector<DroneSample> drones;
-        std::vector<SatelliteSample> sats;
-        TrainBatch b;
-        const auto& pr = data_->train_pairs();
-        for (size_t i : idx) {
-          auto s = reader_->pair(data_->train_drone()[pr[i].drone], data_->train_satellite()[pr[i].satellite],
-                                 derive_seed(seed_, static_cast<uint64_t>(epoch), i), true);
-          if (!s) continue;
-          drones.push_back(std::move(s->drone));
-          sats.push_back(std::move(s->satellite));
-          b.indices.push_back(i);
-        }
-        b.drone = collate(drones);
-        b.satellite = collate(sats);
-        return b;
-      },
+      [this](const std::vector<size_t>& idx, int64_t epoch) { return read_train_batch(*data_, *reader_, idx, seed_, epoch); },
       rank, world);
 }
 
