@@ -23,9 +23,10 @@ sched:
   warmup_steps: 0
   min_factor: 0.0
 
-# Stage 1: the visual prompt (pseudo-satellite orthophoto) of a place. The paper gives no values
-# for these; each default says how it was chosen. Lengths are metres (COLMAP models are scaled
-# so that the median camera height is assumed_altitude_m).
+# Stage 1: the visual prompt (pseudo-satellite orthophoto) of a place. The paper gives b = 0.12,
+# tau about Delta / 2, splats of about 2 px and the 20% crop, and no other value; each default
+# says how it was chosen (configs/paper.yaml sets the rules the paper states, docs/paper-fidelity.md).
+# Lengths are metres (COLMAP models are scaled so that the median camera height is assumed_altitude_m).
 render:
   type: ortho_layered
   assumed_altitude_m: 150   # University-1652 flies 121.5-256 m; SUES-200 150-300 m

@@ -92,8 +92,9 @@ std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int
       it.place = c.name;
       it.label = c.label;
       it.altitude = altitude;
-      it.prompt = prompt_path(c.name, altitude);
-      if (!opts_.text_prompts.empty()) it.text_key = opts_.text_prompt_key == TextPromptKey::Place ? c.name : it.rel;
+      it.prompt = prompt_path(c.name, altitude, opts_.prompts_per_image ? fs::path(f).stem().string() : "");
+      if (!opts_.text_prompts.empty())
+        it.text_key = opts_.text_prompt_key == TextPromptKey::Place ? c.name : opts_.text_prompt_key == TextPromptKey::Image ? it.rel : "caption";
       it.priors = prior_paths(it.rel);
       out.push_back(std::move(it));
     }
@@ -108,10 +109,11 @@ std::vector<SatelliteItem> CrossViewDataset::satellite_items(const std::string& 
   return out;
 }
 
-std::string CrossViewDataset::prompt_path(const std::string& place, int altitude) const {
+std::string CrossViewDataset::prompt_path(const std::string& place, int altitude, const std::string& image_stem) const {
   if (opts_.prompts_root.empty()) return "";
   fs::path p(opts_.prompts_root);
   if (altitude > 0) p /= std::to_string(altitude);
+  if (!image_stem.empty()) return (p / place / (image_stem + ".png")).string();
   return (p / (place + ".png")).string();
 }
 

@@ -3,6 +3,7 @@
 //
 //   prompts_root/<place>.png                   University-1652 (one prompt per place)
 //   prompts_root/<altitude>/<place>.png        SUES-200 (one per place and altitude)
+//   prompts_root/[<altitude>/]<place>/<image stem>.png   data.prompts_per_image: one per image
 //   priors_root/<image path minus extension>.{edge,semantic,depth}.png   mirrors the image tree
 //
 // Lists are scanned lazily: training lists on first use of train_*(), evaluation sets on
@@ -69,7 +70,8 @@ class CrossViewDataset {
   // Items of one class folder tree (<dir>/<place>/<files>); `altitude` is recorded on drones.
   std::vector<DroneItem> drone_items(const std::string& dir, int altitude) const;
   std::vector<SatelliteItem> satellite_items(const std::string& dir) const;
-  std::string prompt_path(const std::string& place, int altitude) const;
+  // image_stem set: that image's own prompt (data.prompts_per_image), else the place's.
+  std::string prompt_path(const std::string& place, int altitude, const std::string& image_stem = "") const;
   std::array<std::string, 3> prior_paths(const std::string& rel) const;
   // Pairs each drone image with its place's satellite; a place without one is an error naming
   // the drone folder, or (skip) its images are dropped and counted.

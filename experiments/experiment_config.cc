@@ -29,11 +29,33 @@ ComponentList default_hooks() {
 
 ConfigNode ResolvedConfig::resolved() const { return write_options(config); }
 
+namespace {
+// losses.uncertainty.terms must name enabled terms. The loss build checks it too, but only when a
+// run starts; here `dul config` and every command that resolves a config name the file and line
+// (an ablation that switches a term off must also drop it from the terms).
+void check_uncertainty_terms(const ComponentMap& losses) {
+  const ComponentConfig* unc = nullptr;
+  for (const auto& [name, c] : losses.items)
+    if (c.enabled() && c.type == "uncertainty") unc = &c;
+  if (!unc) return;
+  const ConfigNode* terms = unc->options.find("terms");
+  if (!terms || !terms->is_sequence()) return;
+  for (const auto& t : terms->items()) {
+    bool on = false;
+    for (const auto& [name, c] : losses.items) on = on || (name == t.text() && c.enabled());
+    if (!on)
+      throw ConfigError(t.loc().str() + ": " + unc->path + ".terms: '" + t.text() +
+                        "' is not an enabled loss term (switched off with `none`, or not in losses)");
+  }
+}
+}  // namespace
+
 ResolvedConfig resolve_experiment(const std::string& path, const std::vector<std::string>& overrides) {
   ResolvedConfig out;
   out.tree = load_config(path);
   apply_overrides(out.tree, overrides);
   read_options(out.tree, out.config, "");
+  check_uncertainty_terms(out.config.losses);
   return out;
 }
 

@@ -195,6 +195,11 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
                                         {"frame_vs_truth", f.json()}};
       }
       if (r.sidecar.contains("evaluation_only")) frame = {{"place", g.place}, {"altitude", g.altitude}, {"frame", r.sidecar["evaluation_only"]["frame_vs_truth"]}};
+      // Per-image prompts first: the sidecar, written last, marks the place as done.
+      if (!r.per_image.empty()) {
+        fs::create_directories(dir / g.place);
+        for (const auto& [name, im] : r.per_image) write_image((dir / g.place / (fs::path(name).stem().string() + ".png")).string(), im);
+      }
       write_image(png.string(), r.image);
       write_file_atomic(side.string(), r.sidecar.dump(2) + "\n");
       path = r.sidecar.value("path", "?");

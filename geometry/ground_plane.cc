@@ -62,7 +62,8 @@ GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, 
     for (size_t i = 0; i < cloud.size(); ++i)
       out[i] = (Eigen::Vector3d(cloud.xyz[i][0], cloud.xyz[i][1], cloud.xyz[i][2]) - origin).dot(axis);
   };
-  if (!cameras.empty()) {
+  const bool by_cameras = !cameras.empty() && o.up_from == PlaneUp::Cameras;
+  if (by_cameras) {
     Eigen::Vector3d cm(0, 0, 0);
     for (const auto& c : cameras) cm += c;
     cm /= static_cast<double>(cameras.size());
@@ -149,9 +150,10 @@ GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, 
   }
   g.rmse = std::sqrt(se / static_cast<double>(inliers.size()));
 
-  // Upward orientation: cameras lie above the ground; without cameras the cloud's mass does.
+  // Upward orientation: cameras lie above the ground; without them (or by up_from: heights) the
+  // cloud's mass does.
   bool down;
-  if (!cameras.empty()) {
+  if (by_cameras) {
     double above = 0;
     for (const auto& c : cameras) above += (c - origin).dot(n);
     down = above < 0;

@@ -12,6 +12,15 @@
 
 namespace dul {
 
+// Which side of the plane is up: the cameras' (they fly above the ground), or the heights' (the
+// cloud's mass above the plane: Eq. 2's "if the height distribution indicates a downward
+// normal, we flip it"). Without cameras both read the heights.
+enum class PlaneUp { Cameras, Heights };
+inline const EnumTable<PlaneUp>& enum_table(PlaneUp) {
+  static const EnumTable<PlaneUp> t = {{"cameras", PlaneUp::Cameras}, {"heights", PlaneUp::Heights}};
+  return t;
+}
+
 enum class PlaneAxes { WorldX, FirstCamera, Pca };
 inline const EnumTable<PlaneAxes>& enum_table(PlaneAxes) {
   static const EnumTable<PlaneAxes> t = {
@@ -29,6 +38,7 @@ struct PlaneFitOptions {
   double lower_fraction = 0.5;        // fit on this lowest fraction of the points (along a first up guess)
   double min_inlier_fraction = 0.05;  // of the fitted points; below it the fit "does not hold"
   PlaneAxes axes = PlaneAxes::WorldX;  // in-plane orientation of u (v = n x u)
+  PlaneUp up_from = PlaneUp::Cameras;  // which side is up (the first guess and the final sign)
 
   template <class V>
   void visit(V& v) {
@@ -38,6 +48,7 @@ struct PlaneFitOptions {
       "RANSAC runs on this many points drawn from the lower part (0: all); the plane is then refined on all of them");
     v("lower_fraction", lower_fraction, "fit on this lowest fraction of the cloud along a first guess of up");
     v("min_inlier_fraction", min_inlier_fraction, "fewer inliers (as a fraction of the fitted points) fail the fit");
+    v("up_from", up_from, "which side of the plane is up: cameras (they lie above it) or heights (the cloud's mass, as the paper)");
     v("axes", axes, "u axis: world_x (projected world x; north-up for geo-aligned frames), first_camera or pca");
   }
   void validate() const {

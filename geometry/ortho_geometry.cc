@@ -26,6 +26,7 @@ void add_cameras(const colmap::Model& m, OrthoGeometry& g) {
     const auto C = im.center();
     g.centers.emplace_back(C[0], C[1], C[2]);
     g.forwards.emplace_back(R[6], R[7], R[8]);
+    g.names.push_back(fs::path(im.name).filename().string());
     if (first) g.first_right = Eigen::Vector3d(R[0], R[1], R[2]);
     first = false;
   }

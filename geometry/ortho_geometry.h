@@ -15,6 +15,7 @@ namespace dul {
 struct OrthoGeometry {
   PointCloud cloud;
   std::vector<Eigen::Vector3d> centers, forwards;
+  std::vector<std::string> names;  // each camera's image file name, in the order of centers
   Eigen::Vector3d first_right{1, 0, 0};
   bool metric = false;
   std::string source;

@@ -104,7 +104,7 @@ namespace {
 
 // The fallback; `known` poses (when given) supply each view's pitch, altitude and yaw.
 RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, const FinishOptions& fin,
-                              const std::string& reason, const colmap::Model* known) {
+                              const std::string& reason, const colmap::Model* known, bool per_image = false) {
   const auto t0 = SteadyClock::now();
   if (in.images.empty()) throw Error("render: no images");
   std::map<std::string, std::pair<const colmap::Camera*, const colmap::Image*>> poses;
@@ -133,6 +133,12 @@ RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, 
   res.image = finish(o.image, o.holes, fin, s);
   res.debug["rectified"] = o.image;
   res.debug["holes"] = o.holes;
+  if (per_image)
+    for (size_t i = 0; i < in.images.size(); ++i) {
+      const Orthorectified oi = i == k ? o : orthorectify(read_image(in.images[i], cv::IMREAD_COLOR), metas[i], fb);
+      nlohmann::json si;
+      res.per_image[fs::path(in.images[i]).filename().string()] = finish(oi.image, oi.holes, fin, si);
+    }
   s["timings_s"] = {{"total", seconds_since(t0)}};
   return res;
 }
@@ -151,7 +157,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   auto fallback = [&](const std::string& reason) {
     if (!o.use_fallback) throw Error("render: " + reason);
     spdlog::info("render: {}; taking the perspective fallback", reason);
-    RenderResult r = perspective_impl(in, o.fallback, o.finish, reason, g.has_known ? &g.known : nullptr);
+    RenderResult r = perspective_impl(in, o.fallback, o.finish, reason, g.has_known ? &g.known : nullptr, o.per_image);
     r.sidecar["attempted"] = g.source;
     if (!g.colmap_info.is_null()) r.sidecar["colmap"] = g.colmap_info;
     return r;
@@ -224,7 +230,20 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   CenterMode mode = o.center;
   if (mode == CenterMode::Auto) mode = g.centers.size() >= 2 ? CenterMode::LookAt : CenterMode::Cloud;
   double cu = 0, cvv = 0;
-  if (mode == CenterMode::LookAt && g.centers.size() >= 2) {
+  double bbox_u = 0, bbox_v = 0;  // center: bbox, the box's sides
+  if (mode == CenterMode::Bbox) {
+    double u0 = uvh.front()[0], u1 = u0, v0 = uvh.front()[1], v1 = v0;
+    for (const auto& p : uvh) {
+      u0 = std::min<double>(u0, p[0]);
+      u1 = std::max<double>(u1, p[0]);
+      v0 = std::min<double>(v0, p[1]);
+      v1 = std::max<double>(v1, p[1]);
+    }
+    cu = (u0 + u1) / 2;
+    cvv = (v0 + v1) / 2;
+    bbox_u = u1 - u0;
+    bbox_v = v1 - v0;
+  } else if (mode == CenterMode::LookAt && g.centers.size() >= 2) {
     const Eigen::Vector3d q = plane.to_plane(look_at(fit_centers, g.forwards)) * post;
     cu = q[0];
     cvv = q[1];
@@ -243,7 +262,7 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     cu = median(us);
     cvv = median(vs);
   }
-  double extent = o.extent_m;
+  double extent = mode == CenterMode::Bbox ? std::max(bbox_u, bbox_v) : o.extent_m;
   if (extent <= 0 && g.centers.size() >= 2) {
     // An orbit sees its inside from every view: span the cameras' median ground distance.
     std::vector<double> dist;
@@ -260,12 +279,14 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     extent = 2 * quantile(cheb, 0.75);
   }
   extent = std::max(extent, 10.0);
+  const double extent_u = mode == CenterMode::Bbox ? std::max(bbox_u, 10.0) : extent;
+  const double extent_v = mode == CenterMode::Bbox ? std::max(bbox_v, 10.0) : extent;
   std::vector<Eigen::Vector2f> ground_uv;
   for (const auto& p : uvh)
-    if (std::abs(p[2]) <= b && std::abs(p[0] - cu) <= extent / 2 && std::abs(p[1] - cvv) <= extent / 2)
+    if (std::abs(p[2]) <= b && std::abs(p[0] - cu) <= extent_u / 2 && std::abs(p[1] - cvv) <= extent_v / 2)
       ground_uv.emplace_back(p[0], p[1]);
-  const ResolutionEstimate res_est = estimate_resolution(ground_uv, extent, extent, raster);
-  const OrthoGrid grid = make_grid(cu, cvv, extent, extent, res_est.r, raster.supersample);
+  const ResolutionEstimate res_est = estimate_resolution(ground_uv, extent_u, extent_v, raster);
+  const OrthoGrid grid = make_grid(cu, cvv, extent_u, extent_v, res_est.r, raster.supersample);
   // Clipped to r_max, a sparse cloud's points lie farther apart than the splats reach: widen them.
   if (o.adaptive_splats && res_est.r_formula > res_est.r)
     raster.splat_radius_px = std::min(16.0, raster.splat_radius_px * res_est.r_formula / res_est.r);
@@ -282,6 +303,30 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   auto& s = res.sidecar;
   res.image = finish(layers.image, layers.holes, o.finish, s);
   timings["finish"] = seconds_since(t0);
+  if (o.per_image) {
+    // Each image's own framing of the place's cloud: where its optical axis meets the ground.
+    t0 = SteadyClock::now();
+    nlohmann::json framings = nlohmann::json::array();
+    for (size_t i = 0; i < fit_centers.size() && i < g.names.size(); ++i) {
+      const Eigen::Vector3d c = plane.to_plane(fit_centers[i]) * post;
+      const Eigen::Vector3d f(g.forwards[i].dot(plane.u), g.forwards[i].dot(plane.v), g.forwards[i].dot(plane.normal));
+      double iu = cu, iv = cvv, side = extent;
+      if (f[2] < -1e-3 && c[2] > 0) {  // looks down at the plane: its look-at point on it
+        const double t = -c[2] / f[2];
+        iu = c[0] + t * f[0];
+        iv = c[1] + t * f[1];
+        if (o.extent_m <= 0 && mode != CenterMode::Bbox)
+          side = std::max(10.0, 2 * o.orbit_extent_factor * std::hypot(iu - c[0], iv - c[1]));
+      }
+      const OrthoGrid gi = make_grid(iu, iv, side, side, res_est.r, raster.supersample);
+      const LayerImages li = rasterize_layers(uvh, g.cloud.rgb, gi, raster, false);
+      nlohmann::json si;
+      res.per_image[g.names[i]] = finish(li.image, li.holes, o.finish, si);
+      framings.push_back({{"image", g.names[i]}, {"center_uv_m", {iu, iv}}, {"extent_m", side}, {"hole_fraction", li.hole_fraction}});
+    }
+    s["per_image"] = framings;
+    timings["per_image"] = seconds_since(t0);
+  }
   timings["total"] = seconds_since(t_all);
 
   s["path"] = "ortho_layered";

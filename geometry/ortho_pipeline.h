@@ -30,10 +30,12 @@
 
 namespace dul {
 
-enum class CenterMode { Auto, LookAt, Cloud, Point };
+// bbox: the cloud's bounding box in plane coordinates frames the orthophoto, x from u_min and y
+// from v_min (Eq. 3); extent_m does not apply. The others centre a square of extent_m.
+enum class CenterMode { Auto, LookAt, Cloud, Point, Bbox };
 inline const EnumTable<CenterMode>& enum_table(CenterMode) {
   static const EnumTable<CenterMode> t = {
-      {"auto", CenterMode::Auto}, {"look_at", CenterMode::LookAt}, {"cloud", CenterMode::Cloud}, {"point", CenterMode::Point}};
+      {"auto", CenterMode::Auto}, {"look_at", CenterMode::LookAt}, {"cloud", CenterMode::Cloud}, {"point", CenterMode::Point}, {"bbox", CenterMode::Bbox}};
   return t;
 }
 
@@ -62,6 +64,11 @@ struct OrthoOptions {
   // model's own axes, noted in the sidecar.
   bool heading_from_flight_log = false;
   bool use_fallback = true;         // false: fail instead
+  // One prompt for each UAV image (the paper's "for each oblique UAV image"): the place's
+  // reconstruction rendered over that image's ground footprint, centred where its optical axis
+  // meets the ground plane, of side 2 x orbit_extent_factor x its ground distance (extent_m when
+  // set), at the place's resolution. On the fallback path, each image's own rectification.
+  bool per_image = false;
 
   template <class V>
   void visit(V& v) {
@@ -73,7 +80,7 @@ struct OrthoOptions {
     v("fallback", fallback, "perspective orthorectification when reconstruction fails");
     v("assumed_altitude_m", assumed_altitude_m, "COLMAP models are scaled so that the median camera height is this (m)");
     v("cloud_is_metric", cloud_is_metric, "a given PLY is in metres (else scaled like a COLMAP model)");
-    v("center", center, "centre of the orthophoto: auto (look_at with cameras, else cloud), look_at, cloud or point");
+    v("center", center, "centre of the orthophoto: auto (look_at with cameras, else cloud), look_at, cloud, point, or bbox (the cloud's bounding box frames it, as the paper's Eq. 3)");
     v("center_point", center_point, "world point for center: point");
     v("extent_m", extent_m, "side of the rendered square (m); 0: from the cameras' orbit, else the ground's spread");
     v("orbit_extent_factor", orbit_extent_factor, "extent_m 0 with cameras: 2 x this x the cameras' median ground distance");
@@ -87,6 +94,8 @@ struct OrthoOptions {
     v("heading_from_flight_log", heading_from_flight_log,
       "turn the orthophoto north-up from the flight logs' recorded yaw (<image>.json yaw_deg) where they exist");
     v("use_fallback", use_fallback, "take the perspective fallback on failure (else fail)");
+    v("per_image", per_image,
+      "also render one prompt per UAV image: the place's reconstruction over that image's footprint (the fallback: its own rectification)");
   }
   void validate() const {
     require(assumed_altitude_m > 0, "assumed_altitude_m", "must be > 0");

@@ -36,6 +36,9 @@ struct RenderResult {
   std::map<std::string, cv::Mat> debug;
   PointCloud cloud;       // the cloud that was rendered (empty on the fallback path)
   colmap::Model poses;    // the cameras, in the cloud's frame (when known)
+  // render.per_image: one prompt per UAV image, by the image's file name (docs/stage1.md,
+  // "One prompt per image"); empty otherwise.
+  std::map<std::string, cv::Mat> per_image;
 };
 
 class Renderer {

@@ -8,8 +8,8 @@
 // its optimizer; a term first seen by combine() gets its s lazily (with a warning when terms
 // were declared, since an optimizer built before then does not hold it). The terms' own
 // `weight` keys are not used under this combiner, except by the terms that `terms` leaves out:
-// those the trainer adds as weight x value (the paper's Eq. 19 weighs perceptual, wavelet and
-// mask; its latent alignment carries a fixed weight).
+// those the trainer adds as weight x value (the paper's Eq. 19 weighs exactly perceptual, wavelet
+// and mask; the paper has no latent term, and configs/paper.yaml adds one at a fixed weight).
 #include <algorithm>
 #include "core/build_context.h"
 #include "losses/uncertainty_options.h"

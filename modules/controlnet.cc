@@ -184,6 +184,10 @@ ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::
   out.mid_feature = h;
   for (size_t i = 0; i < out.down_features.size(); ++i) out.down_residuals.push_back(zero_convs_[i](out.down_features[i]));
   out.mid_residual = controlnet_mid_block(h);
+  if (c_.features == ControlNetFeatures::Residuals) {
+    out.down_features = out.down_residuals;
+    out.mid_feature = out.mid_residual;
+  }
   return out;
 }
 
@@ -193,6 +197,7 @@ const Registration<ModuleFamily, ControlNetOptions> kControlNet(kControlNetSchem
       ControlNetConfig c = ControlNetConfig::preset(o.preset);
       if (o.cross_attention_dim > 0) c.cross_attention_dim = o.cross_attention_dim;
       c.query_positions = o.query_positions;
+      c.features = o.features;
       if (!o.block_out.empty()) {
         c.block_out = o.block_out;
         c.cross_attention.assign(o.block_out.size(), true);

@@ -20,6 +20,17 @@ inline const EnumTable<CondEmbeddingTraining>& enum_table(CondEmbeddingTraining)
       {"auto", CondEmbeddingTraining::Auto}, {"train", CondEmbeddingTraining::Train}, {"freeze", CondEmbeddingTraining::Freeze}};
   return t;
 }
+// What Eq. 11's features {f^(k)}, f^(mid) are: the blocks' hidden states before the zero convs
+// (hidden), or the zero convs' outputs (residuals), which diffusers' ControlNetModel returns as
+// down_block_res_samples and mid_block_res_sample. With a ControlNet built from a UNet the zero
+// convs start at zero, so residuals begin as zeros and need the zero convs to train; from a
+// ControlNet checkpoint they are its trained outputs.
+enum class ControlNetFeatures { Hidden, Residuals };
+inline const EnumTable<ControlNetFeatures>& enum_table(ControlNetFeatures) {
+  static const EnumTable<ControlNetFeatures> t = {{"hidden", ControlNetFeatures::Hidden}, {"residuals", ControlNetFeatures::Residuals}};
+  return t;
+}
+
 struct ControlNetConfig {
   std::vector<int64_t> block_out{320, 640, 1280, 1280};
   std::vector<bool> cross_attention{true, true, true, false};  // CrossAttnDownBlock2D or DownBlock2D
@@ -31,6 +42,7 @@ struct ControlNetConfig {
   int64_t heads = 8;  // SD 1.5's attention_head_dim = 8 is a head count (diffusers' naming quirk)
   int64_t groups = 32;
   bool query_positions = false;  // position codes on the cross-attention queries (Transformer2D)
+  ControlNetFeatures features = ControlNetFeatures::Hidden;
   static ControlNetConfig preset(Preset p);
   int64_t time_embed_dim() const { return block_out[0] * 4; }
   int64_t num_down_residuals() const;
@@ -62,9 +74,13 @@ struct ControlNetOptions : ComponentCommon {
   int64_t cross_attention_dim = 0;  // 0: the preset's
   std::vector<int64_t> block_out;    // empty: the preset's
   bool query_positions = false;
+  ControlNetFeatures features = ControlNetFeatures::Hidden;
   template <class V>
   void visit(V& v) {
     ComponentCommon::visit(v);
+    v("features", features,
+      "what the heads read (Eq. 11): hidden (the blocks' outputs before the zero convs) or residuals (the zero convs' "
+      "outputs, as diffusers' ControlNetModel returns them; from a UNet they start at zero and need the zero convs trained)");
     v("init_from_unet", init_from_unet, "a UNet2DConditionModel safetensors file to initialise from (as diffusers' from_unet)");
     v("cross_attention_dim", cross_attention_dim, "width of the prompt tokens; 0 uses the preset's (768 for sd15)");
     v("block_out", block_out,
@@ -82,6 +98,10 @@ struct ControlNetOptions : ComponentCommon {
     for (int64_t b : block_out)
       require(b > 0 && b % groups == 0, "block_out", "entries must be positive multiples of {} (the group norm's groups), got {}", groups, b);
     require(cross_attention_dim >= 0, "cross_attention_dim", "must be >= 0 (0: the preset's), got {}", cross_attention_dim);
+    // LoRA adapts the attention only: frozen zero convs that no checkpoint filled in give zeros forever.
+    require(features != ControlNetFeatures::Residuals || trainable || !weights.empty(), "features",
+            "residuals of a frozen ControlNet need its checkpoint in `weights` (from a UNet its zero convs stay zero); "
+            "set weights, trainable: true, or features: hidden");
   }
 };
 

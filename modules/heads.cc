@@ -63,8 +63,8 @@ torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
   return norm(q);
 }
 
-CondEncoderImpl::CondEncoderImpl(int64_t width, int64_t layers) {
-  int64_t prev = 6;  // three priors and their three mask planes
+CondEncoderImpl::CondEncoderImpl(int64_t width, int64_t layers, bool presence_planes) : presence_planes_(presence_planes) {
+  int64_t prev = presence_planes ? 6 : 3;  // three priors (and their three mask planes)
   for (int64_t l = 0; l < layers; ++l) {
     layers_.push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, width, 3).padding(1)));
     convs->push_back(layers_.back());
@@ -76,7 +76,7 @@ CondEncoderImpl::CondEncoderImpl(int64_t width, int64_t layers) {
 
 torch::Tensor CondEncoderImpl::forward(const torch::Tensor& priors, const torch::Tensor& mask) {
   const torch::Tensor planes = mask.to(priors.dtype()).view({mask.size(0), mask.size(1), 1, 1}).expand_as(priors);
-  torch::Tensor h = torch::cat({priors * planes, planes}, 1);
+  torch::Tensor h = presence_planes_ ? torch::cat({priors * planes, planes}, 1) : priors * planes;
   for (auto& c : layers_) h = F::silu(c(h));
   return torch::sigmoid(out(h));
 }
@@ -123,7 +123,7 @@ const Registration<ModuleFamily, ProjectorOptions> kProjector(kProjectorSchema, 
       return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads, o.positional), o);
     });
 
-const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(kCondEncoderSchema, [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers), o); });
+const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(kCondEncoderSchema, [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers, o.presence_planes), o); });
 
 const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(kLatentHeadSchema, [](const LatentHeadOptions& o, BuildContext& ctx) {
       const bool sd15 = o.preset == Preset::Sd15;

@@ -50,7 +50,7 @@ TORCH_MODULE(Projector);
 
 class CondEncoderImpl : public CondEncoderRole {
  public:
-  CondEncoderImpl(int64_t width, int64_t layers);
+  CondEncoderImpl(int64_t width, int64_t layers, bool presence_planes = true);
   // priors [B, 3, H, W] in [0, 1], mask [B, 3] -> [B, 3, H, W] in [0, 1]
   torch::Tensor forward(const torch::Tensor& priors, const torch::Tensor& mask) override;
 
@@ -58,6 +58,7 @@ class CondEncoderImpl : public CondEncoderRole {
   torch::nn::ModuleList convs;
   std::vector<torch::nn::Conv2d> layers_;
   torch::nn::Conv2d out{nullptr};
+  bool presence_planes_;
 };
 TORCH_MODULE(CondEncoder);
 

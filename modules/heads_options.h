@@ -51,12 +51,17 @@ struct ProjectorOptions : ComponentCommon {
 struct CondEncoderOptions : ComponentCommon {
   int64_t width = 32;
   int64_t layers = 3;
+  // true: each prior also enters as a plane of its presence flag (6 input channels), so that an
+  // absent prior is not read as "no edges" or "flat ground"; false: M's 3 channels alone, as
+  // Eq. 9-10 write g_theta (an absent prior is then zeros).
+  bool presence_planes = true;
   CondEncoderOptions() { trainable = true; }
   template <class V>
   void visit(V& v) {
     ComponentCommon::visit(v);
     v("width", width, "channels of the hidden convs");
     v("layers", layers, "hidden 3x3 convs");
+    v("presence_planes", presence_planes, "also feed each prior's presence flag as a plane (6 input channels; false: the paper's 3, Eq. 9)");
   }
   void validate() const {
     require(width >= 1, "width", "must be >= 1, got {}", width);

@@ -4,5 +4,5 @@ _base_: full.yaml
 run: {name: u1652_perspective_only}
 data: {prompts_root: data/u1652/prompts_perspective}
 # The section is replaced whole (the layered renderer's keys do not apply); the finishing keeps
-# the paper's mild harmonisation (../paper.yaml).
-render: {_delete_: true, type: perspective, finish: {strength: 0.5}}
+# the paper's mild harmonisation (../paper.yaml) and LaMa (full.yaml).
+render: {_delete_: true, type: perspective, finish: {strength: 0.5, inpaint: torchscript, inpaint_model: weights/big_lama.pt}}

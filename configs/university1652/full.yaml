@@ -17,13 +17,19 @@ data:
     drone: {size: 256, hflip: 0.5, jitter: {brightness: 0.2, contrast: 0.2, saturation: 0.1}}
     satellite: {size: 256}
     prompt: {size: 256}
-priors:                                  # the paper's SAM and Depth-Anything-v2, as TorchScript
-  semantic: {type: torchscript, model: weights/sam_vit_b_amg.pt, semantic_output: instances}
+priors:                                  # the paper's SAM 2 (r51) and Depth-Anything-v2 (r52), as TorchScript
+  semantic: {type: torchscript, model: weights/sam2_amg.pt, semantic_output: instances}  # docs/priors.md, "SAM 2"
   depth: {type: torchscript, model: weights/depth_anything_v2_vits.pt, input_size: [518, 518]}
+render:                                  # Sec. III-A's inpainting is LaMa (r71): scripts/export_lama.py
+  finish: {inpaint: torchscript, inpaint_model: weights/big_lama.pt}
 model:
   preset: sd15
   vae: {weights: weights/sd15_vae.safetensors}                  # diffusers AutoencoderKL
-  controlnet: {init_from_unet: weights/sd15_unet.safetensors}   # or weights: a ControlNetModel file
+  # Frozen, with LoRA (Sec. III-C): a trained SD 1.5 ControlNet, whose 3-channel hint embedding
+  # takes Eq. 10's C (the text names no checkpoint; a ControlNetModel file such as
+  # control_v11p_sd15_canny). init_from_unet: weights/sd15_unet.safetensors instead builds it from
+  # SD's UNet: then its condition embedding must train (docs/paper-fidelity.md, 3b).
+  controlnet: {weights: weights/sd15_controlnet.safetensors}
   prompt_encoder: {weights: weights/resnet18.safetensors}       # torchvision resnet18 (IMAGENET1K_V1)
   lora: {rank: 8, alpha: 8}
   noise: {t_star: 200}                    # dul select-t picks it on the held-out places

@@ -94,6 +94,16 @@ TEST(University1652, ValPlacesHoldTrainingPlacesOutAsTheValidationSet) {
   }
 }
 
+// data.prompts_per_image: each image reads its own prompt, <place>/<image stem>.png under the
+// altitude's folder; otherwise the place's <place>.png.
+TEST(Sues200, PromptsPerImageLieInThePlacesFolder) {
+  const std::string base = "type: sues200\nroot: " + world("sues200") + "\naltitudes: [150]\nprompts_root: /p\n";
+  const DroneItem per_place = make_dataset(base)->train_drone().front();
+  EXPECT_EQ(per_place.prompt, "/p/150/" + per_place.place + ".png");
+  const DroneItem per_image = make_dataset(base + "prompts_per_image: true\n")->train_drone().front();
+  EXPECT_EQ(per_image.prompt, "/p/150/" + per_image.place + "/" + fs::path(per_image.image).stem().string() + ".png");
+}
+
 TEST(Sues200, ReadsAGeneratedTreePerAltitude) {
   auto ds = make_dataset("type: sues200\nroot: " + world("sues200") + "\naltitudes: [150, 300]\n");
   const auto& sets = ds->eval_sets();

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/config/node.h"
+#include "core/error.h"
 #include "experiments/experiment_config.h"
 #include "tests/test_util.h"
 
@@ -46,23 +47,49 @@ TEST(PaperConfigs, ResolveToThePapersSettings) {
   for (const auto& f : files) {
     SCOPED_TRACE(f);
     const ConfigNode r = resolve_experiment(f, {}).resolved();
-    // Eq. 19: uncertainty over the three image-space terms; the latent term at a fixed weight.
-    EXPECT_EQ(at(r, "losses.uncertainty.terms"), "perceptual, swt, mask");
+    // Eq. 19: uncertainty over the three image-space terms (the two left without the wavelet
+    // loss, Table III); the latent term at a fixed weight.
+    const bool no_wavelet = f.find("no_wavelet") != std::string::npos;
+    EXPECT_EQ(at(r, "losses.uncertainty.terms"), no_wavelet ? "perceptual, mask" : "perceptual, swt, mask");
     EXPECT_EQ(at(r, "losses.latent.kind"), "mse");
     EXPECT_EQ(at(r, "losses.latent.weight"), "1");
     EXPECT_EQ(at(r, "render.finish.strength"), "0.5");  // "mild" harmonisation
     EXPECT_EQ(at(r, "render.finish.crop_fraction"), "0.2");
+    EXPECT_EQ(at(r, "render.finish.inpaint"), "torchscript");  // Sec. III-A: LaMa (r71)
     if (at(r, "render.type") == "ortho_layered") {
+      EXPECT_EQ(at(r, "render.center"), "bbox");                // Eq. 3: the bounding box's origin
+      EXPECT_EQ(at(r, "render.plane.up_from"), "heights");      // after Eq. 2
+      EXPECT_EQ(at(r, "render.plane.lower_fraction"), "1");     // Eq. 1: RANSAC on the point set
+      EXPECT_EQ(at(r, "render.colmap.dense"), "on");            // "sparse and dense reconstructions"
       EXPECT_EQ(at(r, "render.raster.ground_band_m"), "0.12");
       EXPECT_EQ(at(r, "render.ground_band_sigmas"), "0");  // b as given, not widened
     }
+    EXPECT_EQ(at(r, "model.cond_encoder.presence_planes"), "false");
+    // Sec. III-C: a frozen ControlNet checkpoint (its trained hint embedding takes C), its outputs read.
+    EXPECT_EQ(at(r, "model.controlnet.features"), "residuals");
+    EXPECT_EQ(at(r, "model.controlnet.trainable"), "false");
+    EXPECT_NE(at(r, "model.controlnet.weights"), "");  // Eq. 9-10: g_theta reads M's 3 channels
     const bool text = f.find("text_prompt") != std::string::npos;
     if (!text) {
       EXPECT_EQ(at(r, "model.projector.kind"), "mlp");  // Eq. 7: tokens from the global feature
       EXPECT_EQ(at(r, "model.projector.tokens"), "77");
     }
-    if (f.find("no_wavelet") == std::string::npos)
+    if (!no_wavelet)
       EXPECT_EQ(at(r, "losses.swt.level_weights"), "1, 0.5, 0.1");  // Eq. 17: levels 1-2 emphasised
+  }
+}
+
+// A term switched off but still weighed by Eq. 19 is refused when the config resolves (dul
+// config), naming the file and line, not only when a run builds its losses.
+TEST(PaperConfigs, AnUncertaintyTermThatIsSwitchedOffIsAnErrorNamingFileAndLine) {
+  const std::string full = test::source_path("configs/university1652/full.yaml");
+  try {
+    resolve_experiment(full, {"losses.swt=none"});
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("paper.yaml:"), std::string::npos) << m;  // where the terms are written
+    EXPECT_NE(m.find("losses.uncertainty.terms: 'swt'"), std::string::npos) << m;
   }
 }
 
@@ -74,6 +101,11 @@ TEST(PaperConfigs, DulImprovementsUndoEachDeparture) {
   EXPECT_EQ(at(r, "losses.swt.level_weights"), "");
   EXPECT_EQ(at(r, "render.finish.strength"), "1");
   EXPECT_EQ(at(r, "render.ground_band_sigmas"), "2");
+  EXPECT_EQ(at(r, "model.cond_encoder.presence_planes"), "true");
+  EXPECT_EQ(at(r, "model.controlnet.features"), "hidden");
+  EXPECT_EQ(at(r, "render.center"), "auto");
+  EXPECT_EQ(at(r, "render.plane.up_from"), "cameras");
+  EXPECT_EQ(at(r, "render.plane.lower_fraction"), "0.5");
 }
 
 }  // namespace

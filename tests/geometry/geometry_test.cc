@@ -114,6 +114,38 @@ TEST(Stage1, PlaneFitRecoversATiltedNormalAndPointsUp) {
   GroundPlane by_cam = fit_ground_plane(tilted_scene(n, 1), o, {cam});
   EXPECT_LT(angle_deg(by_cam.normal, -n), 1.0);
   EXPECT_TRUE(g.flipped != fit_ground_plane(tilted_scene(n, 1), o, {cam}).flipped);
+  // up_from: heights (the paper's rule after Eq. 2) ignores the cameras: the mass decides.
+  PlaneFitOptions heights = o;
+  heights.up_from = PlaneUp::Heights;
+  EXPECT_LT(angle_deg(fit_ground_plane(tilted_scene(n, 1), heights, {cam}).normal, n), 1.0);
+}
+
+// center: bbox frames the orthophoto on the cloud's bounding box (Eq. 3): its grid spans the
+// box's sides from (u_min, v_min), where the default look-at square spans the cameras' orbit.
+TEST(Stage1, BboxCenterFramesTheCloudsBoundingBox) {
+  test::TempDir d;
+  // A flat 60 x 30 m ground in metres, plane z = 0.
+  PointCloud c;
+  Rng rng(3);
+  for (int k = 0; k < 40000; ++k)
+    c.add(static_cast<float>(rng.uniform(0, 60)), static_cast<float>(rng.uniform(0, 30)), static_cast<float>(rng.uniform(-0.02, 0.02)),
+          static_cast<uint8_t>(rng.uniform(0, 255)), 120, 80);
+  const std::string ply = (fs::path(d.path()) / "c.ply").string();
+  write_ply(ply, c);
+  OrthoOptions o;
+  o.cloud_is_metric = true;
+  o.center = CenterMode::Bbox;
+  o.extent_m = 5;  // does not apply to bbox
+  o.finish.harmonize = HarmonizeMethod::None;
+  o.finish.crop_fraction = 0;
+  RenderInput in;
+  in.cloud_path = ply;
+  const RenderResult r = render_ortho(in, o);
+  ASSERT_EQ(r.sidecar["path"], "ortho_layered") << r.sidecar.dump();
+  const double res = r.sidecar["resolution"]["r_m"].get<double>();
+  const double h = r.sidecar["size"][0].get<double>(), w = r.sidecar["size"][1].get<double>();
+  EXPECT_NEAR(w * res, 60.0, 2 * res) << r.sidecar.dump();
+  EXPECT_NEAR(h * res, 30.0, 2 * res) << r.sidecar.dump();
 }
 
 // RANSAC on a sample refined on all the points finds the plane that RANSAC on all of them finds,
@@ -305,6 +337,25 @@ TEST(Stage1, KnownPosesAndMetricDepthRenderThePlace) {
   EXPECT_TRUE(res.sidecar["metric"].get<bool>());
   EXPECT_LT(res.sidecar["plane"]["rmse"].get<double>(), 0.05);
   EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.3);
+  EXPECT_TRUE(res.per_image.empty());
+
+  // render.per_image: one prompt per image, each framed where that image looks, at the place's
+  // resolution; the place's own prompt is still made.
+  o.per_image = true;
+  const RenderResult each = render_ortho(in, o);
+  ASSERT_EQ(each.per_image.size(), in.images.size());
+  EXPECT_EQ(cv::norm(each.image, res.image, cv::NORM_INF), 0.0);
+  const auto& framings = each.sidecar["per_image"];
+  ASSERT_EQ(framings.size(), in.images.size());
+  double spread = 0;
+  for (const auto& f : framings) {
+    const cv::Mat& im = each.per_image.at(f["image"].get<std::string>());
+    EXPECT_EQ(im.size(), res.image.size());
+    EXPECT_LT(f["hole_fraction"].get<double>(), 0.5);
+    spread = std::max(spread, std::hypot(f["center_uv_m"][0].get<double>() - each.sidecar["center_uv_m"][0].get<double>(),
+                                         f["center_uv_m"][1].get<double>() - each.sidecar["center_uv_m"][1].get<double>()));
+  }
+  EXPECT_GT(spread, 0.0);  // the images look at points of their own
 }
 
 }  // namespace

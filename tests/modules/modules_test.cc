@@ -119,6 +119,39 @@ TEST(Model, PriorsReachTheControlNetAfterOneStep) {
   EXPECT_FALSE(torch::equal(with, without));
 }
 
+// cond_encoder.presence_planes: false is g_theta as Eq. 9-10 write it, M's 3 channels in; an
+// absent prior then reads as zeros. true adds the presence flags as 3 more planes.
+TEST(Model, CondEncoderReadsThePapersThreeChannelsWithoutPresencePlanes) {
+  torch::NoGradGuard ng;
+  auto paper = tiny_model("cond_encoder: {presence_planes: false}");
+  auto dul = tiny_model();
+  EXPECT_EQ(paper->cond_encoder->parameters().front().size(1), 3);
+  EXPECT_EQ(dul->cond_encoder->parameters().front().size(1), 6);
+  const Batch x = tiny_batch();
+  const torch::Tensor c = paper->cond_encoder->forward(x.priors, x.mask);
+  EXPECT_EQ(c.sizes(), x.priors.sizes());
+  // Without the planes, a prior marked absent is exactly a zero prior.
+  torch::Tensor absent = x.mask.clone();
+  absent.index_put_({torch::indexing::Slice(), 1}, 0);
+  torch::Tensor zeroed = x.priors.clone();
+  zeroed.index_put_({torch::indexing::Slice(), 1}, 0);
+  EXPECT_TRUE(torch::equal(paper->cond_encoder->forward(x.priors, absent), paper->cond_encoder->forward(zeroed, x.mask)));
+}
+
+// controlnet.features: residuals hands the heads the zero convs' outputs (what diffusers'
+// ControlNetModel returns); built from scratch they are zeros, so a frozen ControlNet without a
+// checkpoint is refused, and a trainable one starts from the same prediction for every input.
+TEST(Model, ControlNetResidualFeaturesAreTheZeroConvsOutputs) {
+  EXPECT_THROW(tiny_model("controlnet: {features: residuals}"), ConfigError);
+  auto m = tiny_model("controlnet: {features: residuals, trainable: true}");
+  const Batch x = tiny_batch();
+  torch::NoGradGuard ng;
+  const torch::Tensor z = m->predict_latent(x.uav, x.prompt, x.priors, x.mask);
+  EXPECT_TRUE(torch::allclose(z[0], z[1]));  // zero features: the latent head's bias alone
+  const torch::Tensor hidden = tiny_model()->predict_latent(x.uav, x.prompt, x.priors, x.mask);
+  EXPECT_FALSE(torch::allclose(hidden[0], hidden[1]));
+}
+
 TEST(Model, ParameterReportPerComponent) {
   auto m = tiny_model();
   std::map<std::string, std::pair<int64_t, int64_t>> r;

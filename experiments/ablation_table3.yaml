@@ -1,0 +1,29 @@
+# dul sweep experiments/ablation_table3.yaml: the paper's ablation table (Table III) on the demo's
+# synthetic world in the demo's default condition (stage 1 from the cameras as a reconstruction
+# gives them, docs/stage1.md), with the tiny model at the demo's budget; plus the paper's config
+# (configs/demo/paper.yaml: configs/paper.yaml on the demo) against dul's. Run from the checkout's
+# root (the caption tokens' path is relative). docs/paper-fidelity.md has the table beside the
+# paper's numbers.
+name: ablation_table3
+config: builtin:configs/demo/train.yaml
+synthetic_world: builtin:configs/synth/demo.yaml
+output_dir: runs/sweeps
+variants:
+  - {name: all_components, note: "dul's demo config: every component"}
+  - {name: perspective_only, overrides: [render._delete_=true, render.type=perspective], note: "(i) every prompt from the perspective orthorectification"}
+  # (ii) The text prompt in place of the visual one. The world has no text and no CLIP can be
+  # fetched: one generic caption's tokens for every image (scripts/generic-caption-tokens.py), the
+  # reading in docs/text_prompt.md that carries nothing about the place. Without a visual prompt
+  # there is no prompt frame to turn the satellite into: it stays north-up.
+  - name: text_prompt
+    overrides: [model.text_prompt=text_prompt, data.text_prompts=configs/demo/generic_caption_77x64.safetensors,
+                data.text_prompt_key=caption, data.transform.satellite_to_prompt_turns=0]
+    note: "(ii) one generic caption's tokens in place of the visual prompt"
+  - {name: no_wavelet, overrides: [losses.swt=none], note: "(iii) without the stationary-wavelet detail loss"}
+  - {name: paper, config: builtin:configs/demo/paper.yaml, note: "the paper's settings (configs/paper.yaml), stage 1 and stage 2"}
+  # Sec. III-A's "for each oblique UAV image": each image's own prompt, the place's reconstruction
+  # over that image's footprint (render.per_image), against the place's one prompt.
+  - {name: per_image_prompts, overrides: [render.per_image=true, data.prompts_per_image=true], note: "one prompt per UAV image (render.per_image)"}
+  - {name: paper_stage2, config: builtin:configs/demo/paper.yaml, overrides: [render.plane.lower_fraction=0.5, render.plane.up_from=cameras, render.center=auto, render.ground_band_sigmas=2, render.finish.strength=1.0],
+     note: "the paper's stage 2 on dul's stage-1 prompts"}
+chart: drone->satellite/R@1
