@@ -82,13 +82,15 @@ DemoOutcome run_demo(const DemoOptions& o) {
   inv.overrides = overrides;
   inv.command_line = "dul demo --out " + o.out;
   inv.resume = "auto";
-  const TrainResult tr = run_training(rc, inv);
-  if (!tr.completed) {
-    spdlog::warn("demo: training stopped by signal {} after its checkpoint; run dul demo again to resume", tr.signal);
+  // A run stopped by a signal keeps its checkpoint; the demo stops too and resumes next time.
+  auto stopped_by = [](const TrainResult& r, const char* what) {
+    spdlog::warn("demo: {} stopped by signal {} after its checkpoint; run dul demo again to resume", what, r.signal);
     DemoOutcome stopped;
-    stopped.signal = tr.signal;
+    stopped.signal = r.signal;
     return stopped;
-  }
+  };
+  const TrainResult tr = run_training(rc, inv);
+  if (!tr.completed) return stopped_by(tr, "training");
   const double t_train = seconds_since(t);
 
   // 5b. The field's standard model, trained on the same pairs (configs/demo/contrastive.yaml).
@@ -100,12 +102,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   cinv.config_path = o.contrastive_config;
   cinv.overrides = c_overrides;
   const TrainResult ctr = run_training(crc, cinv);
-  if (!ctr.completed) {
-    spdlog::warn("demo: the contrastive baseline's training stopped by signal {}; run dul demo again to resume", ctr.signal);
-    DemoOutcome stopped;
-    stopped.signal = ctr.signal;
-    return stopped;
-  }
+  if (!ctr.completed) return stopped_by(ctr, "the contrastive baseline's training");
   const double t_contrastive = seconds_since(t);
 
   // 6. Evaluation of the trained model and the baselines, on the same sets with the same code.
