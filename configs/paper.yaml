@@ -11,10 +11,14 @@ model:
   # Eq. 9-10: g_theta maps M = [M_c, M_s, M_d] (3 channels) to C (3 channels); dul's extra
   # presence planes are off.
   cond_encoder: {presence_planes: false}
-  # Eq. 11: the ControlNet's outputs, its zero convs' residuals (diffusers' down_block_res_samples
-  # and mid_block_res_sample), feed R_omega and the pixel decoder.
-  controlnet: {features: residuals}
+  # Eq. 11's features, the ControlNet's outputs (controlnet.features: residuals), are set beside
+  # the ControlNet checkpoint that makes them mean something: university1652/full.yaml, and
+  # demo/paper.yaml, whose ControlNet trains.
 losses:
+  # Eq. 19's three image terms (their settings: base.yaml), named here too so that this fragment
+  # resolves on its own.
+  perceptual: {}
+  mask: {}
   # Eq. 17 emphasises the finest levels (j = 1-2). Haar detail coefficients grow with the level:
   # on University-1652's satellite tiles at 256 px (scripts/swt_level_scale.py), mean |detail| is
   # 1 : 2.25 : 4.94 for levels 1 : 2 : 3, and for the error of a blurred prediction 1 : 1.8-2.1 :

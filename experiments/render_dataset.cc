@@ -196,9 +196,14 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
       }
       if (r.sidecar.contains("evaluation_only")) frame = {{"place", g.place}, {"altitude", g.altitude}, {"frame", r.sidecar["evaluation_only"]["frame_vs_truth"]}};
       // Per-image prompts first: the sidecar, written last, marks the place as done.
+      // An image the reconstruction did not register has no framing of its own: it takes the place's.
       if (!r.per_image.empty()) {
         fs::create_directories(dir / g.place);
-        for (const auto& [name, im] : r.per_image) write_image((dir / g.place / (fs::path(name).stem().string() + ".png")).string(), im);
+        for (const DroneItem* d : g.items) {
+          const std::string name = fs::path(d->image).filename().string();
+          const auto it = r.per_image.find(name);
+          write_image((dir / g.place / (fs::path(name).stem().string() + ".png")).string(), it != r.per_image.end() ? it->second : r.image);
+        }
       }
       write_image(png.string(), r.image);
       write_file_atomic(side.string(), r.sidecar.dump(2) + "\n");

@@ -2,3 +2,7 @@
 # (configs/paper.yaml): the "paper" variant of experiments/ablation_fidelity.yaml.
 _base_: [train.yaml, ../paper.yaml]
 run: {name: demo_paper}
+# Eq. 11: the heads read the ControlNet's outputs (its zero convs train here, as the demo's
+# ControlNet does: no trained ControlNet exists for the demo world).
+model:
+  controlnet: {features: residuals}

@@ -29,7 +29,9 @@ model:
   # takes Eq. 10's C (the text names no checkpoint; a ControlNetModel file such as
   # control_v11p_sd15_canny). init_from_unet: weights/sd15_unet.safetensors instead builds it from
   # SD's UNet: then its condition embedding must train (docs/paper-fidelity.md, 3b).
-  controlnet: {weights: weights/sd15_controlnet.safetensors}
+  # Eq. 11: its outputs, the zero convs' residuals (diffusers' down_block_res_samples and
+  # mid_block_res_sample), feed R_omega and the pixel decoder.
+  controlnet: {weights: weights/sd15_controlnet.safetensors, features: residuals}
   prompt_encoder: {weights: weights/resnet18.safetensors}       # torchvision resnet18 (IMAGENET1K_V1)
   lora: {rank: 8, alpha: 8}
   noise: {t_star: 200}                    # dul select-t picks it on the held-out places

@@ -10,10 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/build_context.h"
 #include "core/config/component.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/formats/colmap_model.h"
+#include "datasets/cross_view_dataset.h"
 #include "datasets/synthetic/simulated_reconstruction.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/render_dataset.h"
@@ -33,13 +35,14 @@ synth::SynthOptions frame_free_world() {
   return o;
 }
 
-RenderDatasetSummary render(const std::string& root, const std::string& out, GeometrySource source, bool flight_log = false) {
+RenderDatasetSummary render(const std::string& root, const std::string& out, GeometrySource source, bool flight_log = false,
+                            const std::string& extra = "") {
   ComponentConfig data("dataset", "university1652");
   Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + root + "\n", "t"), data, "data");
   ComponentConfig renderer("renderer", "ortho_layered");
   Field<ComponentConfig>::read(
       parse_yaml(std::string("type: ortho_layered\nassumed_altitude_m: 97.5\nfinish: {output_size: 64}\nheading_from_flight_log: ") +
-                     (flight_log ? "true" : "false") + "\n",
+                     (flight_log ? "true" : "false") + "\n" + extra,
                  "t"),
       renderer, "render");
   RenderDatasetOptions ro;
@@ -125,6 +128,28 @@ TEST(ReconstructionFrame, DefaultSourceTurnsAndScalesThePromptsWhereTheTruthWoul
   in >> side;
   EXPECT_EQ(side["geometry"], "reconstruction+depth_fusion");
   EXPECT_TRUE(side["evaluation_only"].contains("note"));
+}
+
+// render.per_image writes one prompt per UAV image beside the place's, and data.prompts_per_image
+// reads them: every drone image of the dataset finds its own.
+TEST(ReconstructionFrame, PerImagePromptsAreWrittenForEveryImageAndReadBack) {
+  test::TempDir dir;
+  synth::write_world(frame_free_world(), dir.file("world"));
+  const RenderDatasetSummary s = render(dir.file("world"), dir.file("p"), GeometrySource::Auto, false, "per_image: true\n");
+  EXPECT_EQ(s.failed, 0);
+  ComponentConfig spec("dataset", "university1652");
+  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + dir.file("world") + "\nprompts_root: " + dir.file("p") +
+                                              "\nprompts_per_image: true\n",
+                                          "t"),
+                               spec, "data");
+  BuildContext ctx;
+  auto ds = build_component<DatasetFamily>(spec, ctx);
+  std::set<std::string> prompts;
+  for (const auto& d : ds->train_drone()) {
+    EXPECT_TRUE(fs::exists(d.prompt)) << d.prompt;
+    prompts.insert(d.prompt);
+  }
+  EXPECT_EQ(prompts.size(), ds->train_drone().size());  // one each, not the place's
 }
 
 }  // namespace
