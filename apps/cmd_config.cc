@@ -36,7 +36,7 @@ void print_plugin_schema(const std::string& family, const PluginInfo& p, bool ma
   }
   auto keys = p.schema();
   if (keys.empty()) {
-    fmt::print(markdown ? "(no keys)\n\n" : "  (no keys)\n");
+    fmt::print("{}", markdown ? "(no keys)\n\n" : "  (no keys)\n");
   } else {
     print_keys(keys, markdown);
     if (markdown) fmt::print("\n");

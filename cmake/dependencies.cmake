@@ -1,6 +1,14 @@
 # Every dependency comes from Debian 12's or 13's packages (scripts/install-deps.sh) or from a user's
 # own LibTorch (set Torch_DIR or CMAKE_PREFIX_PATH to it).
 
+# TorchConfig finds its Caffe2 targets with find_dependency(Caffe2 PATHS <its own folder>), and
+# CMake searches its default prefixes before PATHS: with Debian's libtorch-dev installed, a wheel's
+# or an archive's Torch_DIR got Debian's Caffe2 targets, i.e. Debian's headers and libraries under
+# the other LibTorch's name (seen with the 2.16 wheel). The Caffe2 beside Torch_DIR is the one.
+if(Torch_DIR AND EXISTS "${Torch_DIR}/../Caffe2/Caffe2Config.cmake")
+  get_filename_component(_dul_caffe2_dir "${Torch_DIR}/../Caffe2" ABSOLUTE)
+  set(Caffe2_DIR "${_dul_caffe2_dir}" CACHE PATH "Caffe2's CMake folder, beside Torch_DIR" FORCE)
+endif()
 find_package(Torch REQUIRED)
 # TORCH_CXX_FLAGS carries the C++ ABI flag that LibTorch was built with. Every other C++ library
 # here (OpenCV, yaml-cpp, fmt, ...) comes from Debian with the C++11 ABI, so a LibTorch of the
@@ -22,9 +30,28 @@ if(TORCH_CUDA_LIBRARIES OR TARGET torch_cuda)
     set(_dul_cuda_version "${CUDA_VERSION}")
   endif()
   set(_dul_torch_cuda "with CUDA ${_dul_cuda_version}")
+  # A wheel records the CUDA it was built with in torch/version.py; the toolkit found here may be
+  # an older minor version (docs/building.md), so both are named.
+  if(EXISTS "${TORCH_INSTALL_PREFIX}/version.py")
+    file(STRINGS "${TORCH_INSTALL_PREFIX}/version.py" _dul_wheel_cuda_line REGEX "^cuda[^=]*= *'[0-9.]+'")
+    if(_dul_wheel_cuda_line MATCHES "'([0-9.]+)'")
+      set(_dul_torch_cuda "with CUDA ${CMAKE_MATCH_1}; compiled with the CUDA ${_dul_cuda_version} toolkit")
+    endif()
+  endif()
 else()
   set(DUL_TORCH_CUDA OFF)
   set(_dul_torch_cuda "CPU only")
+endif()
+# A PyPI wheel's CUDA libraries live beside torch/ in site-packages/nvidia/*/lib, and its
+# libtorch_cuda finds them through its own RPATH. The link line's rpath names the CUDA toolkit's
+# folder first, whose libnccl.so.2 (and libcudart.so.13) can be older than the wheel's: ld then
+# resolved libtorch_cuda's NCCL 2.32 symbols against the toolkit's NCCL and failed. The wheel's
+# folders go first, at link time and at run time.
+file(GLOB _dul_wheel_cuda_libs LIST_DIRECTORIES true "${TORCH_INSTALL_PREFIX}/../nvidia/*/lib")
+if(DUL_TORCH_CUDA AND _dul_wheel_cuda_libs)
+  list(JOIN _dul_wheel_cuda_libs ":" _dul_wheel_cuda_path)
+  add_link_options("LINKER:-rpath-link,${_dul_wheel_cuda_path}" "LINKER:-rpath,${_dul_wheel_cuda_path}")
+  message(STATUS "LibTorch's CUDA libraries from the wheel: ${_dul_wheel_cuda_path}")
 endif()
 get_filename_component(_dul_torch_dir "${Torch_DIR}" REALPATH)
 message(STATUS "LibTorch ${Torch_VERSION} (${_dul_torch_cuda}) from ${_dul_torch_dir}")
@@ -33,6 +60,23 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d xim
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
+# A PyTorch wheel ships its own fmt headers (the 2.16 wheel: fmt 12) in <torch>/include, which
+# comes before /usr/include, so <fmt/...> would be the wheel's while spdlog and libfmt are
+# Debian's (fmt 9): spdlog stops compiling. The system fmt goes first through a folder that holds
+# only it; LibTorch's own inline headers that include fmt (c10d's logging) then read fmt 9, and
+# its compiled copy of fmt stays inside libtorch.
+if(EXISTS "${TORCH_INSTALL_PREFIX}/include/fmt")
+  get_target_property(_dul_fmt_includes fmt::fmt INTERFACE_INCLUDE_DIRECTORIES)
+  find_path(_dul_fmt_root fmt/core.h HINTS ${_dul_fmt_includes} NO_CMAKE_PATH NO_CMAKE_ENVIRONMENT_PATH)
+  if(_dul_fmt_root AND NOT _dul_fmt_root STREQUAL "${TORCH_INSTALL_PREFIX}/include")
+    set(_dul_fmt_shadow "${CMAKE_BINARY_DIR}/system-fmt")
+    file(MAKE_DIRECTORY "${_dul_fmt_shadow}")
+    file(CREATE_LINK "${_dul_fmt_root}/fmt" "${_dul_fmt_shadow}/fmt" SYMBOLIC)
+    get_target_property(_dul_torch_includes torch INTERFACE_INCLUDE_DIRECTORIES)
+    set_target_properties(torch PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_dul_fmt_shadow};${_dul_torch_includes}")
+    message(STATUS "LibTorch ships fmt headers: ${_dul_fmt_root}/fmt (fmt ${fmt_VERSION}) goes before them")
+  endif()
+endif()
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)

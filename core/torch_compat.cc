@@ -71,9 +71,11 @@ const OneDnnConvCheck& onednn_conv_check() {
 
 #ifdef DUL_TORCH_CUDA
 int64_t cuda_peak_allocated_bytes(int device) {
-  using c10::cuda::CUDACachingAllocator::StatType;
   const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(static_cast<c10::DeviceIndex>(device));
-  return stats.allocated_bytes[static_cast<size_t>(StatType::AGGREGATE)].peak;
+  // StatType::AGGREGATE, index 0 in every version; the enum moved from
+  // c10::cuda::CUDACachingAllocator (1.13) to c10::CachingAllocator (the 2.16 wheel has only that).
+  constexpr size_t kAggregate = 0;
+  return stats.allocated_bytes[kAggregate].peak;
 }
 void reset_cuda_peak(int device) {
   c10::cuda::CUDACachingAllocator::resetPeakStats(static_cast<c10::DeviceIndex>(device));

@@ -1,6 +1,7 @@
-// Every difference between the LibTorch versions dul builds against lives here: Debian 12's
-// 1.13, Debian 13's 2.6, and the official 2.x archives (CPU or CUDA). The rest of the code uses
-// these names and never tests TORCH_VERSION_* itself.
+// Every difference between the LibTorch versions dul builds against lives here (and in
+// torch_compat_c10d.h, which needs c10d's headers): Debian 12's 1.13, Debian 13's 2.6, the
+// official 2.x archives and the PyPI wheel's (2.16 with CUDA 13 checked), CPU or CUDA. The rest of
+// the code uses these names and never tests TORCH_VERSION_* itself.
 #pragma once
 
 #include <cstdint>

@@ -26,4 +26,15 @@ variants:
   - {name: per_image_prompts, overrides: [render.per_image=true, data.prompts_per_image=true], note: "one prompt per UAV image (render.per_image)"}
   - {name: paper_stage2, config: builtin:configs/demo/paper.yaml, overrides: [render.plane.lower_fraction=0.5, render.plane.up_from=cameras, render.center=auto, render.ground_band_sigmas=2, render.finish.strength=1.0],
      note: "the paper's stage 2 on dul's stage-1 prompts"}
+  # The paper's decisions one at a time on dul's demo config (docs/paper-fidelity.md, section 5b):
+  # each variant changes one thing that configs/paper.yaml changes, so the paper config's collapse
+  # is split into its parts. Stage 2 first (they reuse all_components' prompts and stand-ins).
+  - {name: paper_projector, overrides: [model.projector.kind=mlp, model.projector.tokens=77], note: "Eq. 7: 77 tokens from the prompt's global feature (MLP projector)"}
+  - {name: paper_readout, overrides: [model.controlnet.features=residuals], note: "Eq. 11: the heads read the ControlNet's residual outputs"}
+  - {name: paper_cond_3ch, overrides: [model.cond_encoder.presence_planes=false], note: "Eq. 9-10: g_theta on M's 3 channels, no presence planes"}
+  - {name: paper_latent_mse, overrides: [losses.latent.kind=mse], note: "R_omega trained by regression onto the satellite's posterior mean (configs/paper.yaml's reading)"}
+  # Stage 1's decisions: each renders its own prompts.
+  - {name: paper_center_bbox, overrides: [render.center=bbox], note: "Eq. 3: the orthophoto framed on the cloud's bounding box"}
+  - {name: paper_plane_fit, overrides: [render.plane.lower_fraction=1.0, render.plane.up_from=heights], note: "Eq. 1-2: RANSAC on the whole cloud, the normal flipped by the heights"}
+  - {name: paper_band_finish, overrides: [render.ground_band_sigmas=0, render.finish.strength=0.5], note: "the ground band b = 0.12 as given, mild harmonisation at half strength"}
 chart: drone->satellite/R@1

@@ -10,6 +10,7 @@
 #
 #   scripts/gpu-check.sh          # LibTorch from $Torch_DIR, else from python3's torch package
 #   scripts/gpu-check.sh --cpu    # the same suite on the CPU (how the check is tested without a GPU)
+#   DUL_GPU_BUILD_ONLY=1 scripts/gpu-check.sh   # configure and build only (compile and link here)
 # Needs the non-torch libraries of scripts/install-deps.sh (OpenCV, PCL, yaml-cpp, fmt, spdlog,
 # CLI11, nlohmann-json, GoogleTest) and, for a CUDA LibTorch, the CUDA toolkit that its CMake
 # config looks for. Built for the 10-minute limit: no benchmarks, unity batches, all cores.
@@ -22,8 +23,10 @@ SECONDS=0
 mkdir -p "$build"
 
 torch_dir=${Torch_DIR:-}
-# The python3 on PATH first (a GPU machine's PyTorch), then Debian's (whose torch has no CMake files).
-for py in $(command -v python3 || true) /usr/bin/python3; do
+# The python3 on PATH first (a GPU machine's PyTorch), then the PyPI wheel's environment of
+# scripts/wheel-torch.sh (how this check is compiled and linked on a machine without a GPU), then
+# Debian's (whose torch has no CMake files).
+for py in $(command -v python3 || true) "${DUL_WHEEL_VENV:-$HOME/.cache/dul/wheel-venv}/bin/python" /usr/bin/python3; do
   [[ -n "$torch_dir" || ! -x "$py" ]] && continue
   d=$("$py" -c 'import torch, os; print(os.path.join(torch.utils.cmake_prefix_path, "Torch"))' 2>/dev/null || true)
   [[ -n "$d" && -f "$d/TorchConfig.cmake" ]] && torch_dir=$d
@@ -50,6 +53,7 @@ grep -m1 'LibTorch ' "$build/configure.log" || true
 cmake --build "$build" --target dul gpu_tests -j "$jobs" >"$build/build.log" 2>&1 ||
   { grep -m20 -E 'error|Error' "$build/build.log"; echo "gpu-check: build failed (full log $build/build.log)"; exit 1; }
 echo "gpu-check: configured and built in ${SECONDS} s"
+[[ "${DUL_GPU_BUILD_ONLY:-0}" == 1 ]] && exit 0
 
 out="$build/gpu-check.jsonl"
 rm -f "$out"

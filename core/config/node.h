@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dul {
@@ -43,7 +44,9 @@ class ConfigNode {
   // Sequences.
   const std::vector<ConfigNode>& items() const { return items_; }
   std::vector<ConfigNode>& items() { return items_; }
-  void push_back(ConfigNode item) { items_.push_back(std::move(item)); }
+  // Defined below Entry: under C++20 (a LibTorch 2.x wheel's headers ask for it) the vector's
+  // constexpr members are instantiated here, where Entry is still incomplete.
+  void push_back(ConfigNode item);
 
   // Maps keep insertion order.
   const std::vector<Entry>& entries() const { return entries_; }
@@ -74,6 +77,8 @@ struct ConfigNode::Entry {
   SourceLoc key_loc;
   ConfigNode value;
 };
+
+inline void ConfigNode::push_back(ConfigNode item) { items_.push_back(std::move(item)); }
 
 // "a.b" + "c" -> "a.b.c"; an empty prefix gives just the key.
 std::string join_path(const std::string& prefix, const std::string& key);

@@ -1,12 +1,15 @@
 // adam, adamw and sgd: thin, validated wrappers over LibTorch's optimizers, one param group per
 // trainable component.
+#include <memory>
+#include <vector>
+
 #include <torch/optim/adam.h>
-#include "core/build_context.h"
-#include "core/optim/optimizers_options.h"
 #include <torch/optim/adamw.h>
 #include <torch/optim/sgd.h>
 
+#include "core/build_context.h"
 #include "core/optim/optimizer.h"
+#include "core/optim/optimizers_options.h"
 
 namespace dul {
 namespace {
@@ -25,25 +28,40 @@ std::vector<torch::optim::OptimizerParamGroup> make_groups(BuildContext& ctx, do
   return groups;
 }
 
+// Builds the optimizer, then gives each group back the options it was made with. LibTorch 2.16
+// merges a group's options with the optimizer's defaults and takes a field that equals the
+// options' constructor default as unset: a group whose scaled lr came to exactly 1e-3 (Adam's
+// constructor default) ran at the base lr instead (Schedulers.ApplyScalesEachGroupsBaseLr).
+template <class Optimizer, class TorchOptions>
+std::shared_ptr<torch::optim::Optimizer> make_optimizer(std::vector<torch::optim::OptimizerParamGroup> groups,
+                                                        const TorchOptions& defaults) {
+  std::vector<std::unique_ptr<torch::optim::OptimizerOptions>> own;
+  for (const auto& g : groups) own.push_back(g.options().clone());
+  auto opt = std::make_shared<Optimizer>(std::move(groups), defaults);
+  auto& made = opt->param_groups();
+  for (size_t i = 0; i < made.size() && i < own.size(); ++i) made[i].set_options(std::move(own[i]));
+  return opt;
+}
+
 std::shared_ptr<torch::optim::Optimizer> make_adam(const AdamOptions& o, BuildContext& ctx) {
   auto groups = make_groups<torch::optim::AdamOptions>(ctx, o.lr, o.weight_decay, [&](auto& t) {
     t.betas({o.betas[0], o.betas[1]}).eps(o.eps).amsgrad(o.amsgrad);
   });
-  return std::make_shared<torch::optim::Adam>(std::move(groups), torch::optim::AdamOptions(o.lr));
+  return make_optimizer<torch::optim::Adam>(std::move(groups), torch::optim::AdamOptions(o.lr));
 }
 
 std::shared_ptr<torch::optim::Optimizer> make_adamw(const AdamWOptions& o, BuildContext& ctx) {
   auto groups = make_groups<torch::optim::AdamWOptions>(ctx, o.lr, o.weight_decay, [&](auto& t) {
     t.betas({o.betas[0], o.betas[1]}).eps(o.eps).amsgrad(o.amsgrad);
   });
-  return std::make_shared<torch::optim::AdamW>(std::move(groups), torch::optim::AdamWOptions(o.lr));
+  return make_optimizer<torch::optim::AdamW>(std::move(groups), torch::optim::AdamWOptions(o.lr));
 }
 
 std::shared_ptr<torch::optim::Optimizer> make_sgd(const SgdOptions& o, BuildContext& ctx) {
   auto groups = make_groups<torch::optim::SGDOptions>(ctx, o.lr, o.weight_decay, [&](auto& t) {
     t.momentum(o.momentum).dampening(o.dampening).nesterov(o.nesterov);
   });
-  return std::make_shared<torch::optim::SGD>(std::move(groups), torch::optim::SGDOptions(o.lr));
+  return make_optimizer<torch::optim::SGD>(std::move(groups), torch::optim::SGDOptions(o.lr));
 }
 
 const Registration<OptimizerFamily, AdamOptions> kAdam(kAdamSchema, make_adam);

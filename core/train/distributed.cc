@@ -5,15 +5,13 @@
 
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
-#ifdef USE_C10D_NCCL
-#include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
-#endif
 #include <torch/cuda.h>
 #include <torch/torch.h>
 
 #include "core/error.h"
 #include "core/log.h"
 #include "core/torch_compat.h"
+#include "core/torch_compat_c10d.h"
 
 namespace dul {
 
@@ -59,13 +57,7 @@ Distributed::Distributed(const DistEnv& env, const std::string& backend, double 
   impl_->store = c10::make_intrusive<c10d::TCPStore>(env_.master_addr, so);
   const bool nccl = backend == "nccl" || (backend == "auto" && torch::cuda::is_available());
   if (nccl) {
-#ifdef USE_C10D_NCCL
-    auto opts = c10d::ProcessGroupNCCL::Options::create();
-    opts->timeout = timeout;
-    impl_->pg = c10::make_intrusive<c10d::ProcessGroupNCCL>(impl_->store, env_.rank, env_.world, opts);
-#else
-    throw Error("distributed: this LibTorch has no NCCL; use backend gloo");
-#endif
+    impl_->pg = compat::make_nccl_group(impl_->store, env_.rank, env_.world, timeout);
   } else {
     auto opts = c10d::ProcessGroupGloo::Options::create(timeout);
     opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(env_.master_addr));
