@@ -19,11 +19,18 @@
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 tool="$here/../shared/tools/fresh-debian-run.sh"
-[[ -x "$tool" || -f "$tool" ]] || { echo "check-platforms: $tool not found"; exit 2; }
 base=${FRESH_BASE:-/var/tmp/dul-fresh}
 suites=("$@")
 [[ ${#suites[@]} -eq 0 ]] && suites=(bookworm trixie)
 status=0
+# One platform's line: NAME LOG RC SECONDS.
+report() {
+  local torch summary
+  torch=$(grep -m1 -o 'LibTorch [0-9.]* ([^)]*)' "$2" 2>/dev/null || echo "LibTorch ?")
+  summary=$(grep -E 'tests passed, [0-9]+ tests failed out of [0-9]+' "$2" 2>/dev/null | tail -n1)
+  echo "$1, $torch: $([[ $3 -eq 0 ]] && echo PASS || echo "FAIL (exit $3)"): ${summary:-no test summary (see the log)}; $4 s; log $2"
+}
+
 # The wheel platform: prints its line, returns ctest's status.
 check_wheel() {
   local dir="$base/wheel" log="$base/wheel.log" start=$SECONDS rc=0
@@ -39,12 +46,9 @@ check_wheel() {
     cmake --preset release -B build/wheel -DTorch_DIR="$torch_dir" &&
     cmake --build build/wheel &&
     ctest --test-dir build/wheel --output-on-failure -j2) >"$log" 2>&1 || rc=$?
-  local torch summary cuda
-  torch=$(grep -m1 -o 'LibTorch [0-9.]* ([^)]*)' "$log" 2>/dev/null || echo "LibTorch ?")
+  local cuda
   cuda=$(grep -m1 -o 'wheel-torch: torch [^,]*, CUDA [0-9.none]*' "$log" 2>/dev/null | sed 's/wheel-torch: //')
-  summary=$(grep -E 'tests passed, [0-9]+ tests failed out of [0-9]+' "$log" 2>/dev/null | tail -n1)
-  [[ -z "$summary" ]] && summary="no test summary (see the log)"
-  echo "PyPI wheel ($cuda), $torch: $([[ $rc -eq 0 ]] && echo PASS || echo "FAIL (exit $rc)"): $summary; $((SECONDS - start)) s; log $log"
+  report "PyPI wheel ($cuda)" "$log" "$rc" $((SECONDS - start))
   return $rc
 }
 
@@ -58,17 +62,13 @@ for suite in "${suites[@]}"; do
     trixie) name="Debian 13"; cmd="DUL_PRESET=$([[ ${DUL_CHECK_STRICT:-1} == 0 ]] && echo release || echo strict) ./dul test" ;;
     *) echo "check-platforms: unknown suite '$suite' (bookworm, trixie or wheel)"; exit 2 ;;
   esac
+  [[ -f "$tool" ]] || { echo "check-platforms: $tool not found"; exit 2; }
   mkdir -p "$base/$suite"
   log="$base/$suite.log"
   start=$SECONDS
   FRESH_BASE="$base/$suite" DEBIAN_SUITE=$suite bash "$tool" "$here" "$cmd" "$log" >/dev/null
   rc=$?
-  took=$((SECONDS - start))
-  torch=$(grep -m1 -o 'LibTorch [0-9.]* ([^)]*)' "$log" 2>/dev/null || echo "LibTorch ?")
-  summary=$(grep -E 'tests passed, [0-9]+ tests failed out of [0-9]+' "$log" 2>/dev/null | tail -n1)
-  [[ -z "$summary" ]] && summary="no test summary (see the log)"
-  verdict=$([[ $rc -eq 0 ]] && echo PASS || echo "FAIL (exit $rc)")
-  echo "$name ($suite), $torch: $verdict: $summary; ${took} s; log $log"
+  report "$name ($suite)" "$log" "$rc" $((SECONDS - start))
   [[ $rc -eq 0 ]] || status=1
 done
 exit $status
