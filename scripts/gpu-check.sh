@@ -2,6 +2,8 @@
 # The GPU check, for a machine with an NVIDIA GPU and a CUDA LibTorch: builds dul and the CUDA
 # suite (tests/gpu/gpu_check_test.cc) against that LibTorch in build/gpu/, then runs it:
 #   - one fp16 (with the dynamic loss scaler) and one bf16 training step of the tiny preset;
+#   - the sd15 preset through the trainer at 256 px, batch 2: a step in fp32, fp16 and bf16
+#     autocast, with step time and peak memory;
 #   - NCCL with one rank (all-reduce, barrier);
 #   - sd15 ControlNet + latent head + pixel decoder, forward and forward+backward at 256 px:
 #     step time and the caching allocator's peak memory;

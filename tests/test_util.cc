@@ -83,17 +83,27 @@ std::string shared_dir() {
 
 namespace dul::test {
 
-bool have_python_torch() {
-  static const int rc = std::system("/usr/bin/python3 -c 'import torch, torchvision' >/dev/null 2>&1");
-  return rc == 0;
+std::string reference_python() {
+  const char* env = std::getenv("DUL_REFERENCE_PYTHON");
+  return env && *env ? std::string(env) : std::string("/usr/bin/python3");
 }
+
+bool python_can_import(const std::string& modules) {
+  static std::map<std::string, bool> known;  // each probe starts an interpreter: once per list
+  auto it = known.find(modules);
+  if (it != known.end()) return it->second;
+  const std::string cmd = quote(reference_python()) + " -c " + quote("import " + modules) + " >/dev/null 2>&1";
+  return known[modules] = std::system(cmd.c_str()) == 0;
+}
+
+bool have_python_torch() { return python_can_import("torch, torchvision"); }
 
 int run_reference(const std::string& script, const std::vector<std::string>& args) {
   return run_python(source_path("tests/reference/" + script), args);
 }
 
 int run_python(const std::string& script_path, const std::vector<std::string>& args) {
-  std::string cmd = "PYTHONPATH=" + quote(source_path("tests/reference")) + " /usr/bin/python3 " + quote(script_path);
+  std::string cmd = "PYTHONPATH=" + quote(source_path("tests/reference")) + " " + quote(reference_python()) + " " + quote(script_path);
   for (const auto& a : args) cmd += " " + quote(a);
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;

@@ -48,9 +48,15 @@ std::map<std::string, std::set<std::string>> registrations_in_sources();
 // ../shared beside the checkout (real sample data), or "" when absent.
 std::string shared_dir();
 
-// Whether Debian's /usr/bin/python3 can import torch and torchvision (the parity references).
+// The interpreter of the Python references: $DUL_REFERENCE_PYTHON, else Debian's /usr/bin/python3
+// (torch 1.13 and its torchvision). scripts/parity.sh points it at a virtual environment holding
+// PyPI's current torch, torchvision, diffusers, peft and tensorboard.
+std::string reference_python();
+// Whether that interpreter can `import <modules>` (a comma-separated list).
+bool python_can_import(const std::string& modules);
+// Whether it can import torch and torchvision (the parity references).
 bool have_python_torch();
-// Runs /usr/bin/python3 with a script from tests/reference/ and arguments; returns its exit code.
+// Runs that interpreter with a script from tests/reference/ and arguments; returns its exit code.
 // PYTHONPATH includes tests/reference/ (for st.py).
 int run_reference(const std::string& script, const std::vector<std::string>& args);
 // The same for a script anywhere (e.g. source_path("scripts/export_lama.py")).

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdlib>
 
+#include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <torch/cuda.h>
@@ -33,6 +34,24 @@ DistEnv DistEnv::from_environment() {
   e.local_rank = env_int("LOCAL_RANK", e.rank);
   if (const char* a = std::getenv("MASTER_ADDR"); a && *a) e.master_addr = a;
   e.master_port = env_int("MASTER_PORT", 29500);
+  // Under torchrun, its agent on node rank 0 already serves a store at MASTER_ADDR:MASTER_PORT.
+  // DUL_TORCHRUN_STORE=agent joins it as every worker of torch.distributed's env:// does (all
+  // ranks clients; the restart count's prefix keeps a restarted attempt's keys apart). That needs
+  // the agent's TCPStore protocol: LibTorch 1.13's client and torch 2.16's libuv server do not
+  // understand each other. So the default, own, has rank 0 serve a store of dul's own at the next
+  // port, which any torchrun leaves free (rank 0 runs on MASTER_ADDR's node).
+  if (const char* a = std::getenv("TORCHELASTIC_USE_AGENT_STORE"); a && std::string(a) == "True") {
+    const char* m = std::getenv("DUL_TORCHRUN_STORE");
+    const std::string mode = m && *m ? m : "own";
+    if (mode == "agent")
+      e.agent_store_prefix = "/worker/attempt_" + std::to_string(env_int("TORCHELASTIC_RESTART_COUNT", 0));
+    else if (mode == "own" && e.master_port < 65535)
+      e.master_port += 1;
+    else if (mode == "own")
+      throw Error("distributed: MASTER_PORT 65535 leaves no port above it for dul's store (DUL_TORCHRUN_STORE=own)");
+    else
+      throw Error("environment variable DUL_TORCHRUN_STORE='" + mode + "': expected own or agent");
+  }
   if (e.world < 1 || e.rank < 0 || e.rank >= e.world)
     throw Error("distributed: RANK " + std::to_string(e.rank) + " is not in [0, WORLD_SIZE=" + std::to_string(e.world) + ")");
   return e;
@@ -50,11 +69,13 @@ Distributed::Distributed(const DistEnv& env, const std::string& backend, double 
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
   c10d::TCPStoreOptions so;
   so.port = static_cast<std::uint16_t>(env_.master_port);
-  so.isServer = env_.rank == 0;
+  so.isServer = env_.rank == 0 && env_.agent_store_prefix.empty();
   so.numWorkers = static_cast<std::size_t>(env_.world);
   so.timeout = timeout;
   compat::use_classic_tcp_store(so);
   impl_->store = c10::make_intrusive<c10d::TCPStore>(env_.master_addr, so);
+  if (!env_.agent_store_prefix.empty())
+    impl_->store = c10::make_intrusive<c10d::PrefixStore>(env_.agent_store_prefix, impl_->store);
   const bool nccl = backend == "nccl" || (backend == "auto" && torch::cuda::is_available());
   if (nccl) {
     impl_->pg = compat::make_nccl_group(impl_->store, env_.rank, env_.world, timeout);

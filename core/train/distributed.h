@@ -1,7 +1,7 @@
 // Data-parallel training over torch's c10d process groups: ProcessGroupGloo on CPU, NCCL where
 // the user's LibTorch has CUDA. Ranks meet through a TCPStore at MASTER_ADDR:MASTER_PORT and
 // read RANK, WORLD_SIZE and LOCAL_RANK from the environment, as torchrun and Slurm-style
-// launchers set them. Without WORLD_SIZE (or with 1) everything is a no-op.
+// launchers set them (under torchrun, its agent's store). Without WORLD_SIZE (or with 1) everything is a no-op.
 #pragma once
 
 #include <memory>
@@ -16,6 +16,10 @@ struct DistEnv {
   int rank = 0, world = 1, local_rank = 0;
   std::string master_addr = "127.0.0.1";
   int master_port = 29500;
+  // Under torchrun with DUL_TORCHRUN_STORE=agent: the agent hosts the store, every rank is a
+  // client under this prefix. Empty: rank 0 hosts it (dul --nproc, Slurm, hand-set variables,
+  // torchrun by default, one port above the agent's).
+  std::string agent_store_prefix;
   static DistEnv from_environment();  // throws Error for inconsistent values
 };
 

@@ -132,7 +132,7 @@ TEST(Inference, BundlesGiveTheCheckpointsDescriptorsInCppAndLoadInPython) {
       EXPECT_TRUE(torch::equal(got[s].satellite.descriptors, want[s].satellite.descriptors)) << mode;
     }
   }
-  if (!test::have_python_torch()) GTEST_SKIP() << "/usr/bin/python3 with numpy not present";
+  if (!test::have_python_torch()) GTEST_SKIP() << test::reference_python() + " with numpy not present";
   EXPECT_EQ(test::run_reference("bundle_check.py", {d.file("bundle-separate"), d.file("bundle-merged")}), 0);
 }
 

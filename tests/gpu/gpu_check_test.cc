@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -52,19 +53,37 @@ void sync() {
 
 // Two steps of the tiny preset on the tiny world at one precision; the checkpoint holds the loss
 // scaler's state (fp16 scales, bf16 and fp32 keep 1).
-nlohmann::json train_two_steps(const std::string& precision) {
+// `extra` overrides change the preset and sizes; the second step's time comes from the trainer's
+// own record (metrics.jsonl: compute_s; the first step holds cuDNN's algorithm search).
+nlohmann::json train_two_steps(const std::string& precision, const std::vector<std::string>& extra = {}) {
   test::TempDir d;
   test::write_text(d.file("train.yaml"), test::tiny_train_config(d.file("runs")));
-  const std::vector<std::string> overrides = {"run.device=" + check_device(), "train.precision=" + precision,
-                                              "train.max_steps=2", "hooks.1.every_steps=2"};
+  std::vector<std::string> overrides = {"run.device=" + check_device(), "train.precision=" + precision,
+                                        "train.max_steps=2", "hooks.1.every_steps=2"};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
   TrainInvocation inv{d.file("train.yaml"), overrides, "gpu-check", ""};
+  const int device = on_cuda() ? 0 : -1;
+  if (device >= 0) compat::reset_cuda_peak(device);
   const TrainResult r = run_training(resolve_experiment(d.file("train.yaml"), overrides), inv);
   EXPECT_TRUE(r.completed) << precision;
   EXPECT_EQ(r.state.step, 2) << precision;
   const auto ckpts = list_checkpoints(r.run_dir + "/checkpoints");
   EXPECT_FALSE(ckpts.empty());
   const auto state = nlohmann::json::parse(test::read_text(ckpts.back() + "/state.json"));
-  return {{"check", "train_step"}, {"precision", precision}, {"device", check_device()}, {"scaler", state.value("scaler", nlohmann::json())}};
+  double step_s = -1, loss = 0;
+  std::ifstream in(r.run_dir + "/metrics.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("compute_s")) step_s = j["compute_s"].get<double>(), loss = j["loss"].get<double>();
+  }
+  EXPECT_TRUE(std::isfinite(loss)) << precision;
+  return {{"check", "train_step"},
+          {"precision", precision},
+          {"device", check_device()},
+          {"scaler", state.value("scaler", nlohmann::json())},
+          {"step_s", step_s},
+          {"loss", loss},
+          {"peak_mib", device >= 0 ? compat::cuda_peak_allocated_bytes(device) / 1048576.0 : -1.0}};
 }
 
 TEST(GpuCheck, Fp16AndBf16TrainingStepsOfTheTinyPreset) {
@@ -82,6 +101,20 @@ TEST(GpuCheck, Fp16AndBf16TrainingStepsOfTheTinyPreset) {
   const auto bf16 = train_two_steps("bf16");
   EXPECT_EQ(bf16["scaler"].value("scale", 0.0), 1.0);  // bf16 needs no loss scaling
   record(bf16);
+}
+
+// The real shapes through the real trainer: the sd15 preset (ControlNet with LoRA, VAE, the
+// heads, VGG-16's perceptual loss) at 256 px, batch 2, one step each in fp32, fp16 and bf16
+// autocast; step time and the caching allocator's peak.
+TEST(GpuCheck, Sd15TrainingStepsAt256InFp32Fp16AndBf16) {
+  DUL_REQUIRE_DEVICE();
+  const std::vector<std::string> sd15 = {"model.preset=sd15", "data.transform.drone.size=256", "data.transform.satellite.size=256",
+                                         "data.transform.prompt.size=256", "train.loader.batch_size=2"};
+  for (const std::string precision : {"fp32", "fp16", "bf16"}) {
+    auto j = train_two_steps(precision, sd15);
+    j["check"] = "sd15_train_step_256";
+    record(j);
+  }
 }
 
 TEST(GpuCheck, OneRankProcessGroupAllReduces) {

@@ -69,7 +69,7 @@ TEST(Perceptual, LayerOutputsHaveTheExpectedShapes) {
 }
 
 TEST(Perceptual, MatchesTorchvisionVgg16) {
-  if (!test::have_python_torch()) GTEST_SKIP() << "/usr/bin/python3 lacks torch or torchvision";
+  if (!test::have_python_torch()) GTEST_SKIP() << test::reference_python() + " lacks torch or torchvision";
   test::TempDir tmp;
   ASSERT_EQ(test::run_reference("vgg16_features.py", {tmp.path()}), 0);
   auto l = make_perceptual("weights: " + tmp.file("weights.safetensors") + "\n");
