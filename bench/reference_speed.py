@@ -39,7 +39,7 @@ def measure(fn, seconds, min_runs=3):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), len(times)
+    return statistics.median(times), min(times), len(times)
 
 
 def main(d, threads, seconds):
@@ -66,7 +66,7 @@ def main(d, threads, seconds):
         with torch.no_grad():
             head(mid())
 
-    fwd, fwd_runs = measure(forward, seconds)
+    fwd, fwd_min, fwd_runs = measure(forward, seconds)
     cn.requires_grad_(False)
     peft_cn = get_peft_model(cn, LoraConfig(r=8, lora_alpha=8, target_modules=["to_q", "to_k", "to_v", "to_out.0"]))
     params = [p for p in peft_cn.parameters() if p.requires_grad] + list(head.parameters())
@@ -79,10 +79,10 @@ def main(d, threads, seconds):
         head(m).pow(2).mean().backward()
         opt.step()
 
-    st, st_runs = measure(step, seconds)
+    st, st_min, st_runs = measure(step, seconds)
     attn = type(next(m for m in cn.modules() if hasattr(m, "processor")).processor).__name__
-    json.dump({"threads": torch.get_num_threads(), "torch": torch.__version__, "forward_s": fwd, "forward_runs": fwd_runs,
-               "lora_step_s": st, "lora_step_runs": st_runs, "trainable": sum(p.numel() for p in params),
+    json.dump({"threads": torch.get_num_threads(), "torch": torch.__version__, "forward_s": fwd, "forward_min_s": fwd_min,
+               "forward_runs": fwd_runs, "lora_step_s": st, "lora_step_min_s": st_min, "lora_step_runs": st_runs, "trainable": sum(p.numel() for p in params),
                "attention_processor": attn}, open(f"{d}/reference.json", "w"), indent=2)
 
 

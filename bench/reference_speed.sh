@@ -2,7 +2,7 @@
 # dul against diffusers + peft on the same LibTorch and thread count, in one run: the sd15
 # ControlNet + latent head at 256 px, batch 1, forward and one LoRA training step (rank 8 on the
 # attention projections, AdamW), same weights and inputs. Prints each side's median and the
-# ratio dul / reference (goal: at most 0.8 for both).
+# ratio dul / reference (goal: at most 0.8 for both), over alternating rounds (DUL_BENCH_ROUNDS, 3).
 #   bench/reference_speed.sh [BUILD_DIR] [SECONDS]
 # BUILD_DIR is a dul build against the wheel of scripts/wheel-torch.sh (default build/wheel:
 # cmake --preset release -B build/wheel -DTorch_DIR="$(scripts/wheel-torch.sh)"), so that both
@@ -18,17 +18,29 @@ DUL_WHEEL_PACKAGES="diffusers peft safetensors" "$here/scripts/wheel-torch.sh" >
 cmake --build "$build" --target reference_speed_bench >/dev/null
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-DUL_THREADS=$threads "$build/bench/reference_speed_bench" "$dir" --seconds "$seconds"
-"$venv/bin/python" -W ignore "$here/bench/reference_speed.py" "$dir" "$threads" "$seconds"
-"$venv/bin/python" - "$dir" <<'PY'
-import json, sys
-d = sys.argv[1]
-a, b = json.load(open(f"{d}/dul.json")), json.load(open(f"{d}/reference.json"))
+# Alternating rounds (dul, reference, dul, reference, ...): this machine's speed drifts by 10-20%
+# over minutes, which one round of each would read as a difference between them.
+rounds=${DUL_BENCH_ROUNDS:-3}
+for r in $(seq 1 "$rounds"); do
+  DUL_THREADS=$threads "$build/bench/reference_speed_bench" "$dir" --seconds "$seconds" >/dev/null
+  mv "$dir/dul.json" "$dir/dul.$r.json"
+  "$venv/bin/python" -W ignore "$here/bench/reference_speed.py" "$dir" "$threads" "$seconds"
+  mv "$dir/reference.json" "$dir/reference.$r.json"
+done
+"$venv/bin/python" - "$dir" "$rounds" <<'PY'
+import json, statistics, sys
+d, rounds = sys.argv[1], int(sys.argv[2])
+A = [json.load(open(f"{d}/dul.{r}.json")) for r in range(1, rounds + 1)]
+B = [json.load(open(f"{d}/reference.{r}.json")) for r in range(1, rounds + 1)]
+a, b = A[0], B[0]
 same = a["torch"].split("+")[0] == b["torch"].split("+")[0]
 print(f"LibTorch: dul {a['torch']}, reference torch {b['torch']}" + ("" if same else "  (NOT the same version: the ratio compares builds too)"))
-print(f"threads: dul {a['threads']}, reference {b['threads']}; reference attention: {b['attention_processor']}")
+print(f"threads: dul {a['threads']}, reference {b['threads']}; reference attention: {b['attention_processor']}; {rounds} alternating rounds")
 print(f"trainable parameters: dul {a['trainable']:,}, reference {b['trainable']:,}")
 for key, what in [("forward_s", "forward"), ("lora_step_s", "one LoRA training step")]:
-    r = a[key] / b[key]
-    print(f"{what:24s} dul {a[key]:.3f} s  diffusers+peft {b[key]:.3f} s  ratio {r:.2f}  (goal <= 0.80: {'met' if r <= 0.8 else 'not met'})")
+    ratios = [x[key] / y[key] for x, y in zip(A, B)]
+    r = statistics.median(ratios)
+    times = ", ".join(f"{x[key]:.3f}/{y[key]:.3f}" for x, y in zip(A, B))
+    print(f"{what:24s} ratio dul / diffusers+peft {r:.2f} (median of the rounds' {', '.join(f'{q:.2f}' for q in ratios)}; "
+          f"seconds per round {times})  goal <= 0.80: {'met' if r <= 0.8 else 'not met'}")
 PY

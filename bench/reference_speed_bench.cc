@@ -65,8 +65,10 @@ int main(int argc, char** argv) {
   const nlohmann::json j = {{"threads", threads},
                             {"torch", TORCH_VERSION},
                             {"forward_s", fwd.median_s},
+                            {"forward_min_s", fwd.min_s},
                             {"forward_runs", fwd.runs},
                             {"lora_step_s", step.median_s},
+                            {"lora_step_min_s", step.min_s},
                             {"lora_step_runs", step.runs},
                             {"trainable", trainable},
                             {"adapted_layers", lora.adapted().size()}};
