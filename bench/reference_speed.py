@@ -81,9 +81,11 @@ def main(d, threads, seconds):
 
     st, st_min, st_runs = measure(step, seconds)
     attn = type(next(m for m in cn.modules() if hasattr(m, "processor")).processor).__name__
-    json.dump({"threads": torch.get_num_threads(), "torch": torch.__version__, "forward_s": fwd, "forward_min_s": fwd_min,
-               "forward_runs": fwd_runs, "lora_step_s": st, "lora_step_min_s": st_min, "lora_step_runs": st_runs, "trainable": sum(p.numel() for p in params),
-               "attention_processor": attn}, open(f"{d}/reference.json", "w"), indent=2)
+    out = {"threads": torch.get_num_threads(), "torch": torch.__version__, "attention_processor": attn,
+           "forward_s": fwd, "forward_min_s": fwd_min, "forward_runs": fwd_runs,
+           "lora_step_s": st, "lora_step_min_s": st_min, "lora_step_runs": st_runs,
+           "trainable": sum(p.numel() for p in params)}
+    json.dump(out, open(f"{d}/reference.json", "w"), indent=2)
 
 
 if __name__ == "__main__":

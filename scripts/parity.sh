@@ -26,7 +26,8 @@ DUL_WHEEL_PACKAGES="$packages" scripts/wheel-torch.sh >/dev/null || { echo "pari
 py="$venv/bin/python"
 "$py" -W ignore -c '
 import importlib.metadata as m
-print("parity: references " + ", ".join(f"{p} {m.version(p)}" for p in ["torch", "torchvision", "diffusers", "peft", "tensorboard", "safetensors"]))'
+names = ["torch", "torchvision", "diffusers", "peft", "tensorboard", "safetensors"]
+print("parity: references " + ", ".join(f"{p} {m.version(p)}" for p in names))'
 
 preset=${DUL_PRESET:-release}
 build=${DUL_PARITY_BUILD:-$here/build/$preset}

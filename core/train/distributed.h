@@ -1,7 +1,8 @@
 // Data-parallel training over torch's c10d process groups: ProcessGroupGloo on CPU, NCCL where
 // the user's LibTorch has CUDA. Ranks meet through a TCPStore at MASTER_ADDR:MASTER_PORT and
 // read RANK, WORLD_SIZE and LOCAL_RANK from the environment, as torchrun and Slurm-style
-// launchers set them (under torchrun, its agent's store). Without WORLD_SIZE (or with 1) everything is a no-op.
+// launchers set them (docs/scale-out.md: where the store lives under torchrun). Without
+// WORLD_SIZE (or with 1) everything is a no-op.
 #pragma once
 
 #include <memory>

@@ -54,7 +54,8 @@ TEST(PypiParity, MergedExportEqualsPeftMergeAndUnload) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   parity::write_json(d.file("config.json"), parity::diffusers_controlnet_config(ControlNetConfig::preset(Preset::Tiny)));
-  parity::write_json(d.file("lora.json"), {{"r", 4}, {"lora_alpha", 8.0}, {"target_modules", {"to_q", "to_k", "to_v", "to_out.0"}}});
+  parity::write_json(d.file("lora.json"),
+                     {{"r", 4}, {"lora_alpha", 8.0}, {"target_modules", {"to_q", "to_k", "to_v", "to_out.0"}}});
   ASSERT_EQ(parity::run_case("peft_merge", d.path(), {d.file("separate")}), 0);
 
   const auto ref = parity::tensor_map(load_safetensors(d.file("reference.safetensors")));

@@ -61,7 +61,8 @@ TEST(SlurmArray, ThreeShardsWriteWhatOneRunWrites) {
     }
   }
   // Outside an array the script says so.
-  const std::string cmd = "env -u SLURM_ARRAY_TASK_ID bash " + test::source_path("scripts/slurm/stage1-array.sbatch") + " priors x y 2>/dev/null";
+  const std::string cmd =
+      "env -u SLURM_ARRAY_TASK_ID bash " + test::source_path("scripts/slurm/stage1-array.sbatch") + " priors x y 2>/dev/null";
   const int status = std::system(cmd.c_str());
   EXPECT_NE(WEXITSTATUS(status), 0);
 }

@@ -59,7 +59,7 @@ nlohmann::json train_two_steps(const std::string& precision, const std::vector<s
   test::TempDir d;
   test::write_text(d.file("train.yaml"), test::tiny_train_config(d.file("runs")));
   std::vector<std::string> overrides = {"run.device=" + check_device(), "train.precision=" + precision,
-                                        "train.max_steps=2", "hooks.1.every_steps=2"};
+                                        "train.max_steps=2", "hooks.1.every_steps=2", "hooks.2.every_steps=1"};
   overrides.insert(overrides.end(), extra.begin(), extra.end());
   TrainInvocation inv{d.file("train.yaml"), overrides, "gpu-check", ""};
   const int device = on_cuda() ? 0 : -1;
@@ -76,6 +76,7 @@ nlohmann::json train_two_steps(const std::string& precision, const std::vector<s
     const auto j = nlohmann::json::parse(line);
     if (j.contains("compute_s")) step_s = j["compute_s"].get<double>(), loss = j["loss"].get<double>();
   }
+  EXPECT_GT(step_s, 0.0) << precision << ": no step line in metrics.jsonl";
   EXPECT_TRUE(std::isfinite(loss)) << precision;
   return {{"check", "train_step"},
           {"precision", precision},
