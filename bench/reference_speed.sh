@@ -37,10 +37,11 @@ same = a["torch"].split("+")[0] == b["torch"].split("+")[0]
 print(f"LibTorch: dul {a['torch']}, reference torch {b['torch']}" + ("" if same else "  (NOT the same version: the ratio compares builds too)"))
 print(f"threads: dul {a['threads']}, reference {b['threads']}; reference attention: {b['attention_processor']}; {rounds} alternating rounds")
 print(f"trainable parameters: dul {a['trainable']:,}, reference {b['trainable']:,}")
-for key, what in [("forward_s", "forward"), ("lora_step_s", "one LoRA training step")]:
-    ratios = [x[key] / y[key] for x, y in zip(A, B)]
+for key, what in [("forward_s", "forward"), ("forward_mid_s", "forward, dul mid-only"), ("lora_step_s", "one LoRA training step")]:
+    ref = "forward_s" if key == "forward_mid_s" else key  # the reference has no mid-only pass
+    ratios = [x[key] / y[ref] for x, y in zip(A, B)]
     r = statistics.median(ratios)
-    times = ", ".join(f"{x[key]:.3f}/{y[key]:.3f}" for x, y in zip(A, B))
+    times = ", ".join(f"{x[key]:.3f}/{y[ref]:.3f}" for x, y in zip(A, B))
     print(f"{what:24s} ratio dul / diffusers+peft {r:.2f} (median of the rounds' {', '.join(f'{q:.2f}' for q in ratios)}; "
           f"seconds per round {times})  goal <= 0.80: {'met' if r <= 0.8 else 'not met'}")
 PY

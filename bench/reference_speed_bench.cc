@@ -1,5 +1,6 @@
 // dul's side of bench/reference_speed.sh: the sd15 ControlNet + latent head at 256 px, batch 1,
-// on CPU, (a) forward and (b) one LoRA training step (the ControlNet frozen with rank-8 adapters
+// on CPU, (a) forward (all outputs, as diffusers computes them, and the descriptors' mid-only
+// pass) and (b) one LoRA training step (the ControlNet frozen with rank-8 adapters
 // on to_q, to_k, to_v, to_out.0, the head trainable, AdamW). Writes its weights for the reference
 // (diffusers + peft, bench/reference_speed.py) to load, and its timings as JSON.
 //   reference_speed_bench OUT_DIR [--seconds S]
@@ -48,6 +49,11 @@ int main(int argc, char** argv) {
     torch::NoGradGuard ng;
     head->forward(cn->forward(z, t, h, cond).mid_feature);
   }, seconds, 3);
+  // What dul's descriptors run: the mid feature only, without the down blocks' zero convs.
+  auto mid = bench::measure([&] {
+    torch::NoGradGuard ng;
+    head->forward(cn->forward(z, t, h, cond, ControlNetPass::MidOnly).mid_feature);
+  }, seconds, 3);
 
   for (auto& p : cn->parameters()) p.set_requires_grad(false);
   LoraAdapterImpl lora(cn, {"to_q", "to_k", "to_v", "to_out.0"}, LoraSpec{8, 8.0, 0.0});
@@ -67,6 +73,8 @@ int main(int argc, char** argv) {
                             {"forward_s", fwd.median_s},
                             {"forward_min_s", fwd.min_s},
                             {"forward_runs", fwd.runs},
+                            {"forward_mid_s", mid.median_s},
+                            {"forward_mid_min_s", mid.min_s},
                             {"lora_step_s", step.median_s},
                             {"lora_step_min_s", step.min_s},
                             {"lora_step_runs", step.runs},
@@ -74,6 +82,7 @@ int main(int argc, char** argv) {
                             {"adapted_layers", lora.adapted().size()}};
   std::ofstream(out + "/dul.json") << j.dump(2) << "\n";
   bench::report("dul: sd15 ControlNet + latent head @256, batch 1, forward", fwd);
+  bench::report("dul: the same, the descriptors' pass (mid feature only)", mid);
   bench::report("dul: the same, one LoRA training step (AdamW)", step);
   return 0;
 }

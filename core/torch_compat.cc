@@ -1,5 +1,7 @@
 #include "core/torch_compat.h"
 
+#include <cmath>
+
 #include <ATen/Context.h>
 #include <ATen/autocast_mode.h>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
@@ -60,6 +62,15 @@ OneDnnConvCheck run_onednn_conv_check() {
 }  // namespace
 
 void use_classic_tcp_store(c10d::TCPStoreOptions& options) { set_no_libuv(options, 0); }
+
+torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+#if DUL_TORCH_AT_LEAST(2, 0)
+  return at::scaled_dot_product_attention(q, k, v);
+#else
+  const double scale = 1.0 / std::sqrt(static_cast<double>(q.size(-1)));
+  return torch::matmul(torch::softmax(torch::matmul(q, k.transpose(-1, -2)) * scale, -1), v);
+#endif
+}
 
 const OneDnnConvCheck& onednn_conv_check() {
   static const OneDnnConvCheck c = run_onednn_conv_check();

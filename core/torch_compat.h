@@ -37,6 +37,12 @@ using C10dGroup = c10d::Backend;
 using C10dGroup = c10d::ProcessGroup;
 #endif
 
+// Attention, softmax(q k^T / sqrt(d)) v, over [B, heads, N, d]: PyTorch's fused
+// scaled_dot_product_attention where LibTorch has it (2.0 on: on the CPU a flash kernel that
+// never holds the N x M score matrix, on CUDA flash or memory-efficient kernels), the explicit
+// product and softmax in 1.x. The two agree to float rounding (scripts/parity.sh).
+torch::Tensor attention(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v);
+
 // TCPStore's server: 2.4 made the libuv event loop the default (`useLibUV`, a field since 2.2),
 // and a LibTorch built without libuv (Debian 13's) then throws "use_libuv was requested but
 // PyTorch was build without libuv support". dul asks for the classic server, the only one in

@@ -170,7 +170,7 @@ std::vector<int64_t> ControlNetImpl::feature_channels() const {
 }
 
 ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::Tensor& t, const torch::Tensor& tokens,
-                                         const torch::Tensor& cond) {
+                                         const torch::Tensor& cond, ControlNetPass pass) {
   auto& te = static_cast<TimeEmbeddingImpl&>(*time_embedding_);
   auto& ce = static_cast<CondEmbeddingImpl&>(*cond_embedding_);
   auto& mid = static_cast<MidBlockImpl&>(*mid_block_);
@@ -182,6 +182,11 @@ ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::
   for (auto& b : blocks_) h = b->forward(h, temb, tokens, out.down_features);
   h = mid.forward(h, temb, tokens);
   out.mid_feature = h;
+  if (pass == ControlNetPass::MidOnly) {
+    out.down_features.clear();
+    if (c_.features == ControlNetFeatures::Residuals) out.mid_feature = out.mid_residual = controlnet_mid_block(h);
+    return out;
+  }
   for (size_t i = 0; i < out.down_features.size(); ++i) out.down_residuals.push_back(zero_convs_[i](out.down_features[i]));
   out.mid_residual = controlnet_mid_block(h);
   if (c_.features == ControlNetFeatures::Residuals) {

@@ -25,7 +25,7 @@ class ControlNetImpl : public ControlNetRole {
   explicit ControlNetImpl(ControlNetConfig c);
   // z_t [B, 4, h, w]; t [B] (int64); tokens [B, N, cross_attention_dim]; cond [B, 3, 8h, 8w] in [0, 1].
   ControlNetOutput forward(const torch::Tensor& z_t, const torch::Tensor& t, const torch::Tensor& tokens,
-                           const torch::Tensor& cond) override;
+                           const torch::Tensor& cond, ControlNetPass pass = ControlNetPass::All) override;
   const ControlNetConfig& config() const override { return c_; }
   // Channels of down_features, in order.
   std::vector<int64_t> feature_channels() const;

@@ -117,7 +117,8 @@ torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, cons
     eps = at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU)).to(z0.device()).unsqueeze(0).expand_as(z0);
   }
   const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
-  const ControlNetOutput f = controlnet->forward(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder->forward(priors, prior_mask));
+  const ControlNetOutput f = controlnet->forward(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder->forward(priors, prior_mask),
+                                                 ControlNetPass::MidOnly);
   return latent_head->forward(f.mid_feature);
 }
 

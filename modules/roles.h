@@ -56,11 +56,17 @@ class VaeRole : public torch::nn::Module {
   virtual const VaeConfig& config() const = 0;  // latent channels, downscale, scaling factor
 };
 
+// What a ControlNet pass must produce: everything (training, where the pixel decoder reads the
+// down features), or only the mid feature the latent head reads (descriptors), which skips the
+// down blocks' zero convs.
+enum class ControlNetPass { All, MidOnly };
+
 class ControlNetRole : public torch::nn::Module {
  public:
   // z_t [B, C, h, w]; t [B] (int64); tokens [B, N, cross_attention_dim]; cond [B, 3, 8h, 8w] in [0, 1].
+  // MidOnly: mid_feature (and mid_residual) only; the down lists stay empty.
   virtual ControlNetOutput forward(const torch::Tensor& z_t, const torch::Tensor& t, const torch::Tensor& tokens,
-                                   const torch::Tensor& cond) = 0;
+                                   const torch::Tensor& cond, ControlNetPass pass = ControlNetPass::All) = 0;
   virtual const ControlNetConfig& config() const = 0;
 };
 

@@ -5,6 +5,7 @@
 #include <torch/nn/functional.h>
 
 #include "core/flops.h"
+#include "core/torch_compat.h"
 
 namespace dul {
 
@@ -66,10 +67,8 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& input, const torch::Te
   const torch::Tensor ctx = context.defined() ? context : x;
   auto heads = [&](const torch::Tensor& t) { return t.view({B, -1, o_.heads, o_.dim_head}).transpose(1, 2); };
   const torch::Tensor q = heads(to_q(x)), k = heads(to_k(ctx)), v = heads(to_v(ctx));
-  const double scale = 1.0 / std::sqrt(static_cast<double>(o_.dim_head));
-  torch::Tensor attn = torch::softmax(torch::matmul(q, k.transpose(-1, -2)) * scale, -1);
-  torch::Tensor out = torch::matmul(attn, v).transpose(1, 2).reshape({B, -1, o_.heads * o_.dim_head});
-  add_flops(4 * attn.numel() * o_.dim_head);  // q k^T and attn v
+  torch::Tensor out = compat::attention(q, k, v).transpose(1, 2).reshape({B, -1, o_.heads * o_.dim_head});
+  add_flops(4 * q.size(0) * q.size(1) * q.size(2) * k.size(2) * o_.dim_head);  // q k^T and attn v
   out = out_proj(out);
   if (spatial) out = out.transpose(1, 2).reshape({B, C, H, W});
   if (o_.residual) out = out + input;
