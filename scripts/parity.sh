@@ -11,9 +11,9 @@
 #   DUL_PARITY_BUILD=DIR               # a configured build tree instead (e.g. build/wheel)
 #
 # The references live in the PyPI wheel's environment of scripts/wheel-torch.sh (made on first
-# use: torch with its CUDA libraries is about 3 GB; the packages below add about 60 MB). Needs the
-# network on the first run only. The check to run before a model or loss change is resolved
-# (docs/building.md); not in CI, whose machine would download the 3 GB each time.
+# use: torch with its CUDA libraries and the packages below, 6 GB installed). Needs the network
+# on the first run only. The check to run before a model or loss change is resolved
+# (docs/building.md); not in CI, whose fresh machine would download it all each time.
 # Exit: 0 every comparison within its tolerance, 1 a comparison failed, 2 setup failed.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
