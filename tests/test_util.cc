@@ -14,13 +14,11 @@
 namespace fs = std::filesystem;
 
 namespace dul::test {
-namespace {
-std::string quote(const std::string& s) {
+std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-}  // namespace
 
 TempDir::TempDir() {
   const char* base = std::getenv("DUL_TEST_TMP");
@@ -60,9 +58,9 @@ std::string dul_torch_exe() { return (fs::path(DUL_EXE).parent_path() / "dul-tor
 CliResult run_dul(const std::vector<std::string>& args, const std::string& exe) {
   TempDir tmp;
   const std::string out_path = tmp.file("out"), err_path = tmp.file("err");
-  std::string cmd = quote(exe.empty() ? std::string(DUL_EXE) : exe);
-  for (const auto& a : args) cmd += " " + quote(a);
-  cmd += " >" + quote(out_path) + " 2>" + quote(err_path);
+  std::string cmd = shell_quote(exe.empty() ? std::string(DUL_EXE) : exe);
+  for (const auto& a : args) cmd += " " + shell_quote(a);
+  cmd += " >" + shell_quote(out_path) + " 2>" + shell_quote(err_path);
   int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -92,7 +90,7 @@ bool python_can_import(const std::string& modules) {
   static std::map<std::string, bool> known;  // each probe starts an interpreter: once per list
   auto it = known.find(modules);
   if (it != known.end()) return it->second;
-  const std::string cmd = quote(reference_python()) + " -c " + quote("import " + modules) + " >/dev/null 2>&1";
+  const std::string cmd = shell_quote(reference_python()) + " -c " + shell_quote("import " + modules) + " >/dev/null 2>&1";
   return known[modules] = std::system(cmd.c_str()) == 0;
 }
 
@@ -103,8 +101,8 @@ int run_reference(const std::string& script, const std::vector<std::string>& arg
 }
 
 int run_python(const std::string& script_path, const std::vector<std::string>& args) {
-  std::string cmd = "PYTHONPATH=" + quote(source_path("tests/reference")) + " " + quote(reference_python()) + " " + quote(script_path);
-  for (const auto& a : args) cmd += " " + quote(a);
+  std::string cmd = "PYTHONPATH=" + shell_quote(source_path("tests/reference")) + " " + shell_quote(reference_python()) + " " + shell_quote(script_path);
+  for (const auto& a : args) cmd += " " + shell_quote(a);
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }

@@ -31,6 +31,9 @@ struct CliResult {
   std::string out;  // stdout
   std::string err;  // stderr
 };
+// The text as one single-quoted shell word.
+std::string shell_quote(const std::string& s);
+
 // Runs the built `dul` (the router) with the given arguments (each shell-quoted), or
 // another executable such as dul_torch_exe().
 CliResult run_dul(const std::vector<std::string>& args, const std::string& exe = "");

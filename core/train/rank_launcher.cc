@@ -17,9 +17,8 @@
 namespace fs = std::filesystem;
 
 namespace dul {
-namespace {
 
-// A free port for the store: bind port 0 on loopback and read what the kernel chose.
+// Bind port 0 on loopback and read what the kernel chose.
 int free_tcp_port() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
@@ -33,8 +32,6 @@ int free_tcp_port() {
   if (fd >= 0) ::close(fd);
   return port;
 }
-
-}  // namespace
 
 int spawn_local_ranks(int nproc, const std::vector<std::string>& argv) {
   if (nproc < 1) throw Error("--nproc must be >= 1");

@@ -7,6 +7,9 @@
 
 namespace dul {
 
+// A free TCP port on loopback (the kernel's choice for port 0), 29500 if none can be had.
+int free_tcp_port();
+
 // Runs /proc/self/exe with `argv_without_nproc` N times; returns the worst exit status.
 int spawn_local_ranks(int nproc, const std::vector<std::string>& argv_without_nproc);
 

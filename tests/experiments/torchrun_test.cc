@@ -6,9 +6,6 @@
 // underscores, which every torchrun accepts.
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +16,7 @@
 
 #include "core/tensor_io.h"
 #include "core/train/checkpoint.h"
+#include "core/train/rank_launcher.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"
 
@@ -26,25 +24,6 @@ namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
-
-int torchrun_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  int port = 29555;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-    port = ntohs(a.sin_port);
-  ::close(fd);
-  return port;
-}
-
-std::string sh_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 std::map<std::string, torch::Tensor> torchrun_weights(const std::string& checkpoint) {
   std::map<std::string, torch::Tensor> out;
@@ -60,7 +39,7 @@ TEST(Torchrun, TwoNodeRanksOfTwoProcessesEndInTheWeightsOfOneProcess) {
   // Debian 12's torchrun (torch 1.13 on Python 3.11) cannot start a worker at all: its parsing of
   // the redirect options gives None under Python 3.11's enums. A launcher that cannot launch
   // `true` is a skip, not a failure of dul.
-  if (std::system((sh_quote(torchrun) + " --nnodes 1 --nproc_per_node 1 --no_python true >/dev/null 2>&1").c_str()) != 0)
+  if (std::system((test::shell_quote(torchrun) + " --nnodes 1 --nproc_per_node 1 --no_python true >/dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << torchrun << " cannot start a process (Debian's torch 1.13 torchrun under Python 3.11); scripts/parity.sh runs PyPI's";
   test::TempDir one;
   test::write_text(one.file("train.yaml"), test::tiny_train_config(one.file("runs")));
@@ -80,7 +59,7 @@ TEST(Torchrun, TwoNodeRanksOfTwoProcessesEndInTheWeightsOfOneProcess) {
   // dul's own store (the default) always; the agent's store where dul's LibTorch is the
   // reference's torch (the TCPStore protocols of other versions differ).
   std::vector<std::string> modes{"own"};
-  const std::string probe = sh_quote(test::reference_python()) + " -c 'import torch,sys; sys.exit(torch.__version__.split(\"+\")[0] != \"" +
+  const std::string probe = test::shell_quote(test::reference_python()) + " -c 'import torch,sys; sys.exit(torch.__version__.split(\"+\")[0] != \"" +
                             std::string(TORCH_VERSION) + "\")'";
   if (std::system(probe.c_str()) == 0) modes.push_back("agent");
   for (const std::string& mode : modes) {
@@ -88,16 +67,16 @@ TEST(Torchrun, TwoNodeRanksOfTwoProcessesEndInTheWeightsOfOneProcess) {
     test::TempDir four;
     test::write_text(four.file("train.yaml"), test::tiny_train_config(four.file("runs")));
     // torchrun --nnodes 2 --node_rank {0,1} --nproc_per_node 2 on loopback, both at once.
-    const int port = torchrun_port();
-    std::string dul_args = "train " + sh_quote(four.file("train.yaml")) + " train.loader.batch_size=1";
-    for (const auto& c : common) dul_args += " " + sh_quote(c);
+    const int port = free_tcp_port();
+    std::string dul_args = "train " + test::shell_quote(four.file("train.yaml")) + " train.loader.batch_size=1";
+    for (const auto& c : common) dul_args += " " + test::shell_quote(c);
     auto node = [&](int rank) {
-      return "DUL_TORCHRUN_STORE=" + mode + " timeout 600 " + sh_quote(torchrun) + " --nnodes 2 --node_rank " + std::to_string(rank) +
+      return "DUL_TORCHRUN_STORE=" + mode + " timeout 600 " + test::shell_quote(torchrun) + " --nnodes 2 --node_rank " + std::to_string(rank) +
              " --nproc_per_node 2 --master_addr 127.0.0.1 --master_port " + std::to_string(port) + " --no_python " +
-             sh_quote(DUL_EXE) + " " + dul_args + " >" + sh_quote(four.file("node" + std::to_string(rank) + ".log")) + " 2>&1";
+             test::shell_quote(DUL_EXE) + " " + dul_args + " >" + test::shell_quote(four.file("node" + std::to_string(rank) + ".log")) + " 2>&1";
     };
     const std::string cmd = "(" + node(0) + ") & n0=$!; (" + node(1) + "); r1=$?; wait $n0; r0=$?; exit $((r0 | r1))";
-    const int status = std::system(("bash -c " + sh_quote(cmd)).c_str());
+    const int status = std::system(("bash -c " + test::shell_quote(cmd)).c_str());
     ASSERT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : 128, 0)
         << test::read_text(four.file("node0.log")) << "\n---\n" << test::read_text(four.file("node1.log"));
     const std::string log0 = test::read_text(four.file("node0.log"));
