@@ -1,13 +1,19 @@
 #include "apps/cli_main.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
+#include "core/env_switch.h"
 #include "core/error.h"
+#include "core/image_header.h"
 #include "core/log.h"
 #include "core/plugin_catalog.h"
+#include "core/progress.h"
+#include "core/train/signals.h"
 
 namespace dul::apps {
 
@@ -17,7 +23,9 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
   app.fallthrough();
   int threads = 0;
   std::string log_level = "info";
-  app.add_option("--threads", threads, "CPU threads (0: every core)")->capture_default_str();
+  // At most 4 a core: more only slows every op down (100000 hang the process).
+  const int most_threads = 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--threads", threads, "CPU threads (0: every core)")->capture_default_str()->check(CLI::Range(0, most_threads));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
 
   std::vector<std::pair<CLI::App*, Runner>> runners;
@@ -33,6 +41,9 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
   }
   try {
     init_logging(log_level);
+    max_image_pixels();  // a bad DUL_MAX_IMAGE_PIXELS fails here, not inside a worker thread
+    check_env_switches();
+    check_progress_env();
     verify_registries(hooks.require_factories);
     std::function<void()> finish = hooks.prepare ? hooks.prepare(threads) : std::function<void()>{};
     for (auto& [sub, run] : runners)
@@ -42,6 +53,9 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
         if (finish) finish();
         return rc;
       }
+  } catch (const Stopped& e) {
+    spdlog::warn("{}", e.what());
+    return 128 + e.signal;  // as a shell reports a signal; a scheduler tells it from a failure
   } catch (const Error& e) {
     spdlog::error("{}", e.what());
     return 1;

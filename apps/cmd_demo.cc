@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "apps/command.h"
+#include "core/train/signals.h"
 #include "core/log.h"
 #include "experiments/demo.h"
 
@@ -23,6 +24,7 @@ Runner setup_demo(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--jobs", o->jobs, "places / images processed in parallel (0: every core)");
   return [o] {
+    install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
     const DemoOutcome r = run_demo(*o);
     if (r.signal) return 128 + r.signal;
     if (r.beats_baselines) {

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 
 #include "apps/command.h"
+#include "core/train/signals.h"
+#include "core/folder_lock.h"
 #include "apps/model_source.h"
 #include "core/atomic_file.h"
 #include "core/log.h"
@@ -36,18 +38,20 @@ Runner setup_eval(CLI::App& sub) {
   sub.add_flag("--no-report", a->no_report, "skip the visual report");
   sub.add_option("--report-queries", a->report_queries, "queries in the visual report")->capture_default_str();
   return [a] {
+    install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
     LoadedModel m = load_model_source(a->src);
     DatasetEvalOptions o = m.config.config.eval;
     if (!a->protocol.empty()) o.protocol = parse_protocol(a->protocol);
     auto data = dataset_of(m.config.config);
     const auto& sets = sets_of_split(*data, a->split);
+    // The output folder is made (and locked) before the work: one that cannot be made fails now.
+    const std::string out = a->out.empty() ? default_output_dir(a->src, m, "eval") : a->out;
+    const FolderLock lock = FolderLock::acquire(out, "dul eval");
     // A contrastive baseline's run (task: contrastive) is scored through its own describer.
     const bool contrastive = m.config.config.task == TaskKind::Contrastive;
     const DatasetEvalResult r =
         contrastive ? score_sets(extract_sets(*load_contrastive_describer(m.config.config, m.checkpoint), *data, sets, o), o)
                     : evaluate_model(m.model, *data, sets, o);
-    const std::string out = a->out.empty() ? default_output_dir(a->src, m, "eval") : a->out;
-    fs::create_directories(out);
     const std::string md = r.markdown(contrastive ? "contrastive baseline" : "dul");
     write_file_atomic((fs::path(out) / "metrics.json").string(), r.json().dump(2) + "\n");
     write_file_atomic((fs::path(out) / "metrics.md").string(), md);

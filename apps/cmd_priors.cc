@@ -1,9 +1,13 @@
 // dul priors --dataset ROOT --format F --out PRIORS_ROOT [--shard i/N] [--jobs K] [--config CFG] [overrides]
 // dul priors --images DIR --out DIR
+#include <tuple>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "apps/command.h"
+#include "core/train/signals.h"
+#include "apps/shard_option.h"
 #include "experiments/experiment_config.h"
 #include "experiments/priors_run.h"
 
@@ -25,6 +29,7 @@ Runner setup_priors(CLI::App& sub) {
   sub.add_option("--config", a->config, "experiment config; its `priors:` section picks the sources");
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. priors.depth.type=ground_truth");
   return [a] {
+    install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
     ResolvedConfig rc = resolve_experiment(a->config.empty() ? "builtin:configs/base.yaml" : a->config, a->overrides);
     std::vector<PriorsJob> jobs;
     if (!a->dataset.empty()) {
@@ -42,7 +47,7 @@ Runner setup_priors(CLI::App& sub) {
     PriorsRunOptions o;
     o.out = a->out;
     o.jobs = a->jobs;
-    if (std::sscanf(a->shard.c_str(), "%d/%d", &o.shard, &o.shards) != 2) throw Error("--shard: expected i/N, got " + a->shard);
+    std::tie(o.shard, o.shards) = parse_shard(a->shard);
     const PriorsSummary s = run_priors(jobs, rc.config.priors, o);
     fmt::print("{}", format_summary(s));
     return s.failed == 0 ? 0 : 1;

@@ -1,12 +1,16 @@
 // dul render --images DIR --out OUT.png [--cloud FILE.ply] [--work DIR] [--poses DIR --depth DIR]
 //            [--config CFG.yaml] [key.path=value ...]
 // dul render-dataset --dataset ROOT --format F --out PROMPTS_ROOT [--shard i/N] [--jobs K]
+#include <tuple>
+
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fmt/format.h>
 
 #include "core/build_context.h"
 #include "apps/command.h"
+#include "core/train/signals.h"
+#include "apps/shard_option.h"
 #include "core/atomic_file.h"
 #include "core/config/loader.h"
 #include "core/image_io.h"
@@ -120,6 +124,7 @@ Runner setup_render_dataset(CLI::App& sub) {
   sub.add_flag("--keep-geometry", a->keep_geometry, "keep each place's cloud and poses (for the geometry prior)");
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. render.finish.output_size=512");
   return [a] {
+    install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
     ResolvedConfig rc = config_or_base(a->config, a->overrides);
     ConfigNode n = ConfigNode::map(SourceLoc{"command line", 0, 0});
     n.set("type", ConfigNode::scalar(a->format));
@@ -138,7 +143,7 @@ Runner setup_render_dataset(CLI::App& sub) {
       synth::write_stage1_views(a->dataset, a->view_size, a->jobs);
       o.views_folder = synth::stage1_views_folder(a->view_size);
     }
-    if (std::sscanf(a->shard.c_str(), "%d/%d", &o.shard, &o.shards) != 2) throw Error("--shard: expected i/N, got " + a->shard);
+    std::tie(o.shard, o.shards) = parse_shard(a->shard);
     const RenderDatasetSummary s = render_dataset(data, rc.config.render, o);
     fmt::print("{}", format_summary(s));
     return s.failed == 0 ? 0 : 1;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/command.h"
+#include "core/train/signals.h"
 #include "apps/model_source.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -52,6 +53,7 @@ Runner setup_select_t(CLI::App& sub) {
   sub.add_option("--json", a->json, "write the per-t metrics here");
   sub.add_option("--split", a->split, "val (the held-out places) or eval")->capture_default_str();
   return [a] {
+    install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
     LoadedModel m = load_model_source(a->src);
     auto data = dataset_of(m.config.config);
     const auto& sets = sets_of_split(*data, a->split);

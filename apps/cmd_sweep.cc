@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/command.h"
+#include "core/train/signals.h"
 #include "experiments/sweep.h"
 
 namespace dul::apps {
@@ -19,7 +20,10 @@ Runner setup_sweep(CLI::App& sub) {
   sub.add_option("--only", a->o.only, "run only these variants");
   sub.add_option("--out", a->o.out, "output folder (default: <output_dir>/<name>)");
   sub.add_option("--jobs", a->o.jobs, "places / images processed in parallel when making synthetic data (0: every core)");
-  return [a] { return run_sweep(a->file, a->o) > 0 ? 0 : 1; };
+  return [a] {
+    install_stop_handlers();  // a signal stops it after the running variant's checkpoint: exit 128+N
+    return run_sweep(a->file, a->o) > 0 ? 0 : 1;
+  };
 }
 
 }  // namespace dul::apps

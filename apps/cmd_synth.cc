@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "apps/command.h"
+#include "core/train/signals.h"
 #include "core/config/loader.h"
 #include "core/log.h"
 #include "datasets/synthetic/world.h"
@@ -34,6 +35,7 @@ Runner setup_synth(CLI::App& sub) {
   sub.add_option("--jobs", a->jobs, "worker threads (0: every core)");
   sub.add_option("overrides", a->overrides, "option overrides, e.g. scene.cell_m=0.5 appearance.season=0.5");
   return [a] {
+    install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
     const std::string source = a->config.empty() ? "builtin:configs/synth/" + a->preset + ".yaml" : a->config;
     ConfigNode node = load_config(source);
     std::vector<std::string> ov = a->overrides;

@@ -25,7 +25,8 @@ Runner setup_train(CLI::App& sub) {
   sub.add_option("config", a->config, "experiment config (YAML)")->required();
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. optim.lr=1e-4 train.epochs=2");
   sub.add_option("--resume", a->resume, "auto (the newest run of this name and seed, from its last checkpoint) or a run / checkpoint folder");
-  sub.add_option("--nproc", a->nproc, "spawn N local ranks (data-parallel over c10d: Gloo on CPU, NCCL on CUDA)");
+  sub.add_option("--nproc", a->nproc, "spawn N local ranks (data-parallel over c10d: Gloo on CPU, NCCL on CUDA)")
+      ->check(CLI::Range(1, 1024));
   return [a] {
     if (a->nproc > 0) {
       std::vector<std::string> argv{"train", a->config};

@@ -83,7 +83,12 @@ void quiet_idle_blas_threads() { ::setenv("OPENBLAS_THREAD_TIMEOUT", "12", /*ove
 int main(int argc, char** argv) {
   const bool lite = runs_here(argc, argv);
   if (!lite) {
-    ask_for_huge_pages();
+    try {
+      ask_for_huge_pages();
+    } catch (const dul::Error& e) {  // a bad switch: named, as every dul error is
+      std::fprintf(stderr, "dul: %s\n", e.what());
+      return 1;
+    }
     quiet_idle_blas_threads();
   }
   const std::string exe = beside_me(lite ? "dul-lite" : "dul-torch");

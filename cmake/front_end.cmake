@@ -20,7 +20,7 @@ set(DUL_FRONT_SOURCES
     apps/cmd_weights_files.cc
     core/config/embedded.cc core/config/fields.cc core/config/loader.cc core/config/node.cc core/config/yaml_io.cc
     core/plugin_catalog.cc core/log.cc core/paths.cc core/safetensors.cc core/mapped_file.cc core/atomic_file.cc
-    core/image_io.cc core/parallel.cc core/progress.cc
+    core/image_io.cc core/image_header.cc core/bounded_read.cc core/parallel.cc core/progress.cc
     datasets/cross_view_dataset.cc datasets/university1652.cc datasets/sues200.cc datasets/data_check.cc
     datasets/folder_scan.cc datasets/transforms.cc
     experiments/experiment_config.cc)

@@ -12,7 +12,7 @@ namespace dul {
 
 namespace {
 
-bool wanted_from_env() { return env_switch_on("DUL_FLUSH_DENORMALS"); }
+bool wanted_from_env() { return env_switch_state("DUL_FLUSH_DENORMALS") != 0; }  // a bad value: refused by the CLI
 
 }  // namespace
 

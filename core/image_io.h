@@ -1,6 +1,7 @@
 // Image files in and out, with the checks OpenCV leaves out: a truncated JPEG or PNG decodes
 // "successfully" with a warning in OpenCV, so the end markers are verified first; every failure
-// is a FormatError naming the file and what is wrong. Writes are atomic.
+// is a FormatError naming the file and what is wrong. Files are bounded before they are read
+// (core/bounded_read.h) and images by their declared pixels (core/image_header.h). Writes are atomic.
 #pragma once
 
 #include <string>

@@ -14,10 +14,12 @@ bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
 
 void init_logging(const std::string& level) {
   std::string name = level;
-  if (const char* env = std::getenv("DUL_LOG_LEVEL"); env && *env) name = env;
+  const char* env = std::getenv("DUL_LOG_LEVEL");
+  if (env && *env) name = env;
   auto lvl = spdlog::level::from_str(name);
   if (lvl == spdlog::level::off && name != "off")
-    throw Error("unknown log level '" + name + "' (trace, debug, info, warn, error, off)");
+    throw Error(std::string(env && *env ? "environment variable DUL_LOG_LEVEL='" + name + "'" : "--log-level " + name) +
+                ": unknown log level (trace, debug, info, warn, error, off)");
   static bool installed = false;
   if (!installed) {
     auto logger = spdlog::stderr_color_mt("dul");

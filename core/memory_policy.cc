@@ -17,7 +17,7 @@ namespace {
 
 bool g_keep = false;
 
-bool wanted_from_env() { return env_switch_on("DUL_KEEP_FREED_MEMORY"); }
+bool wanted_from_env() { return env_switch_state("DUL_KEEP_FREED_MEMORY") != 0; }  // a bad value: refused by the CLI
 
 }  // namespace
 

@@ -1,5 +1,7 @@
 #include "core/progress.h"
 
+#include "core/error.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,12 +19,18 @@ std::string format_duration(double s) {
   return h ? fmt::format("{}:{:02}:{:02}", h, m, sec) : fmt::format("{:02}:{:02}", m, sec);
 }
 
+void check_progress_env() {
+  const char* env = std::getenv("DUL_PROGRESS");
+  if (env && *env && std::string(env) != "0" && std::string(env) != "1")
+    throw ConfigError(std::string("environment variable DUL_PROGRESS='") + env + "': expected 0 (log lines) or 1 (a redrawn bar)");
+}
+
 Progress::Progress(std::string label, int64_t total, ProgressOptions opts)
     : label_(std::move(label)), total_(total), opts_(std::move(opts)) {
   if (opts_.terminal >= 0) {
     tty_ = opts_.terminal == 1;
   } else if (const char* env = std::getenv("DUL_PROGRESS"); env && *env) {
-    tty_ = std::string(env) == "1";
+    tty_ = std::string(env) == "1";  // other values: refused by check_progress_env at the start
   } else {
     tty_ = stderr_is_tty();
   }

@@ -13,6 +13,9 @@
 
 namespace dul {
 
+// A DUL_PROGRESS other than 0 or 1 is a ConfigError naming it (the CLI calls this first).
+void check_progress_env();
+
 struct ProgressOptions {
   double log_interval_s = 10.0;  // non-terminal mode: seconds between log lines
   double redraw_interval_s = 0.1;

@@ -12,6 +12,7 @@
 #include <torch/version.h>
 
 #include "core/denormals.h"
+#include "core/env_switch.h"
 #include "core/error.h"
 #include "core/memory_policy.h"
 #include "core/torch_compat.h"
@@ -19,11 +20,15 @@
 namespace dul {
 
 int configure_threads(int requested) {
+  // More than 4 threads a core only slows every op down; 100000 of them hang the process.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int most = 4 * cores;
+  if (requested > most)
+    throw ConfigError(fmt::format("threads {} (--threads or run.threads): more than 4 per core of this machine's {} (at most {})", requested,
+                                  cores, most));
   int n = requested;
-  if (n <= 0) {
-    if (const char* env = std::getenv("DUL_THREADS"); env && std::atoi(env) > 0) n = std::atoi(env);
-  }
-  if (n <= 0) n = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (n <= 0) n = static_cast<int>(env_integer("DUL_THREADS", 0, 0, most));
+  if (n <= 0) n = cores;
   at::set_num_threads(n);
   cv::setNumThreads(n);
   return n;

@@ -82,9 +82,32 @@ const std::vector<EvalSet>& CrossViewDataset::eval_sets() {
   return eval_;
 }
 
+ScanIssues CrossViewDataset::scan_issues() const {
+  std::lock_guard<std::mutex> lock(scan_mu_);
+  return scan_issues_;
+}
+
+std::vector<ScannedClass> CrossViewDataset::scan(const std::string& dir) const {
+  ScanIssues found;
+  std::vector<ScannedClass> classes = scan_class_folders(dir, found);
+  for (const auto& m : found.stray) spdlog::warn("data: {}", m);
+  if (!found.bad.empty()) {
+    if (opts_.on_bad_sample == BadSamplePolicy::Error)
+      throw FormatError(found.bad.front() + (found.bad.size() > 1 ? " (and " + std::to_string(found.bad.size() - 1) + " more in " + dir + ")" : std::string()));
+    for (const auto& m : found.bad) {
+      spdlog::warn("data: {} (skipped)", m);
+      bad_.record(m);
+    }
+  }
+  std::lock_guard<std::mutex> lock(scan_mu_);
+  scan_issues_.stray.insert(scan_issues_.stray.end(), found.stray.begin(), found.stray.end());
+  scan_issues_.bad.insert(scan_issues_.bad.end(), found.bad.begin(), found.bad.end());
+  return classes;
+}
+
 std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int altitude) const {
   std::vector<DroneItem> out;
-  for (const ScannedClass& c : scan_class_folders(dir)) {
+  for (const ScannedClass& c : scan(dir)) {
     for (const std::string& f : c.files) {
       DroneItem it;
       it.image = f;
@@ -104,7 +127,7 @@ std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int
 
 std::vector<SatelliteItem> CrossViewDataset::satellite_items(const std::string& dir) const {
   std::vector<SatelliteItem> out;
-  for (const ScannedClass& c : scan_class_folders(dir))
+  for (const ScannedClass& c : scan(dir))
     for (const std::string& f : c.files) out.push_back({f, relative_below(f, opts_.root), c.name, c.label});
   return out;
 }

@@ -21,6 +21,7 @@
 #include "datasets/items.h"
 #include "datasets/transforms.h"
 #include "datasets/cross_view_options.h"
+#include "datasets/folder_scan.h"
 
 namespace dul {
 
@@ -58,6 +59,9 @@ class CrossViewDataset {
   // The text-prompt tokens (loaded on first use); null without data.text_prompts.
   std::shared_ptr<const TextPromptTable> text_prompts();
   BadSampleLog& bad_samples() { return bad_; }
+  // What the scans so far skipped: stray folders (skipped, logged) and image entries that are
+  // not regular files (an error under on_bad_sample: error, else counted as bad samples).
+  ScanIssues scan_issues() const;
 
  protected:
   struct TrainLists {
@@ -67,6 +71,9 @@ class CrossViewDataset {
   virtual TrainLists scan_train() = 0;
   virtual std::vector<EvalSet> scan_eval() = 0;
 
+  // scan_class_folders, with what it skipped logged, recorded, and under on_bad_sample: error
+  // its bad entries an error naming them.
+  std::vector<ScannedClass> scan(const std::string& dir) const;
   // Items of one class folder tree (<dir>/<place>/<files>); `altitude` is recorded on drones.
   std::vector<DroneItem> drone_items(const std::string& dir, int altitude) const;
   std::vector<SatelliteItem> satellite_items(const std::string& dir) const;
@@ -78,7 +85,9 @@ class CrossViewDataset {
   std::vector<TrainPair> pair_by_place(std::vector<DroneItem>& drone, const std::vector<SatelliteItem>& sat);
 
   CrossViewOptions opts_;
-  BadSampleLog bad_;
+  mutable BadSampleLog bad_;
+  mutable std::mutex scan_mu_;
+  mutable ScanIssues scan_issues_;
 
  private:
   std::once_flag train_once_, eval_once_, text_once_;

@@ -1,5 +1,6 @@
 #include "datasets/data_check.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "core/log.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "datasets/folder_scan.h"
 
 namespace fs = std::filesystem;
 
@@ -40,12 +42,22 @@ int64_t empty_classes(const std::string& dir) {
   int64_t n = 0;
   if (!fs::is_directory(dir)) return 0;
   for (const auto& e : fs::directory_iterator(dir)) {
-    if (!e.is_directory()) continue;
+    const std::string name = e.path().filename().string();
+    // Stray folders (not place ids) are skipped by the scan and named in a note, not counted.
+    if (!e.is_directory() || name.empty() || !std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); }))
+      continue;
     bool any = false;
     for (const auto& f : fs::directory_iterator(e.path())) any |= f.is_regular_file();
     n += any ? 0 : 1;
   }
   return n;
+}
+
+// An evaluation set's name is its altitude in metres (SUES-200) or empty.
+int parse_altitude(const std::string& name) {
+  if (name.empty() || name.size() > 6 || !std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); }))
+    return 0;
+  return std::stoi(name);
 }
 
 }  // namespace
@@ -66,39 +78,88 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
   };
   auto parent_of = [](const std::string& rel) { return fs::path(rel).parent_path().parent_path().string(); };
 
+  // The root itself first: a missing root or a file is not "0 files, 0 bad".
+  const fs::path root(ds.options().root);
+  if (!fs::exists(root)) {
+    rep.errors.push_back(root.string() + ": the dataset root does not exist");
+    return rep;
+  }
+  if (!fs::is_directory(root)) {
+    rep.errors.push_back(root.string() + ": the dataset root is a file, not a folder");
+    return rep;
+  }
+  auto no_places = [&](const CountRow& r) {
+    if (r.places == 0) rep.errors.push_back(fmt::format("{} {}{}: no places", r.split, r.view, r.altitude ? " at " + std::to_string(r.altitude) + " m" : ""));
+  };
+  // Every query place needs its match in the other view's gallery (or, for training, its pair).
+  auto unmatched = [&](const std::string& what, const std::vector<std::string>& places, const std::set<std::string>& other) {
+    for (const auto& p : places)
+      if (!other.count(p)) rep.errors.push_back(fmt::format("place {}: {}", p, what));
+  };
+  auto places_of = [](const auto& items) {
+    std::set<std::string> out;
+    for (const auto& it : items) out.insert(it.place);
+    return out;
+  };
+  int absent = 0, splits = opts.test_split ? 2 : 1;
+
   try {
     const auto& drone = ds.train_drone();
     const auto& sat = ds.train_satellite();
     std::map<int, std::vector<DroneItem>> by_alt;
     for (const auto& d : drone) by_alt[d.altitude].push_back(d);
+    if (by_alt.empty()) by_alt[0] = {};
     for (const auto& [h, items] : by_alt) {
       CountRow r = count("train", "drone", h, items);
       if (!items.empty()) r.empty_places = empty_classes((fs::path(ds.options().root) / parent_of(items.front().rel)).string());
       rep.rows.push_back(r);
+      no_places(r);
     }
     rep.rows.push_back(count("train", "satellite", 0, sat));
+    no_places(rep.rows.back());
     add_drone(drone);
     add_sat(sat);
+  } catch (const SplitAbsent& e) {
+    rep.notes.push_back(std::string("no training split: ") + e.what());
+    ++absent;
   } catch (const FormatError& e) {
-    rep.notes.push_back(std::string("training split unavailable: ") + e.what());
+    rep.errors.push_back(e.what());
   }
   try {
     if (opts.test_split) {
       for (const EvalSet& s : ds.eval_sets()) {
-        const int h = s.name.empty() ? 0 : std::stoi(s.name);
-        rep.rows.push_back(count("test", "query_drone", h, s.query_drone));
-        rep.rows.push_back(count("test", "gallery_drone", h, s.gallery_drone));
-        rep.rows.push_back(count("test", "query_satellite", h, s.query_satellite));
-        rep.rows.push_back(count("test", "gallery_satellite", h, s.gallery_satellite));
+        const int h = parse_altitude(s.name);
+        for (auto [view, items] : {std::pair<const char*, const std::vector<DroneItem>*>{"query_drone", &s.query_drone}, {"gallery_drone", &s.gallery_drone}}) {
+          rep.rows.push_back(count("test", view, h, *items));
+          no_places(rep.rows.back());
+        }
+        for (auto [view, items] : {std::pair<const char*, const std::vector<SatelliteItem>*>{"query_satellite", &s.query_satellite}, {"gallery_satellite", &s.gallery_satellite}}) {
+          rep.rows.push_back(count("test", view, h, *items));
+          no_places(rep.rows.back());
+        }
+        const auto qd = places_of(s.query_drone), qs = places_of(s.query_satellite);
+        unmatched("query drone images but no gallery satellite image", {qd.begin(), qd.end()}, places_of(s.gallery_satellite));
+        unmatched("a query satellite image but no gallery drone images", {qs.begin(), qs.end()}, places_of(s.gallery_drone));
         add_drone(s.query_drone);
         add_drone(s.gallery_drone);
         add_sat(s.query_satellite);
         add_sat(s.gallery_satellite);
       }
     }
+  } catch (const SplitAbsent& e) {
+    rep.notes.push_back(std::string("no test split: ") + e.what());
+    ++absent;
   } catch (const FormatError& e) {
-    rep.notes.push_back(std::string("test split unavailable: ") + e.what());
+    rep.errors.push_back(e.what());
   }
+  if (absent == splits)
+    rep.errors.push_back(fmt::format("{}: none of the {} layout's splits is there (is the format right?)", root.string(), ds.format()));
+  // What the scans skipped: stray entries are named; unreadable entries and places without
+  // their pair (under on_bad_sample: skip) are errors of the check.
+  for (const auto& m : ds.scan_issues().stray) rep.notes.push_back(m);
+  for (const auto& m : ds.bad_samples().first_messages()) rep.errors.push_back(m);
+  if (ds.bad_samples().count() > static_cast<int64_t>(ds.bad_samples().first_messages().size()))
+    rep.errors.push_back(fmt::format("... {} bad samples in all", ds.bad_samples().count()));
 
   // Each file once, whatever split or view lists it.
   std::set<std::string> seen;

@@ -3,11 +3,28 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "core/error.h"
-
 namespace fs = std::filesystem;
 
 namespace dul {
+namespace {
+
+// What a non-regular entry is, followed through links as a reader would open it.
+std::string entry_kind(const fs::path& p) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(p, ec);
+  if (ec || st.type() == fs::file_type::not_found)
+    return fs::is_symlink(fs::symlink_status(p, ec)) ? "a dangling link" : "missing";
+  switch (st.type()) {
+    case fs::file_type::directory: return "a folder";
+    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::character:
+    case fs::file_type::block: return "a device";
+    case fs::file_type::socket: return "a socket";
+    default: return "not a regular file";
+  }
+}
+
+}  // namespace
 
 bool is_image_file(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
@@ -20,23 +37,44 @@ void require_dir(const std::string& dir, const std::string& what) {
   if (!fs::is_directory(dir)) throw FormatError(dir + ": missing folder (expected by the " + what + " layout)");
 }
 
-std::vector<ScannedClass> scan_class_folders(const std::string& dir) {
+void require_split_dir(const std::string& dir, const std::string& what) {
+  if (!fs::exists(dir)) throw SplitAbsent(dir + ": missing folder (expected by the " + what + " layout)");
+  require_dir(dir, what);
+}
+
+std::vector<ScannedClass> scan_class_folders(const std::string& dir, ScanIssues& issues) {
   require_dir(dir, "dataset");
   std::vector<ScannedClass> classes;
   for (const auto& e : fs::directory_iterator(dir)) {
-    if (!e.is_directory()) continue;
+    const std::string name = e.path().filename().string();
+    const bool digits = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char ch) { return std::isdigit(ch); });
+    std::error_code ec;
+    const bool is_dir = e.is_directory(ec);  // a link loop or an unreadable entry is no folder
+    if (!is_dir || !digits) {
+      issues.stray.push_back(e.path().string() + ": not a place folder (" +
+                             (is_dir ? "its name is not an integer place id" : "not a folder") + "), skipped");
+      continue;
+    }
+    // Up to 18 digits always fit in int64; University-1652 and SUES-200 use 4.
+    if (name.size() > 18) throw FormatError(e.path().string() + ": place id of " + std::to_string(name.size()) + " digits, more than the 18 a label holds");
     ScannedClass c;
-    c.name = e.path().filename().string();
+    c.name = name;
     c.dir = e.path().string();
-    if (c.name.empty() || !std::all_of(c.name.begin(), c.name.end(), [](unsigned char ch) { return std::isdigit(ch); }))
-      throw FormatError(c.dir + ": class folder name is not an integer place id");
-    c.label = std::stoll(c.name);
-    for (const auto& f : fs::directory_iterator(e.path()))
-      if (f.is_regular_file() && is_image_file(f.path().string())) c.files.push_back(f.path().string());
+    c.label = std::stoll(name);
+    for (const auto& f : fs::directory_iterator(e.path())) {
+      if (!is_image_file(f.path().string())) continue;
+      std::error_code fec;
+      if (f.is_regular_file(fec))
+        c.files.push_back(f.path().string());
+      else
+        issues.bad.push_back(f.path().string() + ": an image entry that is " + entry_kind(f.path()) + ", not a regular file");
+    }
     std::sort(c.files.begin(), c.files.end());
     classes.push_back(std::move(c));
   }
   std::sort(classes.begin(), classes.end(), [](const ScannedClass& a, const ScannedClass& b) { return a.name < b.name; });
+  std::sort(issues.stray.begin(), issues.stray.end());
+  std::sort(issues.bad.begin(), issues.bad.end());
   return classes;
 }
 

@@ -22,6 +22,7 @@ class Sues200 final : public CrossViewDataset {
  protected:
   TrainLists scan_train() override {
     TrainLists t;
+    require_split_dir((fs::path(opts_.root) / "Training").string(), "SUES-200 split");
     for (int h : altitudes_) {
       const fs::path dir = fs::path(opts_.root) / "Training" / std::to_string(h);
       require_dir(dir.string(), "SUES-200 split");
@@ -33,6 +34,7 @@ class Sues200 final : public CrossViewDataset {
   }
   std::vector<EvalSet> scan_eval() override {
     std::vector<EvalSet> sets;
+    require_split_dir((fs::path(opts_.root) / "Testing").string(), "SUES-200 split");
     for (int h : altitudes_) {
       const fs::path dir = fs::path(opts_.root) / "Testing" / std::to_string(h);
       require_dir(dir.string(), "SUES-200 split");

@@ -22,7 +22,7 @@ class University1652 final : public CrossViewDataset {
  protected:
   TrainLists scan_train() override {
     const fs::path root(opts_.root);
-    require_dir((root / "train").string(), "University-1652");
+    require_split_dir((root / "train").string(), "University-1652");
     TrainLists t;
     t.drone = drone_items((root / "train/drone").string(), 0);
     t.satellite = satellite_items((root / "train/satellite").string());
@@ -30,7 +30,7 @@ class University1652 final : public CrossViewDataset {
   }
   std::vector<EvalSet> scan_eval() override {
     const fs::path root(opts_.root);
-    require_dir((root / "test").string(), "University-1652");
+    require_split_dir((root / "test").string(), "University-1652");
     EvalSet s;
     s.query_drone = drone_items((root / "test/query_drone").string(), 0);
     s.gallery_drone = drone_items((root / "test/gallery_drone").string(), 0);

@@ -8,11 +8,15 @@
 #include <torch/torch.h>
 
 #include "core/atomic_file.h"
+#include "core/bounded_read.h"
 #include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/runtime.h"
+#include "core/safetensors.h"
+#include "core/tensor_checksums.h"
 #include "core/tensor_io.h"
+#include "experiments/bundle_manifest.h"
 #include "modules/weights.h"
 
 namespace fs = std::filesystem;
@@ -69,7 +73,7 @@ void export_bundle(DiffusionUavLoc& model, const ExperimentConfig& cfg, const st
   for (auto& [n, t] : state_dict(*model))
     if (needed_for_descriptors(n) && !(has_lora && n.find(".lora_") != std::string::npos)) keep.emplace_back(n, t);
   save_safetensors((fs::path(out_dir) / "model.safetensors").string(), keep,
-                   {{"format", "dul-bundle-1"}, {"lora", has_lora ? (merge_lora ? "merged" : "separate") : "none"}});
+                   {{"format", kBundleFormat}, {"lora", has_lora ? (merge_lora ? "merged" : "separate") : "none"}});
   if (has_lora && !merge_lora) model->lora->save_adapter((fs::path(out_dir) / "lora.safetensors").string());
   if (has_lora && merge_lora) {
     model->lora->unmerge();
@@ -77,7 +81,7 @@ void export_bundle(DiffusionUavLoc& model, const ExperimentConfig& cfg, const st
     for (auto& [p, o] : originals) p.copy_(o);
   }
   write_file_atomic((fs::path(out_dir) / "config.yaml").string(), resolved_yaml);
-  nlohmann::json b{{"format", "dul-bundle-1"},
+  nlohmann::json b{{"format", kBundleFormat},
                    {"lora", has_lora ? (merge_lora ? "merged" : "separate") : "none"},
                    {"t_star", cfg.eval.descriptors.t_star >= 0 ? cfg.eval.descriptors.t_star : model->noise->options().t_star},
                    {"readout", Field<Readout>::write(cfg.eval.descriptors.readout).text()},
@@ -88,6 +92,9 @@ void export_bundle(DiffusionUavLoc& model, const ExperimentConfig& cfg, const st
                    {"token_dim", model->text_prompt ? model->text_prompt->dim() : model->projector->dim()},
                    {"tensors", keep.size()}};
   if (has_lora) b["lora_scale"] = model->lora->spec().alpha / static_cast<double>(model->lora->spec().rank);
+  // What a load verifies: each tensor file's tensors and bytes as written.
+  for (const char* f : {"model.safetensors", "lora.safetensors"})
+    if (std::string(f) == "model.safetensors" || (has_lora && !merge_lora)) b["checksums"][f] = safetensors_checksums(SafetensorsFile::open((fs::path(out_dir) / f).string()));
   write_file_atomic((fs::path(out_dir) / "bundle.json").string(), b.dump(2) + "\n");
   write_file_atomic((fs::path(out_dir) / "README.md").string(), kReadme);
 }
@@ -95,10 +102,22 @@ void export_bundle(DiffusionUavLoc& model, const ExperimentConfig& cfg, const st
 LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>& overrides) {
   const fs::path d(dir);
   if (!fs::exists(d / "bundle.json")) throw FormatError(dir + ": not a dul bundle (no bundle.json)");
-  std::ifstream in(d / "bundle.json");
-  nlohmann::json b;
-  in >> b;
-  const std::string lora = b.value("lora", "none");
+  const std::string json_path = (d / "bundle.json").string();
+  const BundleManifest man = parse_bundle_manifest(read_bounded_text(json_path, kMaxSidecarBytes, "bundle description"), json_path);
+  const std::string lora = man.lora;
+  // The weights file says how it was written; bundle.json must agree (merged weights read as
+  // separate ones, or the reverse, would silently change every descriptor).
+  {
+    const SafetensorsFile f = SafetensorsFile::open((d / "model.safetensors").string());
+    const auto it = f.metadata().find("lora");
+    if (it != f.metadata().end() && it->second != lora)
+      throw FormatError(json_path + ": key 'lora' is \"" + lora + "\" but model.safetensors was written with \"" + it->second + "\"");
+  }
+  if (man.checksums.is_null())
+    spdlog::warn("{}: a bundle from before bundles recorded their tensors' checksums; loaded unverified", json_path);
+  else
+    for (const char* f : {"model.safetensors", "lora.safetensors"})
+      if (man.checksums.contains(f)) verify_safetensors_checksums((d / f).string(), man.checksums.at(f));
   std::vector<std::string> ov = {"model.pixel_decoder=none"};
   for (const char* k : {"vae", "controlnet", "prompt_encoder", "projector", "cond_encoder", "latent_head"})
     ov.push_back(std::string("model.") + k + ".weights=");  // the bundle holds them
@@ -107,9 +126,22 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
   ov.push_back("model.controlnet.init_from_unet=");
   ov.insert(ov.end(), overrides.begin(), overrides.end());
   LoadedBundle out{resolve_experiment((d / "config.yaml").string(), ov), DiffusionUavLoc(nullptr)};
+  const auto& desc = out.config.config.eval.descriptors;
+  // The checks below compare bundle.json with config.yaml as exported; a user's own override of
+  // t* or the readout is theirs to make.
+  bool overridden = false;
+  for (const auto& o : overrides)
+    overridden = overridden || o.rfind("eval.descriptors.", 0) == 0 || o.rfind("model.noise.", 0) == 0 || o.rfind("eval.", 0) == 0;
+  if (!overridden && man.readout != Field<Readout>::write(desc.readout).text())
+    throw FormatError(json_path + ": key 'readout' is \"" + man.readout + "\" but config.yaml's eval.descriptors.readout is \"" +
+                      Field<Readout>::write(desc.readout).text() + "\"");
   BuildContext ctx;
   ctx.device = resolve_device(out.config.config.run.device).str();
   out.model = DiffusionUavLoc(out.config.config.model, ctx);
+  // As export wrote it: the descriptors' own t*, else the noise module's.
+  const int64_t t_want = desc.t_star >= 0 ? desc.t_star : out.model->noise->options().t_star;
+  if (!overridden && man.t_star != t_want)
+    throw FormatError(json_path + ": key 't_star' is " + std::to_string(man.t_star) + " but config.yaml gives t* = " + std::to_string(t_want));
   LoadOptions lo;
   lo.strict = false;
   lo.prefix = "";
@@ -119,6 +151,9 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
     if (needed_for_descriptors(k) && k.find(".lora_") == std::string::npos)
       throw FormatError((d / "model.safetensors").string() + ": the bundle lacks '" + k + "'");
   if (!r.mismatched.empty()) throw FormatError((d / "model.safetensors").string() + ": " + r.summary());
+  for (const auto& [n, t] : state_dict(*out.model))
+    if (t.is_floating_point() && !torch::isfinite(t).all().item<bool>())
+      throw FormatError((d / "model.safetensors").string() + ": tensor '" + n + "' holds NaN or Inf");
   out.model->to(torch::Device(ctx.device));
   out.model->eval();
   spdlog::info("bundle {}: {} tensors loaded (LoRA {})", dir, r.loaded, lora);

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/folder_lock.h"
+#include "core/train/signals.h"
 #include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -38,7 +40,7 @@ double r1(const DatasetEvalResult& r, const std::string& direction) { return r.f
 DemoOutcome run_demo(const DemoOptions& o) {
   const auto t0 = SteadyClock::now();
   const fs::path out = fs::absolute(o.out);
-  fs::create_directories(out);
+  const FolderLock lock = FolderLock::acquire(out.string(), "dul demo");  // one demo per --out
   // COLMAP prompts go to a folder of their own: a rerun with --colmap must not reuse (skip as
   // done) the prompts rendered from the known poses.
   const fs::path world = out / "world", prompts = out / (o.colmap ? "prompts_colmap" : "prompts"), priors = out / "priors";
@@ -58,6 +60,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   so.jobs = o.jobs;
   so.other_conditions = true;
   const SyntheticDataResult sd = prepare_synthetic_data(data_rc.config, so);
+  throw_if_stopped("demo (after the world, its priors and prompts)");
 
   // 4. The stand-ins for pretrained weights: SD's VAE (unless the config names VAE weights) ...
   auto t = SteadyClock::now();
@@ -68,6 +71,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config, enc_dir.string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
   const double t_stand_ins = seconds_since(t);
+  throw_if_stopped("demo (after the stand-ins)");
   const ResolvedConfig rc = resolve_experiment(o.config, overrides);
   const ExperimentConfig& cfg = rc.config;
   const RenderDatasetSummary& rs = sd.render;
@@ -106,6 +110,7 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const double t_contrastive = seconds_since(t);
 
   // 6. Evaluation of the trained model and the baselines, on the same sets with the same code.
+  throw_if_stopped("demo (after training)");
   t = SteadyClock::now();
   BuildContext ctx;
   auto data = build_component<DatasetFamily>(cfg.data, ctx);

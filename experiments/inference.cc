@@ -59,7 +59,12 @@ DiffusionUavLoc load_trained_model(const ExperimentConfig& cfg, const std::strin
   const c10::Device device = resolve_device(cfg.run.device);
   DiffusionUavLoc model = build_model(cfg, device);
   if (!checkpoint.empty()) {
-    const std::string file = (fs::path(resolve_checkpoint(checkpoint)) / "model.safetensors").string();
+    const std::string dir = resolve_checkpoint(checkpoint);
+    const std::string file = (fs::path(dir) / "model.safetensors").string();
+    if (fs::exists(fs::path(dir) / "state.json"))
+      verify_checkpoint_file(dir, "model.safetensors", read_checkpoint_state(dir));
+    else
+      spdlog::warn("{}: a weights file without a checkpoint's state.json; loaded unverified", file);
     std::map<std::string, torch::Tensor> mine;
     for (auto& [n, t] : state_dict(*model)) mine["model." + n] = t;
     const SafetensorsFile f = SafetensorsFile::open(file);
@@ -79,6 +84,8 @@ DiffusionUavLoc load_trained_model(const ExperimentConfig& cfg, const std::strin
       if (t.sizes() != it->second.sizes())
         throw FormatError(file + ": '" + info.name + "' has shape " + shape_string(t.sizes()) + ", the model " +
                           shape_string(it->second.sizes()));
+      if (t.is_floating_point() && !torch::isfinite(t).all().item<bool>())
+        throw FormatError(file + ": tensor '" + info.name + "' holds NaN or Inf");
       it->second.copy_(t);
       ++loaded;
     }

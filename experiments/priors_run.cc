@@ -12,12 +12,14 @@
 #include "core/atomic_file.h"
 #include "core/build_context.h"
 #include "core/error.h"
+#include "core/folder_lock.h"
 #include "core/file_identity.h"
 #include "core/image_io.h"
 #include "core/log.h"
 #include "core/parallel.h"
 #include "core/paths.h"
 #include "core/prior_kinds.h"
+#include "core/train/signals.h"
 #include "core/progress.h"
 #include "core/stopwatch.h"
 #include "datasets/cross_view_dataset.h"
@@ -38,7 +40,7 @@ std::vector<PriorsJob> dataset_prior_jobs(const ComponentConfig& data) {
   };
   try {
     for (const auto& d : ds->train_drone()) add(d);
-  } catch (const FormatError& e) {
+  } catch (const SplitAbsent& e) {  // a split that is there but broken is an error
     spdlog::info("priors: no training split ({})", e.what());
   }
   try {
@@ -46,9 +48,10 @@ std::vector<PriorsJob> dataset_prior_jobs(const ComponentConfig& data) {
       for (const auto& d : s.query_drone) add(d);
       for (const auto& d : s.gallery_drone) add(d);
     }
-  } catch (const FormatError& e) {
+  } catch (const SplitAbsent& e) {  // a split that is there but broken is an error
     spdlog::info("priors: no test split ({})", e.what());
   }
+  if (jobs.empty()) throw FormatError(ds->options().root + ": no drone images in any split of the " + ds->format() + " layout");
   return jobs;
 }
 
@@ -82,6 +85,11 @@ void link_or_copy(const std::string& from, const std::string& to) {
 PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& cfg, const PriorsRunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards) throw Error(fmt::format("priors: bad shard {}/{}", o.shard, o.shards));
+  // One writer per folder and shard (the shards of a Slurm array write one --out at once, to
+  // disjoint files); what a killed run left half-written goes first.
+  const FolderLock lock = FolderLock::acquire(o.out, "dul priors", lock_name_for_shard(o.shard, o.shards));
+  if (const int64_t n = remove_stale_temporaries(o.out, o.shards > 1 ? 3600 : 0))
+    spdlog::info("priors: removed {} temporary files of an interrupted run", n);
   std::array<std::shared_ptr<PriorSource>, 3> sources;
   const std::array<const ComponentConfig*, 3> specs = {&cfg.edge, &cfg.semantic, &cfg.depth};
   for (int k = 0; k < 3; ++k) {
@@ -108,6 +116,7 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
   std::mutex mu;
   Progress progress("priors", static_cast<int64_t>(order.size()), {10.0, 0.1, 24, "image"});
   parallel_for(static_cast<int64_t>(order.size()), o.jobs, [&](int64_t g) {
+    throw_if_stopped("priors");
     const auto& members = groups.at(order[static_cast<size_t>(g)]);
     const PriorsJob& first = *members.front();
     const std::string base = out_base(o, first);
@@ -137,8 +146,9 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
             ++unavailable[static_cast<size_t>(k)];
             continue;
           }
-          write_image(file + ".png", m->map);
+          // The sidecar first: the .png is what marks the prior done.
           if (!m->meta.empty()) write_file_atomic(file + ".json", m->meta.dump(2) + "\n");
+          write_image(file + ".png", m->map);
           ++written[static_cast<size_t>(k)];
         }
         ++computed;

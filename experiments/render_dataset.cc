@@ -13,6 +13,7 @@
 #include "core/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
+#include "core/folder_lock.h"
 #include "core/formats/colmap_model.h"
 #include "core/formats/ply.h"
 #include "core/image_io.h"
@@ -20,6 +21,7 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "core/stopwatch.h"
+#include "core/train/signals.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/synthetic/simulated_reconstruction.h"
 #include "datasets/synthetic/world.h"
@@ -60,15 +62,16 @@ std::vector<PlaceGroup> place_groups(CrossViewDataset& ds) {
   };
   try {
     for (const auto& d : ds.train_drone()) add(d);
-  } catch (const FormatError& e) {
+  } catch (const SplitAbsent& e) {  // a split that is there but broken is an error
     spdlog::info("render-dataset: no training split ({})", e.what());
   }
   try {
     for (const auto& s : ds.eval_sets())
       for (const auto& d : s.gallery_drone) add(d);
-  } catch (const FormatError& e) {
+  } catch (const SplitAbsent& e) {  // a split that is there but broken is an error
     spdlog::info("render-dataset: no test split ({})", e.what());
   }
+  if (groups.empty()) throw FormatError(ds.options().root + ": no drone images in any split of the " + ds.format() + " layout");
   std::vector<PlaceGroup> out;
   for (auto& [k, g] : groups) out.push_back(std::move(g));
   return out;
@@ -93,7 +96,10 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
   BuildContext ctx;
   auto ds = build_component<DatasetFamily>(data, ctx);
   const fs::path out(o.out), work = o.work.empty() ? out / ".work" : fs::path(o.work);
-  fs::create_directories(out);
+  // One writer per folder and shard; what a killed run left half-written goes first.
+  const FolderLock lock = FolderLock::acquire(out.string(), "dul render-dataset", lock_name_for_shard(o.shard, o.shards));
+  if (const int64_t n = remove_stale_temporaries(out.string(), o.shards > 1 ? 3600 : 0))
+    spdlog::info("render-dataset: removed {} temporary files of an interrupted run", n);
 
   // The harmonisation reference defaults to the dataset's training satellites, summarised once.
   ComponentConfig spec = renderer_spec;
@@ -132,6 +138,7 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
   std::mutex mu;
   Progress progress("render-dataset", static_cast<int64_t>(mine.size()), {10.0, 0.1, 24, "place"});
   parallel_for(static_cast<int64_t>(mine.size()), o.jobs, [&](int64_t k) {
+    throw_if_stopped("render-dataset");
     const PlaceGroup& g = *mine[static_cast<size_t>(k)];
     const fs::path dir = g.altitude ? out / std::to_string(g.altitude) : out;
     const fs::path png = dir / (g.place + ".png"), side = dir / (g.place + ".json");

@@ -10,6 +10,7 @@
 
 #include "core/config/fields.h"
 #include "core/error.h"
+#include "core/train/signals.h"
 #include "core/tensor_io.h"
 
 namespace fs = std::filesystem;
@@ -58,7 +59,7 @@ LoopSetup stand_in_loop(int64_t steps, double lr, const std::string& device, con
 void run_stand_in(TrainTask& task, const LoopSetup& setup) {
   const TrainResult r = run_loop(task, setup);
   if (!r.completed)
-    throw Error(fmt::format("{}: stopped by signal {} after step {}; its checkpoint is in {}: run the same command again to resume",
+    throw Stopped(r.signal, fmt::format("{}: stopped by signal {} after step {}; its checkpoint is in {}: run the same command again to resume",
                             task.name(), r.signal, r.state.step, r.run_dir));
 }
 

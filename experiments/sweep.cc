@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/train/signals.h"
 #include "core/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
@@ -213,10 +214,10 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
       inv.command_line = "dul sweep " + sweep_file + " (variant " + v.name + ")";
       inv.resume = "auto";
       const TrainResult tr = run_training(rc, inv);
-      if (!tr.completed) {
-        spdlog::warn("sweep {}: stopped during variant {}; run the sweep again to resume it", s.name, v.name);
-        return static_cast<int>(done.size());
-      }
+      if (!tr.completed)
+        throw Stopped(tr.signal, "sweep " + s.name + ": stopped by signal " + std::to_string(tr.signal) + " during variant " + v.name +
+                                     " after its checkpoint; run the sweep again to resume it");
+      throw_if_stopped("sweep " + s.name);
       DiffusionUavLoc model = load_trained_model(rc.config, tr.run_dir);
       BuildContext ctx;
       auto ds = build_component<DatasetFamily>(rc.config.data, ctx);

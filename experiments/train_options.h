@@ -34,9 +34,10 @@ struct TrainOptions : LoopOptions {
     v("ema", ema, "exponential moving average of the trainable weights");
   }
   void validate() const {
-    require(epochs >= 1, "epochs", "must be >= 1");
-    require(max_steps >= 0, "max_steps", "must be >= 0");
-    require(accumulate >= 1, "accumulate", "must be >= 1");
+    // Upper bounds far above any real run, so that step counts cannot overflow.
+    require(epochs >= 1 && epochs <= 1000000, "epochs", "must be in [1, 1000000]");
+    require(max_steps >= 0 && max_steps <= 1000000000000, "max_steps", "must be in [0, 1e12]");
+    require(accumulate >= 1 && accumulate <= 65536, "accumulate", "must be in [1, 65536]");
     require(clip_grad_norm >= 0, "clip_grad_norm", "must be >= 0");
     require(backend == "auto" || backend == "gloo" || backend == "nccl", "backend", "must be auto, gloo or nccl");
   }

@@ -2,11 +2,14 @@
 
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include "core/bounded_read.h"
 #include "core/error.h"
 #include "core/formats/npy.h"
 #include "core/mapped_file.h"
@@ -32,6 +35,11 @@ std::string shape_str(const std::vector<int64_t>& s) {
 }  // namespace
 
 torch::Tensor load_descriptors(const std::string& path) {
+  // Any size (the header's shape must match it), but a regular file: a FIFO or device is refused.
+  check_regular_file(path, UINT64_MAX, "descriptor file");
+  if (std::filesystem::exists(std::filesystem::path(path).parent_path() / kDescriptorSwapMarker))
+    throw FormatError(path + ": its set was being replaced when `dul descriptors` stopped (" + kDescriptorSwapMarker +
+                      " is beside it); run dul descriptors again");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path + ": cannot open descriptor file");
   const NpyHeader h = read_npy_header(in, path);
@@ -66,6 +74,7 @@ torch::Tensor load_descriptors(const std::string& path) {
 }
 
 std::vector<int64_t> load_labels(const std::string& path) {
+  check_regular_file(path, kMaxLabelFileBytes, "label file");
   if (is_npy(path)) {
     NpyArray a = read_npy(path);
     const bool column = a.shape.size() == 2 && a.shape[1] == 1;
@@ -75,8 +84,7 @@ std::vector<int64_t> load_labels(const std::string& path) {
       throw FormatError(path + ": labels must have an integer dtype (int64 preferred), got '" + a.dtype + "'");
     return a.i64;
   }
-  std::ifstream in(path);
-  if (!in) throw FormatError(path + ": cannot open label file");
+  std::istringstream in(read_bounded_text(path, kMaxLabelFileBytes, "label file"));
   std::vector<int64_t> out;
   std::string line;
   for (int lineno = 1; std::getline(in, line); ++lineno) {

@@ -16,6 +16,8 @@ namespace dul {
 // Maps the file and views its data without a copy (float32 whose data is 4-byte aligned, as
 // numpy writes it; float64 is converted), then checks for NaN and infinite values.
 torch::Tensor load_descriptors(const std::string& path);
+// Beside a descriptor set while `dul descriptors` swaps a new one in; a set with it is refused.
+inline constexpr const char* kDescriptorSwapMarker = ".descriptors-incomplete";
 
 std::vector<int64_t> load_labels(const std::string& path);
 

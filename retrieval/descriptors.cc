@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "core/atomic_file.h"
+#include "core/train/signals.h"
 #include "core/formats/npy.h"
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -64,6 +65,7 @@ DescriptorSet describe_all(const std::vector<Item>& items, const DescriptorOptio
   std::vector<torch::Tensor> chunks;
   Progress bar(what, static_cast<int64_t>(items.size()), {10.0, 0.2, 24, "img"});
   for (size_t b = 0; b < items.size(); b += static_cast<size_t>(o.batch_size)) {
+    throw_if_stopped(what);
     const size_t e = std::min(items.size(), b + static_cast<size_t>(o.batch_size));
     const auto batch = collate(load_batch<Item, Sample>(items, b, e, o.workers, read));
     chunks.push_back(l2_normalize(describe(batch)).to(torch::kCPU));

@@ -9,7 +9,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 seconds=${1:-30}
 shift || true
 targets=("$@")
-[[ ${#targets[@]} -gt 0 ]] || targets=(safetensors npy yaml_config colmap_text colmap_binary image)
+[[ ${#targets[@]} -gt 0 ]] || targets=(safetensors npy yaml_config colmap_text colmap_binary image image_header bundle_manifest)
 
 # The `fuzz` preset of tests/fuzz/CMakePresets.json (a project of its own: the parsers only).
 (cd tests/fuzz && cmake --preset fuzz >/dev/null && cmake --build --preset fuzz)

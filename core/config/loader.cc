@@ -70,7 +70,13 @@ ConfigNode load_recursive(const fs::path& path, std::vector<fs::path>& stack,
     }
   }
   stack.push_back(canon);
-  ConfigNode doc = load_yaml_file(path.string());
+  ConfigNode doc;
+  try {
+    doc = load_yaml_file(path.string());
+  } catch (const ConfigError& e) {
+    if (included_from.file.empty()) throw;
+    throw ConfigError(included_from.str() + ": _base_ " + e.what());
+  }
   if (!doc.is_map())
     throw ConfigError(doc.loc().str() + ": a config file must be a mapping at the top level");
 

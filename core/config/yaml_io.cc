@@ -2,12 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include <fmt/format.h>
 
+#include "core/bounded_read.h"
 #include "core/config/embedded.h"
 #include "core/error.h"
 
@@ -119,12 +119,14 @@ ConfigNode parse_yaml(const std::string& text, const std::string& source) {
 
 ConfigNode load_yaml_file(const std::string& path) {
   if (const char* text = find_embedded(path)) return parse_yaml(text, path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open config file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ConfigError(path + ": read error");
-  return parse_yaml(ss.str(), path);
+  std::string text;
+  try {
+    // Regular files only (a directory is not an empty config, /dev/zero not an endless one).
+    text = read_bounded_text(path, kMaxConfigBytes, "config file");
+  } catch (const FormatError& e) {
+    throw ConfigError(e.what());
+  }
+  return parse_yaml(text, path);
 }
 
 std::string emit_yaml(const ConfigNode& node) {

@@ -19,7 +19,11 @@
 #include <torch/torch.h>
 
 #include "core/atomic_file.h"
+#include "core/bounded_read.h"
 #include "core/error.h"
+#include "core/log.h"
+#include "core/safetensors.h"
+#include "core/tensor_checksums.h"
 #include "core/torch_compat.h"
 
 namespace fs = std::filesystem;
@@ -36,7 +40,49 @@ void fsync_dir(const fs::path& dir) {
   }
 }
 
+const char* const kTensorFiles[] = {"model.safetensors", "optimizer.safetensors"};
+
+nlohmann::json parse_state(const fs::path& file) {
+  const std::string text = read_bounded_text(file.string(), kMaxSidecarBytes, "checkpoint state");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    throw FormatError(file.string() + ": bad JSON: " + e.what());
+  }
+  return j;
+}
+
 }  // namespace
+
+int64_t checkpoint_step(const nlohmann::json& state, const std::string& file) {
+  if (!state.is_object()) throw FormatError(file + ": not a JSON object");
+  const auto train = state.find("train");
+  if (train == state.end() || !train->is_object()) throw FormatError(file + ": key 'train' is missing or not an object");
+  for (const char* k : {"step", "epoch", "batch_in_epoch", "samples", "skipped_steps"}) {
+    const auto v = train->find(k);
+    if (v == train->end()) {
+      if (std::string(k) == "step") throw FormatError(file + ": key 'train.step' is missing");
+      continue;
+    }
+    if (!v->is_number_integer() || v->get<int64_t>() < 0)
+      throw FormatError(file + ": key 'train." + k + "' is " + v->dump() + ", not a non-negative integer");
+  }
+  return train->at("step").get<int64_t>();
+}
+
+void verify_checkpoint_file(const std::string& dir, const std::string& file, const nlohmann::json& state) {
+  const std::string path = (fs::path(dir) / file).string();
+  const auto files = state.find("files");
+  if (files == state.end()) {
+    spdlog::warn("{}: written before checkpoints recorded their tensors' checksums; loaded unverified", path);
+    return;
+  }
+  const auto want = files->find(file);
+  if (!files->is_object() || want == files->end() || !want->is_object())
+    throw FormatError((fs::path(dir) / "state.json").string() + ": key 'files." + file + "' is missing or not an object");
+  verify_safetensors_checksums(path, *want);
+}
 
 std::string write_checkpoint(const std::string& checkpoints_dir, const std::string& name, const CheckpointContents& c) {
   const fs::path root(checkpoints_dir), final_dir = root / name;
@@ -47,7 +93,11 @@ std::string write_checkpoint(const std::string& checkpoints_dir, const std::stri
     fs::create_directories(tmp);
     save_safetensors((tmp / "model.safetensors").string(), c.model, {{"producer", "dul"}});
     save_safetensors((tmp / "optimizer.safetensors").string(), c.optimizer, {{"producer", "dul"}});
-    write_file_atomic((tmp / "state.json").string(), c.state.dump(2) + "\n");  // last: marks it complete
+    // The checksums of the bytes as written (read back from the page cache), so a load finds
+    // a missing, swapped or flipped tensor.
+    nlohmann::json state = c.state;
+    for (const char* f : kTensorFiles) state["files"][f] = safetensors_checksums(SafetensorsFile::open((tmp / f).string()));
+    write_file_atomic((tmp / "state.json").string(), state.dump(2) + "\n");  // last: marks it complete
     fsync_dir(tmp);
   } catch (const std::exception& e) {
     // A full disk must not keep the partial copy: it would hold the space the next save needs.
@@ -63,18 +113,24 @@ std::string write_checkpoint(const std::string& checkpoints_dir, const std::stri
   return final_dir.string();
 }
 
-CheckpointContents read_checkpoint(const std::string& dir) {
+nlohmann::json read_checkpoint_state(const std::string& dir) {
   const fs::path d(dir);
   if (!fs::exists(d / "state.json")) throw FormatError(dir + ": not a complete checkpoint (no state.json)");
+  nlohmann::json state = parse_state(d / "state.json");
+  checkpoint_step(state, (d / "state.json").string());
+  return state;
+}
+
+CheckpointContents read_checkpoint(const std::string& dir) {
+  const fs::path d(dir);
   CheckpointContents c;
+  c.state = read_checkpoint_state(dir);
+  for (const char* f : kTensorFiles) verify_checkpoint_file(dir, f, c.state);
   c.model = load_safetensors((d / "model.safetensors").string());
   c.optimizer = load_safetensors((d / "optimizer.safetensors").string());
-  std::ifstream in(d / "state.json");
-  try {
-    in >> c.state;
-  } catch (const std::exception& e) {
-    throw FormatError((d / "state.json").string() + ": bad JSON: " + e.what());
-  }
+  for (const auto& [n, t] : c.model)
+    if (t.is_floating_point() && !torch::isfinite(t).all().item<bool>())
+      throw FormatError((d / "model.safetensors").string() + ": tensor '" + n + "' holds NaN or Inf");
   return c;
 }
 
@@ -85,16 +141,12 @@ std::vector<std::string> list_checkpoints(const std::string& checkpoints_dir) {
     const std::string n = e.path().filename().string();
     if (!e.is_directory() || n.empty() || n[0] == '.' || !fs::exists(e.path() / "state.json")) continue;
     if (n.find("-rank") != std::string::npos) continue;  // other ranks' copies (checkpoint every_rank)
-    int64_t step = -1;
     try {
-      std::ifstream in(e.path() / "state.json");
-      nlohmann::json j;
-      in >> j;
-      step = j.value("step", int64_t(-1));
-    } catch (const std::exception&) {
-      continue;
+      found.emplace_back(checkpoint_step(parse_state(e.path() / "state.json"), (e.path() / "state.json").string()), e.path().string());
+    } catch (const FormatError& err) {
+      // Resume and eval fall back to the one before: never without saying why.
+      spdlog::warn("checkpoint {} is skipped: {}", e.path().string(), err.what());
     }
-    found.emplace_back(step, e.path().string());
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> out;
@@ -152,13 +204,16 @@ NamedTensors optimizer_state(torch::optim::Optimizer& opt) {
   return out;
 }
 
-void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& named, const std::string& source) {
+int64_t load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& named, const std::string& source) {
   std::map<std::string, torch::Tensor> t;
   for (const auto& [n, v] : named) t[n] = v;
   auto& state = opt.state();
   using Map = std::decay_t<decltype(state)>;
   auto& groups = opt.param_groups();
   const bool adam = dynamic_cast<torch::optim::Adam*>(&opt) != nullptr, adamw = dynamic_cast<torch::optim::AdamW*>(&opt) != nullptr;
+  if (!adam && !adamw && dynamic_cast<torch::optim::SGD*>(&opt) == nullptr)
+    throw FormatError(source + ": cannot restore the state of this optimizer (Adam, AdamW and SGD states are known)");
+  int64_t restored = 0;
   for (size_t g = 0; g < groups.size(); ++g) {
     for (size_t i = 0; i < groups[g].params().size(); ++i) {
       const auto& p = groups[g].params()[i];
@@ -166,6 +221,8 @@ void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& name
       auto get = [&](const std::string& k) -> torch::Tensor {
         auto it = t.find(pre + k);
         if (it == t.end()) return {};
+        if (!it->second.is_floating_point() && k != "step")
+          throw FormatError(source + ": optimizer state '" + pre + k + "' is not a floating-point tensor");
         if (k != "step" && it->second.sizes() != p.sizes())
           throw FormatError(source + ": optimizer state '" + pre + k + "' has shape " + shape_string(it->second.sizes()) +
                             " but its parameter has " + shape_string(p.sizes()) + " (another model?)");
@@ -174,12 +231,21 @@ void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& name
       if (adam || adamw) {
         torch::Tensor step = get("step");
         if (!step.defined()) continue;  // never stepped
+        auto need = [&](const std::string& k) {
+          torch::Tensor v = get(k);
+          if (!v.defined()) throw FormatError(source + ": optimizer state '" + pre + k + "' is missing (the parameter has a step count)");
+          return v;
+        };
+        const torch::Tensor& raw_step = t.at(pre + "step");
+        if (raw_step.numel() != 1 || raw_step.is_floating_point() || raw_step.item<int64_t>() < 0)
+          throw FormatError(source + ": optimizer state '" + pre + "step' is not one non-negative integer");
         auto fill = [&](auto s) {
           s->step(t.at(pre + "step").item<int64_t>());
-          s->exp_avg(get("exp_avg"));
-          s->exp_avg_sq(get("exp_avg_sq"));
+          s->exp_avg(need("exp_avg"));
+          s->exp_avg_sq(need("exp_avg_sq"));
           if (torch::Tensor m = get("max_exp_avg_sq"); m.defined()) s->max_exp_avg_sq(m);
           state[compat::optimizer_state_key<Map>(p)] = std::move(s);
+          ++restored;
         };
         if (adam)
           fill(std::make_unique<torch::optim::AdamParamState>());
@@ -191,9 +257,11 @@ void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& name
         auto s = std::make_unique<torch::optim::SGDParamState>();
         s->momentum_buffer(m);
         state[compat::optimizer_state_key<Map>(p)] = std::move(s);
+        ++restored;
       }
     }
   }
+  return restored;
 }
 
 }  // namespace dul

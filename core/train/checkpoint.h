@@ -24,10 +24,22 @@ struct CheckpointContents {
   nlohmann::json state;
 };
 
-// Writes <checkpoints_dir>/<name> atomically; returns its path.
+// Writes <checkpoints_dir>/<name> atomically; returns its path. state.json also records every
+// tensor's checksum per file (`files`), computed from the bytes written.
 std::string write_checkpoint(const std::string& checkpoints_dir, const std::string& name, const CheckpointContents& c);
+// Reads and verifies: state.json parses and its train.step (and the other counters) are
+// non-negative integers; each file holds exactly the recorded tensors with their checksums; no
+// model weight is NaN or Inf. Any defect is a FormatError naming the file and the key or tensor.
 CheckpointContents read_checkpoint(const std::string& dir);
-// Complete checkpoints (with state.json, not temporary), oldest first by step.
+// state.json alone, parsed and checked as above.
+nlohmann::json read_checkpoint_state(const std::string& dir);
+// train.step of a parsed state.json, checked as above (`file` names it in errors).
+int64_t checkpoint_step(const nlohmann::json& state, const std::string& file);
+// One tensor file of a checkpoint against the checksums its state.json recorded (a checkpoint
+// from before they were recorded is loaded with a warning).
+void verify_checkpoint_file(const std::string& dir, const std::string& file, const nlohmann::json& state);
+// Complete checkpoints (with a valid state.json, not temporary), oldest first by step; one that
+// is skipped is logged as a warning naming why.
 std::vector<std::string> list_checkpoints(const std::string& checkpoints_dir);
 // Deletes all but the newest `keep_last` and those named in `keep`.
 void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const std::vector<std::string>& keep);
@@ -35,7 +47,8 @@ void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const 
 // Adam, AdamW and SGD state as named tensors ("group0.param3.exp_avg", ...), and back.
 NamedTensors optimizer_state(torch::optim::Optimizer& opt);
 // The state's tensors become the optimizer's own (not copied): from a checkpoint file that is
-// free; from a live optimizer, pass copies.
-void load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& state, const std::string& source);
+// free; from a live optimizer, pass copies. Returns how many parameters' states it restored; a
+// state missing a tensor it needs, or an optimizer other than Adam, AdamW and SGD, is an error.
+int64_t load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& state, const std::string& source);
 
 }  // namespace dul

@@ -1,6 +1,8 @@
 #include "core/train/loop.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/optim/adam.h>
+#include <torch/optim/adamw.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -109,7 +112,13 @@ void Loop::setup() {
   }
   BuildContext octx;
   octx.objects["param_groups"] = groups;
-  const int64_t per_epoch = std::max<int64_t>(1, task_.batches_per_epoch() / o_.accumulate);
+  // A batch larger than the training set (batches drop the last partial one) trains nothing:
+  // an error, not a run of 0 steps that exits 0.
+  if (task_.batches_per_epoch() < o_.accumulate)
+    throw ConfigError(fmt::format("{}: {} loader batches per epoch, fewer than train.accumulate ({}): the batch size is "
+                                  "larger than the training set allows",
+                                  name_, task_.batches_per_epoch(), o_.accumulate));
+  const int64_t per_epoch = task_.batches_per_epoch() / o_.accumulate;
   total_steps_ = o_.max_steps > 0 ? std::min(o_.max_steps, per_epoch * o_.epochs) : per_epoch * o_.epochs;
   octx.ints["total_steps"] = total_steps_;
   optim_ = build_component<OptimizerFamily>(s_.optimizer, octx);
@@ -149,6 +158,20 @@ void Loop::resume() {
                         shape_string(it->second.sizes()));
     it->second.copy_(t.to(it->second.device(), it->second.scalar_type()));
   }
+  // Every tensor that trains must come from the checkpoint: one missing would go on at its fresh
+  // initialisation. (Frozen ones come from their pretrained weights; save_all_parameters may differ.)
+  {
+    std::set<std::string> have;
+    for (const auto& [n, t] : c.model) have.insert(n);
+    std::set<const void*> trains;
+    for (const auto& p : trainable()) trains.insert(p.unsafeGetTensorImpl());
+    for (const auto& [n, t] : checkpoint_tensors()) {
+      if (n.rfind(kEmaPrefix, 0) == 0 || !trains.count(t.unsafeGetTensorImpl())) continue;
+      if (!have.count(n))
+        throw FormatError(from + "/model.safetensors: tensor '" + n + "', which this run trains, is missing (a changed "
+                          "choice of what trains is a new run, not a resume)");
+    }
+  }
   if (ema_) {
     if (had_average) {
       ema_->set_updates(c.state.value("ema_updates", int64_t{0}));
@@ -167,8 +190,14 @@ void Loop::resume() {
       opt.emplace_back(n, t);
     }
   }
-  load_optimizer_state(*optim_, opt, from + "/optimizer.safetensors");
+  const int64_t restored = load_optimizer_state(*optim_, opt, from + "/optimizer.safetensors");
   state_ = TrainState::from_json(c.state.at("train"));
+  // Adam's moments exist for every parameter after its first step: none at all means the file
+  // was replaced, not that the run restarts its moments in silence.
+  const bool moments = dynamic_cast<torch::optim::Adam*>(optim_.get()) || dynamic_cast<torch::optim::AdamW*>(optim_.get());
+  if (moments && state_.step > 0 && restored == 0 && !trainable().empty())
+    throw FormatError(from + "/optimizer.safetensors: no optimizer state for any parameter, but the checkpoint is at step " +
+                      std::to_string(state_.step));
   if (c.state.contains("scaler")) scaler_->restore(c.state["scaler"].value("scale", 1.0), c.state["scaler"].value("good", 0));
   task_.restore_state(c.state);
   if (is_main()) spdlog::info("resumed from {} at step {} (epoch {}, batch {})", from, state_.step, state_.epoch, state_.batch_in_epoch);
@@ -271,6 +300,7 @@ TrainResult Loop::run() {
   setup();
   resume();
   install_stop_handlers();
+  const TrainingStopScope stop_at_steps;  // a signal stops this loop at a step, after a checkpoint
   bool completed = false;
   each_hook([&](Hook& h) { h.before_train(*this); });
   try {

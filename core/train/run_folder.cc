@@ -144,7 +144,21 @@ void write_files(const RunFolderRequest& r, const RunFolder& f, const Distribute
 
 RunFolder open_run_folder(const RunFolderRequest& r, Distributed& dist, const c10::Device& device) {
   RunFolder f;
-  if (dist.is_main()) f = choose(r);
+  std::string failed;
+  if (dist.is_main()) {
+    try {
+      f = choose(r);
+      f.lock = FolderLock::acquire(f.dir, "dul train");
+      // Chosen again under the lock: a writer that held it until now may have checkpointed since.
+      const RunFolder again = choose(r);
+      if (again.dir == f.dir) f.resume_from = again.resume_from;
+    } catch (const Error& e) {
+      failed = e.what();
+    }
+  }
+  // A refusal on rank 0 stops every rank now, not at the collective timeout.
+  failed = dist.share("run_dir_error", failed);
+  if (!failed.empty()) throw Error(failed);
   // Every rank uses rank 0's choice (clocks and folder listings could differ).
   f.dir = dist.share("run_dir", f.dir);
   f.resume_from = dist.share("resume_from", f.resume_from);

@@ -10,6 +10,8 @@
 #include <c10/core/Device.h>
 #include <nlohmann/json.hpp>
 
+#include "core/folder_lock.h"
+
 namespace dul {
 
 class Distributed;
@@ -26,6 +28,7 @@ struct RunFolderRequest {
 struct RunFolder {
   std::string dir;
   std::string resume_from;  // a checkpoint folder, or empty: a fresh start
+  FolderLock lock;          // rank 0's, for the run's lifetime: a second `dul train` on it fails at once
 };
 
 // Every rank gets rank 0's choice. Only rank 0 writes the files.

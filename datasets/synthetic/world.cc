@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/train/signals.h"
 #include "core/config/fields.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
@@ -282,6 +283,7 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
   std::mutex mu;
   Progress progress("synth " + o.format, static_cast<int64_t>(jobs.size()), {10.0, 0.1, 24, "place"});
   parallel_for(static_cast<int64_t>(jobs.size()), o.jobs, [&](int64_t k) {
+    throw_if_stopped("synth");
     const PlaceJob& job = jobs[static_cast<size_t>(k)];
     const uint64_t seed = place_seed(o.seed, job.id);
     const Scene sc = generate_scene(o.scene, palette, seed);

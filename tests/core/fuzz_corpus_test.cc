@@ -82,7 +82,20 @@ TEST(FuzzCorpus, WritesTheSeeds) {
   write_image((dir("image") / "a.jpg").string(), img, 90);
   cv::Mat grey16(8, 8, CV_16U, cv::Scalar(1234));
   write_image((dir("image") / "depth16.png").string(), grey16);
-  for (const char* target : {"safetensors", "npy", "yaml_config", "colmap_text", "colmap_binary", "image"})
+  // The header reader's seeds: the same images, and a BMP, WebP and TIFF header of its own.
+  for (const char* name : {"a.png", "a.jpg", "depth16.png"})
+    fs::copy_file(dir("image") / name, dir("image_header") / name, fs::copy_options::overwrite_existing);
+  const unsigned char bmp[26] = {'B', 'M', 0, 0, 0, 0, 0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 16, 0, 0, 0, 12, 0, 0, 0};
+  test::write_bytes((dir("image_header") / "a.bmp").string(), std::string(reinterpret_cast<const char*>(bmp), sizeof bmp));
+  const unsigned char webp[30] = {'R', 'I', 'F', 'F', 22, 0, 0, 0, 'W', 'E', 'B', 'P', 'V', 'P', '8', 'X', 10, 0, 0, 0,
+                                   0, 0, 0, 0, 15, 0, 0, 11, 0, 0};
+  test::write_bytes((dir("image_header") / "a.webp").string(), std::string(reinterpret_cast<const char*>(webp), sizeof webp));
+  const unsigned char tif[] = {'I', 'I', 42, 0, 8, 0, 0, 0, 2, 0, 0, 1, 3, 0, 1, 0, 0, 0, 16, 0, 0, 0, 1, 1, 3, 0, 1, 0, 0, 0, 12, 0, 0, 0, 0, 0, 0, 0};
+  test::write_bytes((dir("image_header") / "a.tif").string(), std::string(reinterpret_cast<const char*>(tif), sizeof tif));
+  test::write_text((dir("bundle_manifest") / "bundle.json").string(),
+                   "{\"format\": \"dul-bundle-1\", \"lora\": \"separate\", \"t_star\": 200, \"readout\": \"latent\", "
+                   "\"checksums\": {\"model.safetensors\": {\"w\": \"0123456789abcdef\"}, \"lora.safetensors\": {}}}\n");
+  for (const char* target : {"safetensors", "npy", "yaml_config", "colmap_text", "colmap_binary", "image", "image_header", "bundle_manifest"})
     EXPECT_FALSE(fs::is_empty(root / target)) << target;
 }
 

@@ -161,9 +161,13 @@ TEST(University1652, HandMadeTreeWithOddCases) {
   EXPECT_FALSE(lenient.drone(*it, 1, true).has_value());
   EXPECT_EQ(log.count(), 1);
 
-  // A non-numeric class folder is an error naming it.
+  // A non-numeric class folder is skipped and named (the rest of the split is read).
   fs::create_directories(r / "train/drone/notes");
-  EXPECT_THROW(make_dataset("root: " + d.path() + "\n")->train_pairs(), FormatError);
+  auto with_stray = make_dataset("root: " + d.path() + "\n");
+  EXPECT_THROW(with_stray->train_pairs(), FormatError);  // place 0009 still lacks its satellite
+  bool named = false;
+  for (const auto& m : with_stray->scan_issues().stray) named = named || m.find("train/drone/notes: not a place folder") != std::string::npos;
+  EXPECT_TRUE(named);
 }
 
 TEST(DataCheck, CountsAndNamesAPlantedCorruptFile) {

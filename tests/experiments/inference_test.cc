@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -34,6 +35,23 @@ std::string train_run(const test::TempDir& d) {
   const std::string runs = d.file("runs/t");
   EXPECT_TRUE(fs::is_directory(runs));
   return fs::directory_iterator(runs)->path().string();
+}
+
+void edit_json(const std::string& path, const std::string& key, const nlohmann::json& value) {
+  nlohmann::json j;
+  std::ifstream(path) >> j;
+  j[key] = value;
+  test::write_text(path, j.dump(2));
+}
+
+void flip_last_byte(const std::string& path) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekg(-3, std::ios::end);
+  char c = 0;
+  f.read(&c, 1);
+  c = static_cast<char>(c ^ 0x01);
+  f.seekp(-3, std::ios::end);
+  f.write(&c, 1);
 }
 
 nlohmann::json last_validation(const std::string& run) {
@@ -130,6 +148,28 @@ TEST(Inference, BundlesGiveTheCheckpointsDescriptorsInCppAndLoadInPython) {
     for (size_t s = 0; s < got.size(); ++s) {
       EXPECT_TRUE(torch::allclose(got[s].drone.descriptors, want[s].drone.descriptors, 1e-4, 1e-5)) << mode;
       EXPECT_TRUE(torch::equal(got[s].satellite.descriptors, want[s].satellite.descriptors)) << mode;
+    }
+  }
+  // A bundle that is not what it says it is: each defect an error naming the file and the key.
+  const std::vector<std::pair<std::string, std::function<void(const std::string&)>>> defects = {
+      {"key 'format' is \"dul-bundle-9\"", [](const std::string& b) { edit_json(b + "/bundle.json", "format", "dul-bundle-9"); }},
+      {"but model.safetensors was written with \"separate\"", [](const std::string& b) { edit_json(b + "/bundle.json", "lora", "merged"); }},
+      {"key 't_star' is 12345", [](const std::string& b) { edit_json(b + "/bundle.json", "t_star", 12345); }},
+      {"key 'readout' is \"sideways\"", [](const std::string& b) { edit_json(b + "/bundle.json", "readout", "sideways"); }},
+      {"does not match its recorded checksum", [](const std::string& b) { flip_last_byte(b + "/model.safetensors"); }},
+      {"lora.safetensors: tensor", [](const std::string& b) { flip_last_byte(b + "/lora.safetensors"); }},
+  };
+  for (const auto& [what, damage] : defects) {
+    SCOPED_TRACE(what);
+    const std::string copy = d.file("damaged");
+    fs::remove_all(copy);
+    fs::copy(d.file("bundle-separate"), copy, fs::copy_options::recursive);
+    damage(copy);
+    try {
+      load_bundle(copy, {"data.root=" + test::tiny_world().root});
+      ADD_FAILURE() << "loaded";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
     }
   }
   if (!test::have_python_torch()) GTEST_SKIP() << test::reference_python() + " with numpy not present";

@@ -19,12 +19,14 @@ namespace fs = std::filesystem;
 namespace dul {
 namespace {
 
-// Every regular file under `root` but the work folder, by relative path, with its bytes.
+// Every regular file under `root` but the work folder and the locks, by relative path, with its bytes.
 std::map<std::string, std::string> shard_files(const std::string& root) {
   std::map<std::string, std::string> out;
   for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it) {
     if (it->is_directory() && it->path().filename() == ".work") it.disable_recursion_pending();
     if (!it->is_regular_file()) continue;
+    const std::string name = it->path().filename().string();
+    if (name.rfind(".dul", 0) == 0 && it->path().extension() == ".lock") continue;  // the writers' locks name their holders
     std::string bytes = test::read_text(it->path().string());
     if (it->path().extension() == ".json") {  // a stage-1 sidecar's step timings differ from run to run
       nlohmann::json j = nlohmann::json::parse(bytes);

@@ -30,6 +30,9 @@ add_library(dul_parsers STATIC
   ${DUL_SRC}/core/formats/npy.cc
   ${DUL_SRC}/core/formats/colmap_model.cc
   ${DUL_SRC}/core/image_io.cc
+  ${DUL_SRC}/core/image_header.cc
+  ${DUL_SRC}/core/bounded_read.cc
+  ${DUL_SRC}/experiments/bundle_manifest.cc
   ${DUL_SRC}/core/config/embedded.cc
   ${DUL_SRC}/core/config/fields.cc
   ${DUL_SRC}/core/config/loader.cc
@@ -41,7 +44,7 @@ target_compile_options(dul_parsers PUBLIC ${_san} -fsanitize=fuzzer-no-link)
 target_link_libraries(dul_parsers PUBLIC fmt::fmt yaml-cpp nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_link_options(dul_parsers PUBLIC ${_san})
 
-foreach(target safetensors npy yaml_config colmap_text colmap_binary image)
+foreach(target safetensors npy yaml_config colmap_text colmap_binary image image_header bundle_manifest)
   add_executable(fuzz_${target} ${target}_fuzz.cc fuzz_util.cc)
   target_link_libraries(fuzz_${target} PRIVATE dul_parsers)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
