@@ -20,6 +20,7 @@ namespace dul::apps {
 int run_cli(int argc, char** argv, const std::vector<Command>& commands, const CliHooks& hooks) {
   CLI::App app{"dul: cross-view UAV localization with a visually prompted, text-free diffusion model"};
   app.require_subcommand(1, 1);
+  app.footer("Environment variables (DUL_THREADS, DUL_MAX_IMAGE_PIXELS, DUL_LOG_LEVEL, ...): docs/environment.md");
   app.fallthrough();
   int threads = 0;
   std::string log_level = "info";

@@ -7,6 +7,7 @@
 #include "apps/cli_main.h"
 #include "core/log.h"
 #include "core/op_shares.h"
+#include "core/env_switch.h"
 #include "core/runtime.h"
 
 int main(int argc, char** argv) {
@@ -18,8 +19,9 @@ int main(int argc, char** argv) {
     // DUL_OP_SHARES=1: where the command's time went, per LibTorch operator, printed at the end;
     // DUL_OP_SHARES=shapes: per operator and input shapes.
     const char* v = std::getenv("DUL_OP_SHARES");
-    if (!v || std::strcmp(v, "0") == 0) return {};
-    auto shares = std::make_shared<OpShares>(std::strcmp(v, "shapes") == 0 ? OpShares::By::Shape : OpShares::By::Name);
+    const bool shapes = v && std::strcmp(v, "shapes") == 0;
+    if (!shapes && !env_switch_on_default_off("DUL_OP_SHARES")) return {};
+    auto shares = std::make_shared<OpShares>(shapes ? OpShares::By::Shape : OpShares::By::Name);
     return [shares] { spdlog::info("self time per LibTorch operator (DUL_OP_SHARES):\n{}", shares->table(25)); };
   };
   return apps::run_cli(argc, argv, apps::commands(), hooks);

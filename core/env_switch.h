@@ -34,6 +34,12 @@ inline bool env_switch_on(const char* name) {
   return s == 1;
 }
 
+// The same for a switch that is off when unset or empty.
+inline bool env_switch_on_default_off(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && env_switch_on(name);
+}
+
 // Every on/off switch of dul's processes.
 inline constexpr const char* kOnOffSwitches[] = {"DUL_HUGE_PAGES", "DUL_KEEP_FREED_MEMORY", "DUL_FLUSH_DENORMALS"};
 inline void check_env_switches() {

@@ -9,6 +9,7 @@
 #include <torch/cuda.h>
 #include <torch/torch.h>
 
+#include "core/env_switch.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "core/torch_compat.h"
@@ -17,23 +18,17 @@
 namespace dul {
 
 namespace {
-int env_int(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  if (!v || !*v) return fallback;
-  char* end = nullptr;
-  const long x = std::strtol(v, &end, 10);
-  if (*end) throw Error(std::string("environment variable ") + name + "='" + v + "' is not an integer");
-  return static_cast<int>(x);
-}
+// torchrun's and Slurm's numbers, each in its range (core/env_switch.h names a bad one).
+int env_int(const char* name, int fallback, int lo, int hi) { return static_cast<int>(env_integer(name, fallback, lo, hi)); }
 }  // namespace
 
 DistEnv DistEnv::from_environment() {
   DistEnv e;
-  e.world = env_int("WORLD_SIZE", 1);
-  e.rank = env_int("RANK", 0);
-  e.local_rank = env_int("LOCAL_RANK", e.rank);
+  e.world = env_int("WORLD_SIZE", 1, 1, 1 << 20);
+  e.rank = env_int("RANK", 0, 0, (1 << 20) - 1);
+  e.local_rank = env_int("LOCAL_RANK", e.rank, 0, (1 << 20) - 1);
   if (const char* a = std::getenv("MASTER_ADDR"); a && *a) e.master_addr = a;
-  e.master_port = env_int("MASTER_PORT", 29500);
+  e.master_port = env_int("MASTER_PORT", 29500, 1, 65535);
   // Under torchrun, its agent on node rank 0 already serves a store at MASTER_ADDR:MASTER_PORT.
   // DUL_TORCHRUN_STORE=agent joins it as every worker of torch.distributed's env:// does (all
   // ranks clients; the restart count's prefix keeps a restarted attempt's keys apart). That needs
@@ -44,7 +39,7 @@ DistEnv DistEnv::from_environment() {
     const char* m = std::getenv("DUL_TORCHRUN_STORE");
     const std::string mode = m && *m ? m : "own";
     if (mode == "agent")
-      e.agent_store_prefix = "/worker/attempt_" + std::to_string(env_int("TORCHELASTIC_RESTART_COUNT", 0));
+      e.agent_store_prefix = "/worker/attempt_" + std::to_string(env_int("TORCHELASTIC_RESTART_COUNT", 0, 0, 1000000));
     else if (mode == "own" && e.master_port < 65535)
       e.master_port += 1;
     else if (mode == "own")
