@@ -100,10 +100,11 @@ int64_t remove_stale_temporaries(const std::string& dir, double min_age_s) {
   for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos && it->is_regular_file(ec)) {
-      const auto written = fs::last_write_time(it->path(), ec);
-      if (ec || std::chrono::duration<double>(now - written).count() < min_age_s) continue;
-      if (fs::remove(it->path(), ec)) ++n;
+    std::error_code entry;  // one entry's trouble skips that entry, not the rest of the walk
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos && it->is_regular_file(entry)) {
+      const auto written = fs::last_write_time(it->path(), entry);
+      if (entry || std::chrono::duration<double>(now - written).count() < min_age_s) continue;
+      if (fs::remove(it->path(), entry)) ++n;
     }
   }
   return n;
