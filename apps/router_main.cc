@@ -54,10 +54,9 @@ std::string beside_me(const char* name) {
 
 // Large heap blocks in transparent huge pages: with the tunable glibc.malloc.hugetlb=1, glibc
 // advises the kernel (madvise) to back the heap it grows with 2 MiB pages, where the system's
-// THP mode is `madvise` or `always`. A fresh 4 KiB page costs about 20 us to touch on these
-// machines, a huge page much less per byte: 144 MiB first touched in 0.36 s with 4 KiB pages,
-// 0.012 s with huge pages; `dul eval-descriptors` at 37,854 x 951 x 4,096 took 2.45 s against
-// 2.85 s (docs/performance.md). glibc reads tunables only when a process starts, hence here,
+// THP mode is `madvise` or `always`. A fresh 4 KiB page is slow to touch on these machines, a
+// huge page much less per byte (the measurements: docs/performance.md, "Memory"). glibc reads
+// tunables only when a process starts, hence here,
 // before dul-torch starts. A GLIBC_TUNABLES that already names the tunable is left as it is;
 // DUL_HUGE_PAGES=0 leaves the environment alone.
 void ask_for_huge_pages() {
@@ -69,13 +68,11 @@ void ask_for_huge_pages() {
   ::setenv("GLIBC_TUNABLES", tunables.c_str(), 1);
 }
 
-// OpenBLAS's worker threads spin for 2^28 cycles (about 0.1 s) after each call before they
-// sleep. LibTorch's own operators run on OpenMP threads on the same cores, so after every
-// matrix product its convolutions, norms and element-wise ops competed with a spinning thread
-// (measured: `add_` of a [16, 10240] bias took 23 ms in one sd15 forward pass). 2^12 cycles
-// (about 1.5 us): sd15 forward at 256 px 912 -> 681 ms, forward + backward 2,609 -> 1,980 ms;
-// 4 and 18 measured the same within noise (docs/performance.md). OpenBLAS reads it when it is
-// loaded, hence here. An OPENBLAS_THREAD_TIMEOUT already set stands.
+// OpenBLAS's worker threads spin for 2^28 cycles after each call before they sleep. LibTorch's
+// own operators run on OpenMP threads on the same cores, so after every matrix product its
+// convolutions, norms and element-wise ops competed with a spinning thread; 2^12 cycles make
+// them sleep at once (the per-operator times before and after: docs/performance.md). OpenBLAS
+// reads it when it is loaded, hence here. An OPENBLAS_THREAD_TIMEOUT already set stands.
 void quiet_idle_blas_threads() { ::setenv("OPENBLAS_THREAD_TIMEOUT", "12", /*overwrite=*/0); }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Subnormal floats on the CPU. An x86 core takes a slow microcode path for every operation on a
 // subnormal (|x| < 1.2e-38 in float32): training whose activations or gradients drift there
-// slows down step by step. Measured on the demo (2 cores): seed 2 went from 0.9 to 2.8 s per
-// step within three epochs while seeds 0 and 1 stayed at 0.5. Flushing them to zero (FTZ/DAZ,
+// slows down step by step (one demo seed did, threefold: docs/demo-findings.md, "Speed:
+// subnormal floats"). Flushing them to zero (FTZ/DAZ,
 // as torch.set_flush_denormal(True)) removes that path; values that small carry nothing a
 // float32 model can use. On by default in every process that links dul, set before any thread
 // starts so that every thread inherits it; DUL_FLUSH_DENORMALS=0 in the environment keeps them.

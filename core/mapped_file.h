@@ -1,10 +1,9 @@
 // A whole file mapped into memory, read-only as far as the file is concerned: MAP_PRIVATE with
 // write access, so a tensor that views the mapping may be modified in place (copy on write) and
 // the file never changes. Mapped lazily: a read fault maps the page cache's pages (the kernel
-// maps 16 pages around each fault, about 1,100 faults for 840 MB). MAP_POPULATE is not used:
-// on a writable private mapping it breaks copy-on-write for every page at open, i.e. copies the
-// file into fresh memory, whose first touch is the slow kind here (measured on 840 MB: open and
-// one pass 2.1-2.3 s populated, 0.17-0.24 s lazily; read-only, 0.23 s either way).
+// maps 16 pages around each fault). MAP_POPULATE is not used: on a writable private mapping it
+// breaks copy-on-write for every page at open, i.e. copies the file into fresh memory, whose
+// first touch is the slow kind here (both ways timed: docs/performance.md, "Memory").
 //
 // Files dul writes are replaced by rename (core/atomic_file.h), which leaves a live mapping of
 // the old file intact; a file truncated in place by another program while mapped would not be.

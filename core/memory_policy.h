@@ -1,9 +1,8 @@
 // How the process treats freed memory. On the virtual machines dul runs on, the first touch of a
-// fresh page costs about 20 us (0.2 GB/s); glibc hands every freed block above its mmap
-// threshold back to the kernel, so each forward pass faults its activations in again (measured:
-// 90,376 minor faults, 353 MiB, per sd15 forward at 256 px). Keeping freed memory in the heap
-// for reuse removes those faults; the price is that the resident size stays at its high-water
-// mark. On by default in every process that links dul (tools, tests, benchmarks);
+// fresh page is slow; glibc hands every freed block above its mmap threshold back to the kernel,
+// so each forward pass faults its activations in again. Keeping freed memory in the heap for
+// reuse removes those faults (what that gains: docs/performance.md); the price is that the
+// resident size stays at its high-water mark. On by default in every process that links dul (tools, tests, benchmarks);
 // DUL_KEEP_FREED_MEMORY=0 in the environment turns it off (the glibc defaults).
 #pragma once
 

@@ -22,8 +22,8 @@ struct Holder : torch::nn::Module {
 
 // LibTorch sends the convolution of one image to its single-threaded im2col path whenever the
 // input holds at most 20,480 values, which is every convolution of sd15's 1280-channel 4 x 4
-// level; oneDNN does those 2.2x faster (a 3 x 3 one: 5.6 ms against 12.2 ms, measured with the
-// process settings of docs/performance.md). So a CPU float32 image goes to oneDNN directly when
+// level; oneDNN does those about twice as fast (timed in docs/performance.md). So a CPU float32
+// image goes to oneDNN directly when
 // the weight has at least 1 M values (sd15's sizes), and only where oneDNN is on (it is turned
 // off where its backward fails the check of core/torch_compat.h). Smaller layers, the tiny
 // preset's among them, keep LibTorch's choice and so their numbers, bit for bit.
