@@ -205,9 +205,12 @@ TEST(OneWriter, TemporariesOfAKilledPriorsRunAreRemovedByTheNext) {
 
 TEST(OneWriter, SigtermStopsALongCommandWith143) {
   TempDir d;
-  // The demo world takes about a minute; the stop comes after two seconds of it.
-  const std::string script = test::shell_quote(std::string(DUL_EXE)) + " synth --preset demo --out " + test::shell_quote(d.file("w")) +
-                             " >/dev/null 2>" + test::shell_quote(d.file("err")) + " & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo $? >" +
+  // The demo world takes about a minute; the stop comes once its first place is written (so
+  // after the command's handlers are in place, however slow the start), or after 60 s.
+  const std::string w = test::shell_quote(d.file("w"));
+  const std::string script = test::shell_quote(std::string(DUL_EXE)) + " synth --preset demo --out " + w + " >/dev/null 2>" +
+                             test::shell_quote(d.file("err")) + " & pid=$!; for i in $(seq 300); do [ -n \"$(find " + w +
+                             " -type f -name '*.jpeg' 2>/dev/null | head -n1)\" ] && break; sleep 0.2; done; kill -TERM $pid; wait $pid; echo $? >" +
                              test::shell_quote(d.file("rc"));
   ASSERT_EQ(std::system(script.c_str()), 0);
   EXPECT_EQ(test::read_text(d.file("rc")), "143\n") << test::read_text(d.file("err"));
