@@ -44,7 +44,7 @@ int64_t empty_classes(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     // Stray folders (not place ids) are skipped by the scan and named in a note, not counted.
-    if (!e.is_directory() || name.empty() || !std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); }))
+    if (!e.is_directory() || !is_place_id(name))
       continue;
     bool any = false;
     for (const auto& f : fs::directory_iterator(e.path())) any |= f.is_regular_file();
@@ -55,7 +55,7 @@ int64_t empty_classes(const std::string& dir) {
 
 // An evaluation set's name is its altitude in metres (SUES-200) or empty.
 int parse_altitude(const std::string& name) {
-  if (name.empty() || name.size() > 6 || !std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); }))
+  if (name.size() > 6 || !is_place_id(name))
     return 0;
   return std::stoi(name);
 }

@@ -33,6 +33,10 @@ bool is_image_file(const std::string& path) {
          ext == ".tiff";
 }
 
+bool is_place_id(const std::string& name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
 void require_dir(const std::string& dir, const std::string& what) {
   if (!fs::is_directory(dir)) throw FormatError(dir + ": missing folder (expected by the " + what + " layout)");
 }
@@ -47,7 +51,7 @@ std::vector<ScannedClass> scan_class_folders(const std::string& dir, ScanIssues&
   std::vector<ScannedClass> classes;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    const bool digits = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char ch) { return std::isdigit(ch); });
+    const bool digits = is_place_id(name);
     std::error_code ec;
     const bool is_dir = e.is_directory(ec);  // a link loop or an unreadable entry is no folder
     if (!is_dir || !digits) {

@@ -35,6 +35,8 @@ struct SplitAbsent : FormatError {
 };
 
 bool is_image_file(const std::string& path);
+// A folder name that is a place id: digits only (the benchmarks use 4), not empty.
+bool is_place_id(const std::string& name);
 
 // Classes under `dir` (which must exist: a FormatError names it otherwise); what it skipped is
 // appended to `issues`.

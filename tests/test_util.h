@@ -25,6 +25,8 @@ class TempDir {
 void write_text(const std::string& path, const std::string& text);
 void write_bytes(const std::string& path, const std::string& bytes);
 std::string read_text(const std::string& path);
+// Flips the low bit of the byte `from_end` bytes before the end of the file, in place.
+void flip_byte_from_end(const std::string& path, int from_end);
 
 struct CliResult {
   int exit_code = -1;

@@ -67,15 +67,7 @@ TEST(CheckpointIntegrity, AMissingTensorAnEmptyFileAndAFlippedByteAreNamed) {
   expect_read_fails(dir2, "optimizer.safetensors: tensor 'group0.param0.exp_avg' is missing");
 
   const std::string dir3 = write_checkpoint(d.file("c"), "step-3", integrity_contents(3));
-  {
-    std::fstream f(dir3 + "/model.safetensors", std::ios::in | std::ios::out | std::ios::binary);
-    f.seekg(-5, std::ios::end);
-    char c = 0;
-    f.read(&c, 1);
-    c = static_cast<char>(c ^ 0x10);
-    f.seekp(-5, std::ios::end);
-    f.write(&c, 1);
-  }
+  test::flip_byte_from_end(dir3 + "/model.safetensors", 5);
   expect_read_fails(dir3, "does not match its recorded checksum");
 }
 

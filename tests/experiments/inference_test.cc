@@ -44,16 +44,6 @@ void edit_json(const std::string& path, const std::string& key, const nlohmann::
   test::write_text(path, j.dump(2));
 }
 
-void flip_last_byte(const std::string& path) {
-  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-  f.seekg(-3, std::ios::end);
-  char c = 0;
-  f.read(&c, 1);
-  c = static_cast<char>(c ^ 0x01);
-  f.seekp(-3, std::ios::end);
-  f.write(&c, 1);
-}
-
 nlohmann::json last_validation(const std::string& run) {
   std::ifstream in(run + "/metrics.jsonl");
   std::string line;
@@ -156,8 +146,8 @@ TEST(Inference, BundlesGiveTheCheckpointsDescriptorsInCppAndLoadInPython) {
       {"but model.safetensors was written with \"separate\"", [](const std::string& b) { edit_json(b + "/bundle.json", "lora", "merged"); }},
       {"key 't_star' is 12345", [](const std::string& b) { edit_json(b + "/bundle.json", "t_star", 12345); }},
       {"key 'readout' is \"sideways\"", [](const std::string& b) { edit_json(b + "/bundle.json", "readout", "sideways"); }},
-      {"does not match its recorded checksum", [](const std::string& b) { flip_last_byte(b + "/model.safetensors"); }},
-      {"lora.safetensors: tensor", [](const std::string& b) { flip_last_byte(b + "/lora.safetensors"); }},
+      {"does not match its recorded checksum", [](const std::string& b) { test::flip_byte_from_end(b + "/model.safetensors", 3); }},
+      {"lora.safetensors: tensor", [](const std::string& b) { test::flip_byte_from_end(b + "/lora.safetensors", 3); }},
   };
   for (const auto& [what, damage] : defects) {
     SCOPED_TRACE(what);
