@@ -10,9 +10,9 @@
 
 namespace dul::bench {
 
-Timing measure(const std::function<void()>& fn, double min_total_s, int min_runs) {
+Timing measure(const std::function<void()>& fn, double min_total_s, int min_runs, bool warmup) {
   using clock = std::chrono::steady_clock;
-  fn();
+  if (warmup) fn();
   std::vector<double> times;
   const auto start = clock::now();
   while (static_cast<int>(times.size()) < min_runs ||

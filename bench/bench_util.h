@@ -13,8 +13,9 @@ struct Timing {
   int runs = 0;
 };
 
-// Runs `fn` once to warm up, then until `min_total_s` has passed (at least `min_runs` times).
-Timing measure(const std::function<void()>& fn, double min_total_s = 1.0, int min_runs = 3);
+// Runs `fn` once to warm up (unless `warmup` is false), then until `min_total_s` has passed (at
+// least `min_runs` times).
+Timing measure(const std::function<void()>& fn, double min_total_s = 1.0, int min_runs = 3, bool warmup = true);
 
 // "name  median  min  (x ratio vs baseline)"
 void report(const std::string& name, const Timing& t, const Timing* baseline = nullptr,

@@ -56,7 +56,7 @@ endif()
 get_filename_component(_dul_torch_dir "${Torch_DIR}" REALPATH)
 message(STATUS "LibTorch ${Torch_VERSION} (${_dul_torch_cuda}) from ${_dul_torch_dir}")
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d ximgproc)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d ximgproc xphoto)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
@@ -112,6 +112,8 @@ endif()
 
 # PCL (RANSAC ground plane). Its config drags in VTK and Boost; only geometry/ uses it.
 find_package(PCL 1.12 REQUIRED COMPONENTS common sample_consensus segmentation)
+# COLMAP keeps its matches in SQLite: stage 1 reads which views they join (geometry/colmap_database.h).
+find_package(SQLite3 REQUIRED)
 
 # Debian's FAISS and PCL are built by g++ -fopenmp (GNU OpenMP's ABI), as is LibTorch, which
 # already loads libgomp. Their OpenMP::OpenMP_CXX would, under clang, add LLVM's libomp: a second

@@ -41,6 +41,10 @@ render:
     supersample: 2          # s: splat at twice the resolution, then Lanczos down
     min_hits: 2             # m_min: a roof pixel from a single point is treated as noise
     ground_band_m: 0.12     # b (metres); widened by ground_band_sigmas below for noisy reconstructions
+  # Without dense stereo COLMAP's sparse points miss most of the ground: the holes they leave take
+  # the ground plane's colour as the steepest registered view sees it, before inpainting (on the
+  # four real sample places: cropped holes 47-76% -> 2-31%, docs/stage1.md). Not in the paper.
+  ground_fill: true
   finish:
     inpaint: telea
     harmonize: mean_std     # towards the training satellites' Lab statistics (render-dataset)

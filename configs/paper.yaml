@@ -46,6 +46,9 @@ render:
   # The ground band is b = 0.12 as the paper gives it; dul widens it on noisy reconstructions
   # (ground_band_sigmas: 2, base.yaml), which the paper does not describe.
   ground_band_sigmas: 0
+  # Sec. III-A fills what the cloud leaves by inpainting alone (dul's base first fills it from the
+  # views' ground plane, ground_fill).
+  ground_fill: false
   # "Mild" style harmonisation: half-way between the rendered colours and the full Lab mean/std
   # transfer (the paper gives no strength).
   finish: {strength: 0.5}

@@ -91,11 +91,32 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   if (auto e = step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
       !e.empty())
     return done(e);
+  // The views that verified matches join: the mapper can register no more than the largest
+  // group, so the retries aim at that group, and a folder of several places says so.
+  size_t reachable = images.size();
+  try {
+    std::vector<std::string> names;
+    for (const auto& img : images) names.push_back(fs::path(img).filename().string());
+    res.scene_groups = scene_groups(names, read_verified_pairs(db), o.min_pair_inliers);
+    reachable = res.scene_groups.front().size();
+  } catch (const FormatError& e) {
+    spdlog::warn("colmap: the view groups are unknown ({}); the mapper aims at every view", e.what());
+  }
+  if (res.scene_groups.size() > 1) {
+    std::string sizes;
+    for (const auto& g : res.scene_groups) sizes += (sizes.empty() ? "" : ", ") + std::to_string(g.size());
+    spdlog::warn("colmap: the {} views split into {} groups that share no verified matches (sizes {}): only the largest "
+                 "can be reconstructed; the others show other places or overlap it too little",
+                 images.size(), res.scene_groups.size(), sizes);
+  }
+  if (static_cast<int>(reachable) < o.min_registered)
+    return done("no " + std::to_string(o.min_registered) + " of the " + std::to_string(images.size()) +
+                " views share verified matches (the largest group has " + std::to_string(reachable) + ")");
   // Each mapper attempt writes into sparse-attempt/; a model better than the best so far moves
   // to sparse/0, so the folder ends with the one model used. COLMAP discards a model of fewer
   // than Mapper.min_model_size (10) views and then fails, so a place of 10 views with one
   // unregistered failed at random; our own min_registered decides.
-  const int complete = std::max(o.min_registered, static_cast<int>(std::ceil(o.complete_fraction * static_cast<double>(images.size()))));
+  const int complete = std::max(o.min_registered, static_cast<int>(std::ceil(o.complete_fraction * static_cast<double>(reachable))));
   const fs::path attempt_dir = work / "sparse-attempt";
   std::string mapper_error;
   for (int attempt = 0; attempt < o.mapper_attempts && res.registered < complete; ++attempt) {
@@ -105,7 +126,8 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     ++res.mapper_runs;
     mapper_error = step("mapper", {"--random_seed", std::to_string(seed), "--database_path", db, "--image_path", image_dir.string(),
                                    "--output_path", attempt_dir.string(), "--Mapper.num_threads", threads,
-                                   "--Mapper.min_model_size", std::to_string(o.min_registered)});
+                                   "--Mapper.min_model_size", std::to_string(o.min_registered), "--Mapper.min_num_matches",
+                                   std::to_string(o.min_pair_inliers)});
     if (!mapper_error.empty()) {
       spdlog::info("{} (attempt {} of {}, seed {})", mapper_error, attempt + 1, o.mapper_attempts, seed);
       continue;

@@ -9,6 +9,7 @@
 
 #include "core/config/fields.h"
 #include "core/formats/colmap_model.h"
+#include "geometry/colmap_database.h"
 
 namespace dul {
 
@@ -42,6 +43,9 @@ struct ColmapOptions {
   int mapper_attempts = 5;
   int random_seed = 0;                // the first attempt's --random_seed; attempt k uses seed + k
   double complete_fraction = 0.8;     // an attempt registering at least this share of the views ends the retries
+  // Pairs with fewer verified matches join no views (COLMAP's own Mapper.min_num_matches, which
+  // this sets too): views in no pair with the largest such group cannot be registered with it.
+  int min_pair_inliers = 15;
 
   template <class V>
   void visit(V& v) {
@@ -58,7 +62,8 @@ struct ColmapOptions {
     v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
     v("mapper_attempts", mapper_attempts, "attempts of the incremental mapper, each with the next random seed; the best model is kept");
     v("random_seed", random_seed, "COLMAP --random_seed of the first mapper attempt (attempt k: seed + k)");
-    v("complete_fraction", complete_fraction, "an attempt registering this share of the views is kept without more attempts");
+    v("complete_fraction", complete_fraction, "an attempt registering this share of the reachable views (the largest group joined by verified matches) is kept without more attempts");
+    v("min_pair_inliers", min_pair_inliers, "verified matches a pair of views needs to join them into one scene (COLMAP's Mapper.min_num_matches)");
   }
   void validate() const {
     require(timeout_s > 0, "timeout_s", "must be > 0");
@@ -70,6 +75,7 @@ struct ColmapOptions {
     require(mapper_attempts >= 1, "mapper_attempts", "must be >= 1, got {}", mapper_attempts);
     require(random_seed >= 0, "random_seed", "must be >= 0, got {}", random_seed);
     require(complete_fraction > 0 && complete_fraction <= 1, "complete_fraction", "must be in (0, 1], got {}", complete_fraction);
+    require(min_pair_inliers >= 1, "min_pair_inliers", "must be >= 1, got {}", min_pair_inliers);
   }
 };
 
@@ -82,6 +88,10 @@ struct ColmapResult {
   int registered = 0;
   int mapper_runs = 0;    // mapper attempts made
   int mapper_seed = -1;   // the --random_seed of the kept model
+  // The views (file names) in groups joined by verified matches, the largest first (empty when
+  // the database could not be read). More than one group: the folder mixes places, or some
+  // views overlap too little; only the largest group can be reconstructed as one model.
+  std::vector<std::vector<std::string>> scene_groups;
   double seconds = 0;
 };
 

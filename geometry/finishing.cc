@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
+#include <opencv2/xphoto/inpainting.hpp>
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -144,7 +145,26 @@ cv::Mat inpaint_holes(const cv::Mat& bgr, const cv::Mat& holes, const FinishOpti
   if (o.inpaint == InpaintMethod::None || cv::countNonZero(holes) == 0) return bgr;
   if (o.inpaint == InpaintMethod::TorchScript) return inpaint_torchscript(bgr, holes, o);
   cv::Mat out;
-  cv::inpaint(bgr, holes, out, o.inpaint_radius_px, o.inpaint == InpaintMethod::Telea ? cv::INPAINT_TELEA : cv::INPAINT_NS);
+  if (o.inpaint == InpaintMethod::Telea || o.inpaint == InpaintMethod::NavierStokes) {
+    cv::inpaint(bgr, holes, out, o.inpaint_radius_px, o.inpaint == InpaintMethod::Telea ? cv::INPAINT_TELEA : cv::INPAINT_NS);
+    return out;
+  }
+  // xphoto's mask is the other way round: non-zero where the image is known.
+  cv::Mat known;
+  cv::compare(holes, 0, known, cv::CMP_EQ);
+  const int kind = o.inpaint == InpaintMethod::FsrFast   ? cv::xphoto::INPAINT_FSR_FAST
+                   : o.inpaint == InpaintMethod::FsrBest ? cv::xphoto::INPAINT_FSR_BEST
+                                                         : cv::xphoto::INPAINT_SHIFTMAP;
+  if (kind == cv::xphoto::INPAINT_SHIFTMAP) {
+    // Shift-map expects an intensity channel and two colour channels (its documentation: CIELab).
+    cv::Mat lab;
+    cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+    cv::xphoto::inpaint(lab, known, out, kind);
+    cv::cvtColor(out, out, cv::COLOR_Lab2BGR);
+  } else {
+    cv::xphoto::inpaint(bgr, known, out, kind);
+  }
+  bgr.copyTo(out, known);  // the known pixels exactly as they were (Lab's round trip moves them)
   return out;
 }
 

@@ -1,5 +1,5 @@
 // The orthophoto's finishing steps: hole filling by inpainting (OpenCV Telea or Navier-Stokes,
-// or a TorchScript inpainter such as an exported LaMa), style harmonisation towards satellite
+// OpenCV contrib's xphoto, or a TorchScript inpainter such as an exported LaMa), style harmonisation towards satellite
 // colour statistics (mean and standard deviation, or histogram matching, in Lab), the fixed
 // centre crop, and the resize to the output size.
 #pragma once
@@ -14,11 +14,17 @@
 
 namespace dul {
 
-enum class InpaintMethod { None, Telea, NavierStokes, TorchScript };
+// telea and navier_stokes diffuse the hole's border inwards (radial smears over large holes);
+// fsr_fast and fsr_best are OpenCV contrib's frequency-selective reconstruction (xphoto), which
+// continues the texture around a hole; shiftmap copies patches from elsewhere in the image.
+enum class InpaintMethod { None, Telea, NavierStokes, FsrFast, FsrBest, ShiftMap, TorchScript };
 inline const EnumTable<InpaintMethod>& enum_table(InpaintMethod) {
   static const EnumTable<InpaintMethod> t = {{"none", InpaintMethod::None},
                                              {"telea", InpaintMethod::Telea},
                                              {"navier_stokes", InpaintMethod::NavierStokes},
+                                             {"fsr_fast", InpaintMethod::FsrFast},
+                                             {"fsr_best", InpaintMethod::FsrBest},
+                                             {"shiftmap", InpaintMethod::ShiftMap},
                                              {"torchscript", InpaintMethod::TorchScript}};
   return t;
 }
@@ -42,7 +48,7 @@ struct FinishOptions {
 
   template <class V>
   void visit(V& v) {
-    v("inpaint", inpaint, "hole filling: none, telea, navier_stokes or torchscript");
+    v("inpaint", inpaint, "hole filling: none, telea, navier_stokes, fsr_fast, fsr_best, shiftmap (OpenCV contrib's xphoto) or torchscript");
     v("inpaint_radius_px", inpaint_radius_px, "neighbourhood radius of OpenCV's inpainting (px)");
     v("inpaint_model", inpaint_model, "TorchScript inpainter (image [1,3,H,W] RGB in [0,1], mask [1,1,H,W] 1 = hole) for inpaint: torchscript; scripts/export_lama.py exports big-lama");
     v("inpaint_pad_multiple", inpaint_pad_multiple, "torchscript: the image is padded (symmetric) to a multiple of this before the model and cropped after (LaMa: 8)");

@@ -175,6 +175,7 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     g.source = "colmap";
     g.colmap_info = {{"views", in.images.size()}, {"registered", cr.registered}, {"mapper_runs", cr.mapper_runs},
                      {"mapper_seed", cr.mapper_seed}};
+    if (!cr.scene_groups.empty()) g.colmap_info["scene_groups"] = cr.scene_groups;
     if (!cr.ok) {
       failure = "reconstruction failed: " + cr.reason;
       return g;

@@ -16,6 +16,7 @@
 #include "core/image_io.h"
 #include "core/log.h"
 #include "core/stopwatch.h"
+#include "geometry/ground_fill.h"
 #include "geometry/ortho_geometry.h"
 #include "geometry/robust_stats.h"
 
@@ -297,11 +298,26 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   if (layers.hole_fraction > o.max_hole_fraction)
     return fallback("the orthophoto would be " + std::to_string(static_cast<int>(100 * layers.hole_fraction)) + "% holes");
 
-  // 5. Finishing.
+  // 5. Finishing: the ground as the views see it where the cloud left holes, then inpainting.
   t0 = SteadyClock::now();
   RenderResult res;
   auto& s = res.sidecar;
-  res.image = finish(layers.image, layers.holes, o.finish, s);
+  cv::Mat raw = layers.image, holes = layers.holes;
+  const auto cropped_share = [&](const cv::Mat& m) {
+    const cv::Mat kept = center_crop(m, o.finish.crop_fraction);
+    return static_cast<double>(cv::countNonZero(kept)) / std::max(1, kept.rows * kept.cols);
+  };
+  const double cloud_holes_cropped = cropped_share(layers.holes);
+  if (o.ground_fill && !g.poses.images.empty()) {
+    raw = layers.image.clone();
+    holes = layers.holes.clone();
+    const GroundFillReport gf =
+        fill_holes_from_ground_plane(raw, holes, grid, plane, pre, post, g.poses, in.images, o.ground_fill_min_elevation_deg);
+    s["ground_fill"] = {{"filled_pixels", gf.filled}, {"holes_left", gf.holes_left}, {"views", gf.views},
+                        {"cloud_hole_fraction_cropped", cloud_holes_cropped}};
+    timings["ground_fill"] = seconds_since(t0);
+  }
+  res.image = finish(raw, holes, o.finish, s);
   timings["finish"] = seconds_since(t0);
   if (o.per_image) {
     // Each image's own framing of the place's cloud: where its optical axis meets the ground.
@@ -319,10 +335,13 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
           side = std::max(10.0, 2 * o.orbit_extent_factor * std::hypot(iu - c[0], iv - c[1]));
       }
       const OrthoGrid gi = make_grid(iu, iv, side, side, res_est.r, raster.supersample);
-      const LayerImages li = rasterize_layers(uvh, g.cloud.rgb, gi, raster, false);
+      LayerImages li = rasterize_layers(uvh, g.cloud.rgb, gi, raster, false);
+      if (o.ground_fill && !g.poses.images.empty())
+        fill_holes_from_ground_plane(li.image, li.holes, gi, plane, pre, post, g.poses, in.images, o.ground_fill_min_elevation_deg);
       nlohmann::json si;
       res.per_image[g.names[i]] = finish(li.image, li.holes, o.finish, si);
-      framings.push_back({{"image", g.names[i]}, {"center_uv_m", {iu, iv}}, {"extent_m", side}, {"hole_fraction", li.hole_fraction}});
+      framings.push_back({{"image", g.names[i]}, {"center_uv_m", {iu, iv}}, {"extent_m", side},
+                          {"hole_fraction", static_cast<double>(cv::countNonZero(li.holes)) / std::max(1, li.holes.rows * li.holes.cols)}});
     }
     s["per_image"] = framings;
     timings["per_image"] = seconds_since(t0);
@@ -344,6 +363,12 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
                 {"rmse", plane.rmse},
                 {"flipped", plane.flipped}};
   if (!heading.is_null()) s["heading"] = heading;
+  // The registered view that looks most steeply down: the one to set beside the prompt.
+  for (size_t i = 0; i < g.forwards.size() && i < g.names.size(); ++i) {
+    const double off = std::acos(std::clamp(-g.forwards[i].normalized().dot(plane.normal), -1.0, 1.0)) * 180 / M_PI;
+    if (!s.contains("nadir_view") || off < s["nadir_view"]["off_nadir_deg"].get<double>())
+      s["nadir_view"] = {{"image", g.names[i]}, {"off_nadir_deg", off}};
+  }
   s["scale_to_m"] = scale;
   s["ground_band_m"] = raster.ground_band_m;
   s["splat_radius_px"] = raster.splat_radius_px;
@@ -360,9 +385,9 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   s["size"] = {grid.height, grid.width};
   s["supersample"] = grid.supersample;
   s["points"] = {{"cloud", g.cloud.size()}, {"roof", layers.roof_points}, {"ground", layers.ground_points}, {"dropped", layers.dropped_points}};
-  s["hole_fraction"] = layers.hole_fraction;
-  const cv::Mat kept_holes = center_crop(layers.holes, o.finish.crop_fraction);
-  s["hole_fraction_cropped"] = static_cast<double>(cv::countNonZero(kept_holes)) / std::max(1, kept_holes.rows * kept_holes.cols);
+  // Holes before inpainting: what the cloud left, less what the ground fill gave.
+  s["hole_fraction"] = static_cast<double>(cv::countNonZero(holes)) / std::max(1, holes.rows * holes.cols);
+  s["hole_fraction_cropped"] = cropped_share(holes);
   s["timings_s"] = timings;
 
   if (in.debug) {
@@ -370,8 +395,9 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
     res.debug["ground"] = layers.ground;
     res.debug["occupancy"] = layers.roof_alpha;
   }
-  res.debug["holes"] = layers.holes;
-  res.debug["raw"] = layers.image;
+  res.debug["holes"] = holes;
+  res.debug["raw"] = raw;
+  if (in.debug && o.ground_fill) res.debug["cloud_holes"] = layers.holes;
   res.cloud = std::move(g.cloud);
   res.poses = std::move(g.poses);
   return res;

@@ -57,7 +57,11 @@ struct OrthoOptions {
   bool adaptive_splats = true;      // widen splats when r_max clips a sparse cloud's resolution
   double ground_band_sigmas = 2.0;  // widen b to this many robust sigma of the ground's heights (0: b as given)
   int min_cloud_points = 200;
-  double max_hole_fraction = 0.85;  // more holes than this before inpainting: take the fallback
+  double max_hole_fraction = 0.85;  // more holes than the cloud leaves: take the fallback
+  // Holes the cloud leaves take the ground plane's colour as the steepest view sees it, before
+  // inpainting (geometry/ground_fill.h); views lower than the elevation fill nothing.
+  bool ground_fill = true;
+  double ground_fill_min_elevation_deg = 20;
   // A flight that records its heading: turn the plane axes so that the cameras' forward
   // directions meet their recorded yaw (<image>.json `yaw_deg`, counter-clockwise from east):
   // the orthophoto comes out north-up up to the compass's error. Fewer than 2 logged views: the
@@ -90,7 +94,10 @@ struct OrthoOptions {
     v("ground_band_sigmas", ground_band_sigmas,
       "widen the ground band b to this many robust sigma (1.4826 MAD) of the heights near the plane when larger; 0 keeps b (the paper's fixed band)");
     v("min_cloud_points", min_cloud_points, "smaller clouds take the fallback");
-    v("max_hole_fraction", max_hole_fraction, "an orthophoto with more holes (before inpainting) takes the fallback");
+    v("max_hole_fraction", max_hole_fraction, "an orthophoto whose cloud leaves more holes takes the fallback");
+    v("ground_fill", ground_fill,
+      "fill the cloud's holes with the ground plane as the steepest registered view sees it, before inpainting");
+    v("ground_fill_min_elevation_deg", ground_fill_min_elevation_deg, "ground_fill: views seeing a point lower than this fill nothing there");
     v("heading_from_flight_log", heading_from_flight_log,
       "turn the orthophoto north-up from the flight logs' recorded yaw (<image>.json yaw_deg) where they exist");
     v("use_fallback", use_fallback, "take the perspective fallback on failure (else fail)");
@@ -105,6 +112,8 @@ struct OrthoOptions {
     require(densify_max_gap_px >= 0, "densify_max_gap_px", "must be >= 0, got {}", densify_max_gap_px);
     require(min_cloud_points >= 0, "min_cloud_points", "must be >= 0, got {}", min_cloud_points);
     require(max_hole_fraction > 0 && max_hole_fraction <= 1, "max_hole_fraction", "must lie in (0, 1]");
+    require(ground_fill_min_elevation_deg >= 0 && ground_fill_min_elevation_deg < 90, "ground_fill_min_elevation_deg",
+            "must lie in [0, 90), got {}", ground_fill_min_elevation_deg);
   }
 };
 

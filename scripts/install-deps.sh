@@ -14,7 +14,7 @@ packages=(
   # libraries the build links against
   libtorch-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libpcl-dev libyaml-cpp-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libfaiss-dev libgtest-dev libgmock-dev
-  libbenchmark-dev libgloo-dev
+  libbenchmark-dev libgloo-dev libsqlite3-dev
   # LibTorch picks its BLAS through the system alternative: OpenBLAS is ~3.4x ATLAS here
   libopenblas0-pthread
   # stage-1 reconstruction (run as a subprocess)

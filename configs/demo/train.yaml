@@ -90,6 +90,10 @@ render:
   # per place: the demo assumes the flight plan's nominal median (90 m: orbits at 110, 90 and 70
   # m); each place's true altitude is off by its own factor (configs/synth/demo.yaml).
   assumed_altitude_m: 90
+  # The demo's depth fusion leaves about 1% holes; the ground fill (base.yaml) is for clouds that
+  # leave many. Off here so that the README's demo figures stand as measured; on, seed 0's
+  # result is in docs/stage1.md ("The ground fill").
+  ground_fill: false
   finish: {output_size: 128}   # the size the prompts enter the model at (data.transform.prompt)
 # No SD weights here: the VAE is first trained on the world's training images as SD's was
 # (experiments/stand_in_weights.h), then frozen. With a random frozen VAE the latents that both

@@ -63,6 +63,7 @@ TEST(PaperConfigs, ResolveToThePapersSettings) {
       EXPECT_EQ(at(r, "render.colmap.dense"), "on");            // "sparse and dense reconstructions"
       EXPECT_EQ(at(r, "render.raster.ground_band_m"), "0.12");
       EXPECT_EQ(at(r, "render.ground_band_sigmas"), "0");  // b as given, not widened
+      EXPECT_EQ(at(r, "render.ground_fill"), "false");      // holes go to the inpainter alone
     }
     EXPECT_EQ(at(r, "model.cond_encoder.presence_planes"), "false");
     // Sec. III-C: a frozen ControlNet checkpoint (its trained hint embedding takes C), its outputs read.
@@ -101,6 +102,7 @@ TEST(PaperConfigs, DulImprovementsUndoEachDeparture) {
   EXPECT_EQ(at(r, "losses.swt.level_weights"), "");
   EXPECT_EQ(at(r, "render.finish.strength"), "1");
   EXPECT_EQ(at(r, "render.ground_band_sigmas"), "2");
+  EXPECT_EQ(at(r, "render.ground_fill"), "true");
   EXPECT_EQ(at(r, "model.cond_encoder.presence_planes"), "true");
   EXPECT_EQ(at(r, "model.controlnet.features"), "hidden");
   EXPECT_EQ(at(r, "render.center"), "auto");

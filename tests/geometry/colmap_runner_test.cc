@@ -9,6 +9,7 @@
 
 #include "core/formats/colmap_model.h"
 #include "geometry/colmap_runner.h"
+#include "tests/geometry/colmap_db_fixture.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
@@ -44,11 +45,13 @@ struct FakeColmap {
     test::write_text(exe, fmt::format(R"sh(#!/bin/sh
 cmd=$1; shift
 [ "$cmd" = -h ] && {{ echo "COLMAP (without CUDA)"; exit 0; }}
-[ "$cmd" = mapper ] || exit 0
 while [ $# -gt 0 ]; do
-  case $1 in --random_seed) seed=$2;; --output_path) out=$2;; esac
+  case $1 in --random_seed) seed=$2;; --output_path) out=$2;; --database_path) db=$2;; esac
   shift 2
 done
+# The matcher "matches": a prepared database, when the test wrote one.
+[ "$cmd" = exhaustive_matcher ] && [ -f {fix}/database.db ] && cp {fix}/database.db "$db"
+[ "$cmd" = mapper ] || exit 0
 echo $seed >> {log}
 [ -d {fix}/$seed ] || exit 1
 cp -r {fix}/$seed "$out/0"
@@ -56,7 +59,13 @@ cp -r {fix}/$seed "$out/0"
     ::chmod(exe.c_str(), 0755);
     for (int k = 1; k <= 10; ++k) images.push_back(d.file(fmt::format("views/v{:02d}.jpg", k)));
   }
-  std::string seeds() const { return test::read_text(seeds_log); }
+  std::string seeds() const { return fs::exists(seeds_log) ? test::read_text(seeds_log) : ""; }
+  // The matcher's verified pairs, between views v01..v10.
+  void verified(const std::vector<VerifiedPair>& pairs) const {
+    std::vector<std::string> names;
+    for (const auto& img : images) names.push_back(fs::path(img).filename().string());
+    test::write_colmap_database(d.file("fix/database.db"), names, pairs);
+  }
 };
 
 ColmapOptions options_for(const FakeColmap& f) {
@@ -109,6 +118,32 @@ TEST(ColmapRunner, AMapperThatAlwaysFailsReportsItsLog) {
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(f.seeds(), "0\n1\n");
   EXPECT_NE(r.reason.find("colmap mapper failed with exit code 1 (log: "), std::string::npos) << r.reason;
+}
+
+// A folder that mixes places: the mapper aims at the largest group of views that verified
+// matches join (4 of 10 here), so its first model of 4 views ends the retries.
+TEST(ColmapRunner, TheRetriesAimAtTheLargestGroupOfMatchedViews) {
+  FakeColmap f({{0, 4}, {1, 4}});
+  f.verified({{"v01.jpg", "v03.jpg", 500}, {"v03.jpg", "v06.jpg", 300}, {"v06.jpg", "v09.jpg", 90}, {"v02.jpg", "v05.jpg", 640},
+              {"v04.jpg", "v08.jpg", 700}, {"v07.jpg", "v10.jpg", 12}});
+  const ColmapResult r = run_colmap(f.images, f.d.file("work"), options_for(f));
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(f.seeds(), "0\n");
+  EXPECT_EQ(r.registered, 4);
+  ASSERT_EQ(r.scene_groups.size(), 5u);  // 4, 2, 2, and v07 and v10 alone (12 matches join nothing)
+  EXPECT_EQ(r.scene_groups[0], (std::vector<std::string>{"v01.jpg", "v03.jpg", "v06.jpg", "v09.jpg"}));
+  EXPECT_EQ(r.scene_groups[1], (std::vector<std::string>{"v02.jpg", "v05.jpg"}));
+  EXPECT_EQ(r.scene_groups[4], (std::vector<std::string>{"v10.jpg"}));
+}
+
+TEST(ColmapRunner, ViewsThatShareNoMatchesFailBeforeTheMapper) {
+  FakeColmap f({{0, 10}});
+  f.verified({{"v01.jpg", "v02.jpg", 500}, {"v05.jpg", "v06.jpg", 300}});
+  const ColmapResult r = run_colmap(f.images, f.d.file("work"), options_for(f));
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason, "no 3 of the 10 views share verified matches (the largest group has 2)");
+  EXPECT_EQ(r.mapper_runs, 0);
+  EXPECT_EQ(f.seeds(), "");
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "core/image_io.h"
 #include "core/subprocess.h"
 #include "datasets/synthetic/world.h"
+#include "geometry/colmap_runner.h"
 #include "geometry/ortho_pipeline.h"
 #include "tests/test_util.h"
 
@@ -90,7 +91,32 @@ TEST(Colmap, RealSampleImagesRegisterAndTheOrthophotoIsNotMostlyHoles) {
   ASSERT_EQ(res.sidecar["path"], "ortho_layered") << res.sidecar.dump(1);
   const colmap::Model m = colmap::read_model(d.file("work/colmap/sparse/0"));
   EXPECT_GE(m.images.size(), 8u);
-  EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.5) << res.sidecar.dump(1);
+  // The cloud alone leaves about half the crop empty (0.47 measured); the ground fill leaves 0.02.
+  EXPECT_GT(res.sidecar["ground_fill"]["cloud_hole_fraction_cropped"].get<double>(), 0.3) << res.sidecar.dump(1);
+  EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.1) << res.sidecar.dump(1);
+}
+
+// Sample folder 02 mixes places: six views of one building (00, 02, 05-08), two of a chapel
+// (03, 09), and two of other places (docs/stage1.md, "The real sample places"). COLMAP's
+// verified matches say so, and one mapper run registers the largest group whole.
+TEST(Colmap, ARealFolderOfSeveralPlacesIsReportedAndItsLargestGroupRegistered) {
+  if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap not installed";
+  const std::string shared = test::shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/data not present";
+  test::TempDir d;
+  std::vector<std::string> images;
+  for (int k = 0; k < 10; ++k) {
+    const std::string name = fmt::format("{:02d}.jpg", k);
+    fs::create_directories(d.file("views"));
+    fs::create_symlink(fs::path(shared) / "data/university1652-4k-sample/02" / name, d.file("views/" + name));
+    images.push_back(d.file("views/" + name));
+  }
+  const ColmapResult r = run_colmap(images, d.file("work"), ColmapOptions{});
+  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_GE(r.scene_groups.size(), 3u);
+  EXPECT_EQ(r.scene_groups[0], (std::vector<std::string>{"00.jpg", "02.jpg", "05.jpg", "06.jpg", "07.jpg", "08.jpg"}));
+  EXPECT_EQ(r.registered, 6);
+  EXPECT_EQ(r.mapper_runs, 1);
 }
 
 }  // namespace

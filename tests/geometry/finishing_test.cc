@@ -33,6 +33,28 @@ TEST(Stage1, TorchScriptInpainterFillsOnlyTheHoles) {
   EXPECT_THROW(inpaint_holes(img, holes, o), FormatError);
 }
 
+// xphoto's inpainters take the mask the other way round (non-zero = known): each fills the hole
+// with the stripes around it and leaves every known pixel as it was.
+TEST(Stage1, TheXphotoInpaintersFillTheHoleAndKeepTheRest) {
+  cv::Mat img(48, 48, CV_8UC3), holes(48, 48, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < img.rows; ++y)
+    img.row(y).setTo((y / 4) % 2 ? cv::Scalar(200, 60, 30) : cv::Scalar(30, 90, 220));
+  const cv::Mat truth = img.clone();
+  holes(cv::Rect(18, 18, 8, 8)).setTo(255);
+  img.setTo(cv::Scalar(0, 0, 0), holes);
+  for (InpaintMethod m : {InpaintMethod::FsrFast, InpaintMethod::ShiftMap}) {
+    FinishOptions o;
+    o.inpaint = m;
+    const cv::Mat out = inpaint_holes(img, holes, o);
+    cv::Mat known;
+    cv::compare(holes, 0, known, cv::CMP_EQ);
+    cv::Mat diff;
+    cv::absdiff(out, truth, diff);
+    EXPECT_EQ(cv::norm(diff, cv::NORM_INF, known), 0.0) << static_cast<int>(m);  // known pixels kept
+    EXPECT_LT(cv::mean(diff, holes)[0], 40.0) << static_cast<int>(m);               // the hole is no black square
+  }
+}
+
 TEST(Stage1, HarmonisationMovesColoursTowardsTheReference) {
   cv::Mat ref(32, 32, CV_8UC3, cv::Scalar(40, 120, 60)), img(32, 32, CV_8UC3, cv::Scalar(200, 180, 160));
   cv::randn(ref, cv::Scalar(40, 120, 60), cv::Scalar(10, 10, 10));

@@ -1,0 +1,53 @@
+// The view groups that a COLMAP database's verified pairs make (geometry/colmap_database.h).
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "geometry/colmap_database.h"
+#include "tests/geometry/colmap_db_fixture.h"
+#include "tests/test_util.h"
+
+namespace dul {
+namespace {
+
+using Groups = std::vector<std::vector<std::string>>;
+
+TEST(ColmapDatabase, VerifiedPairsAreReadByNameEitherWayRound) {
+  test::TempDir d;
+  test::write_colmap_database(d.file("db.db"), {"b.jpg", "a.jpg", "c.jpg"},
+                              {{"a.jpg", "b.jpg", 120}, {"c.jpg", "b.jpg", 30}, {"a.jpg", "c.jpg", 0}});
+  const auto pairs = read_verified_pairs(d.file("db.db"));
+  ASSERT_EQ(pairs.size(), 2u);  // a pair of 0 rows is no verified pair
+  // b.jpg is image 1: COLMAP's pair id orders by image id, not by name.
+  EXPECT_EQ(pairs[0].first, "b.jpg");
+  EXPECT_EQ(pairs[0].second, "a.jpg");
+  EXPECT_EQ(pairs[0].inliers, 120);
+  EXPECT_EQ(pairs[1].first, "b.jpg");
+  EXPECT_EQ(pairs[1].second, "c.jpg");
+  EXPECT_EQ(pairs[1].inliers, 30);
+}
+
+TEST(ColmapDatabase, AFileThatIsNoDatabaseIsNamed) {
+  test::TempDir d;
+  test::write_text(d.file("db.db"), "not sqlite at all, long enough to be read as a header........................");
+  try {
+    read_verified_pairs(d.file("db.db"));
+    FAIL() << "no error";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(d.file("db.db")), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_verified_pairs(d.file("missing.db")), FormatError);
+}
+
+TEST(ColmapDatabase, GroupsAreTheLargestFirstAndWeakPairsJoinNothing) {
+  const std::vector<std::string> views = {"00", "01", "02", "03", "04", "05", "06"};
+  const std::vector<VerifiedPair> pairs = {{"00", "04", 600}, {"01", "03", 500}, {"03", "06", 40}, {"06", "01", 15},
+                                           {"02", "05", 14}};  // below 15: no edge
+  const Groups g = scene_groups(views, pairs, 15);
+  EXPECT_EQ(g, (Groups{{"01", "03", "06"}, {"00", "04"}, {"02"}, {"05"}}));
+  EXPECT_EQ(scene_groups(views, pairs, 16), (Groups{{"01", "03", "06"}, {"00", "04"}, {"02"}, {"05"}}));
+  EXPECT_EQ(scene_groups(views, pairs, 41), (Groups{{"00", "04"}, {"01", "03"}, {"02"}, {"05"}, {"06"}}));
+  EXPECT_EQ(scene_groups({"x"}, {{"x", "unknown", 900}}, 15), (Groups{{"x"}}));  // a pair outside the views is ignored
+}
+
+}  // namespace
+}  // namespace dul
