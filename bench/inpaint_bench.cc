@@ -76,8 +76,8 @@ int main(int argc, char** argv) {
   std::vector<std::pair<std::string, InpaintMethod>> methods = {
       {"telea", InpaintMethod::Telea}, {"navier_stokes", InpaintMethod::NavierStokes},
       {"shiftmap", InpaintMethod::ShiftMap}, {"fsr_fast", InpaintMethod::FsrFast}, {"fsr_best", InpaintMethod::FsrBest}};
-  // INPAINT_METHODS=telea,fsr_fast picks some (telea, the baseline, always runs first).
-  if (const char* pick = std::getenv("INPAINT_METHODS")) {
+  // DUL_INPAINT_METHODS=telea,fsr_fast picks some (telea, the baseline, always runs first).
+  if (const char* pick = std::getenv("DUL_INPAINT_METHODS")) {
     const std::string list = std::string(",") + pick + ",";
     std::vector<std::pair<std::string, InpaintMethod>> kept = {methods.front()};
     for (size_t i = 1; i < methods.size(); ++i)
