@@ -5,6 +5,7 @@
 // fill's mean gradient magnitude over the truth's (a smear is near 0, a true fill near 1).
 //   bench/inpaint_bench DIR...   each DIR holds raw.png and holes.png (`dul render --debug`'s
 //                                 work folder debug/); bench/inpaint_real_places.sh makes them.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>

@@ -1,10 +1,12 @@
 #include "geometry/ground_fill.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 
 #include <Eigen/Dense>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/image_io.h"
 

@@ -1,5 +1,6 @@
 #include "tests/geometry/colmap_db_fixture.h"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
