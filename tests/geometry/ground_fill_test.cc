@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/formats/colmap_model.h"
+#include "datasets/synthetic/render.h"
 #include "geometry/ground_fill.h"
 #include "tests/test_util.h"
 
@@ -16,14 +17,13 @@ namespace {
 // A 100 x 100 pinhole camera (f = 50 px) at `centre`, its rotation (world to camera) `R`.
 void add_view(colmap::Model& m, uint32_t id, const std::string& name, const std::array<double, 9>& R,
               const std::array<double, 3>& centre) {
-  m.cameras[id] = colmap::Camera{id, "PINHOLE", 100, 100, {50, 50, 50, 50}};
-  colmap::Image im;
-  im.id = id;
-  im.camera_id = id;
-  im.name = name;
-  im.q = colmap::quaternion_from_rotation(R);
-  for (int r = 0; r < 3; ++r) im.t[r] = -(R[3 * r] * centre[0] + R[3 * r + 1] * centre[1] + R[3 * r + 2] * centre[2]);
-  m.images[id] = im;
+  synth::PinholeCamera cam;
+  cam.width = cam.height = 100;
+  cam.fx = cam.fy = cam.cx = cam.cy = 50;
+  cam.R = R;
+  cam.C = centre;
+  m.cameras[id] = cam.colmap_camera(id);
+  m.images[id] = cam.colmap_image(id, id, name);
 }
 
 // Looking straight down: camera x = world x, camera y = world -y (image rows go south).
