@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/global_options.h"
 #include "core/env_switch.h"
 #include "core/error.h"
 #include "core/image_header.h"
@@ -26,12 +27,13 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
   std::string log_level = "info";
   // At most 4 a core: more only slows every op down (100000 hang the process).
   const int most_threads = 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--threads", threads, "CPU threads (0: every core)")->capture_default_str()->check(CLI::Range(0, most_threads));
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  app.add_option(kThreadsOption, threads, "CPU threads (0: every core)")->capture_default_str()->check(CLI::Range(0, most_threads));
+  app.add_option(kLogLevelOption, log_level, "trace, debug, info, warn, error, off")->capture_default_str();
 
   std::vector<std::pair<CLI::App*, Runner>> runners;
   for (const auto& c : commands) {
-    CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    CLI::App* sub = app.add_subcommand(c.info.name, c.info.summary);
+    sub->group(c.info.group);
     runners.emplace_back(sub, c.setup ? c.setup(*sub) : Runner{});
   }
   try {

@@ -3,7 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_config.h"
 #include "core/config/yaml_io.h"
 #include "experiments/experiment_config.h"
 #include "core/plugin_catalog.h"
@@ -104,5 +104,7 @@ Runner setup_config(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kConfigSetup("config", setup_config, Reach::LiteToo);
 
 }  // namespace dul::apps

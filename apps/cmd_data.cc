@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/build_context.h"
-#include "apps/command.h"
+#include "apps/cmd_data.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "datasets/cross_view_dataset.h"
@@ -55,5 +55,7 @@ Runner setup_data(CLI::App& sub) {
     return rep.errors.empty() ? 0 : 1;
   };
 }
+
+const CommandSetup kDataSetup("data", setup_data, Reach::LiteToo);
 
 }  // namespace dul::apps

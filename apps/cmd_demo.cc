@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_demo.h"
 #include "core/train/signals.h"
 #include "core/log.h"
 #include "experiments/demo.h"
@@ -35,5 +35,7 @@ Runner setup_demo(CLI::App& sub) {
     return 3;
   };
 }
+
+const CommandSetup kDemoSetup("demo", setup_demo, Reach::TorchOnly);
 
 }  // namespace dul::apps

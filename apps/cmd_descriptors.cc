@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_descriptors.h"
 #include "core/train/signals.h"
 #include "apps/model_source.h"
 #include "core/atomic_file.h"
@@ -80,5 +80,7 @@ Runner setup_descriptors(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kDescriptorsSetup("descriptors", setup_descriptors, Reach::TorchOnly);
 
 }  // namespace dul::apps

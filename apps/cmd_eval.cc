@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_eval.h"
 #include "core/train/signals.h"
 #include "core/folder_lock.h"
 #include "apps/model_source.h"
@@ -68,5 +68,7 @@ Runner setup_eval(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kEvalSetup("eval", setup_eval, Reach::TorchOnly);
 
 }  // namespace dul::apps

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "apps/command.h"
+#include "apps/cmd_eval_descriptors.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/runtime.h"
@@ -105,5 +105,7 @@ Runner setup_eval_descriptors(CLI::App& sub) {
   sub.add_flag("--no-index-recall", a->no_index_recall, "approximate backends: skip the recall@k against exact search");
   return [a] { return run(*a); };
 }
+
+const CommandSetup kEvalDescriptorsSetup("eval-descriptors", setup_eval_descriptors, Reach::TorchOnly);
 
 }  // namespace dul::apps

@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_export.h"
 #include "core/config/yaml_io.h"
 #include "experiments/bundle.h"
 #include "experiments/inference.h"
@@ -32,5 +32,7 @@ Runner setup_export(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kExportSetup("export", setup_export, Reach::TorchOnly);
 
 }  // namespace dul::apps

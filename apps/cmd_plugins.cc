@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_plugins.h"
 #include "core/plugin_catalog.h"
 
 namespace dul::apps {
@@ -32,5 +32,7 @@ Runner setup_plugins(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kPluginsSetup("plugins", setup_plugins, Reach::LiteToo);
 
 }  // namespace dul::apps

@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_priors.h"
 #include "core/train/signals.h"
 #include "apps/shard_option.h"
 #include "experiments/experiment_config.h"
@@ -53,5 +53,7 @@ Runner setup_priors(CLI::App& sub) {
     return s.failed == 0 ? 0 : 1;
   };
 }
+
+const CommandSetup kPriorsSetup("priors", setup_priors, Reach::TorchOnly);
 
 }  // namespace dul::apps

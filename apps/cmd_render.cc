@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/build_context.h"
-#include "apps/command.h"
+#include "apps/cmd_render.h"
 #include "core/train/signals.h"
 #include "apps/shard_option.h"
 #include "core/atomic_file.h"
@@ -149,5 +149,9 @@ Runner setup_render_dataset(CLI::App& sub) {
     return s.failed == 0 ? 0 : 1;
   };
 }
+
+const CommandSetup kRenderSetup("render", setup_render, Reach::TorchOnly);
+
+const CommandSetup kRenderDatasetSetup("render-dataset", setup_render_dataset, Reach::TorchOnly);
 
 }  // namespace dul::apps

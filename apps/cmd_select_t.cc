@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "apps/command.h"
+#include "apps/cmd_select_t.h"
 #include "core/train/signals.h"
 #include "apps/model_source.h"
 #include "core/atomic_file.h"
@@ -89,5 +89,7 @@ Runner setup_select_t(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kSelectTSetup("select-t", setup_select_t, Reach::TorchOnly);
 
 }  // namespace dul::apps

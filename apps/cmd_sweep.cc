@@ -3,7 +3,7 @@
 // (markdown, CSV) and the bar chart (experiments/sweep.h).
 #include <CLI/CLI.hpp>
 
-#include "apps/command.h"
+#include "apps/cmd_sweep.h"
 #include "core/train/signals.h"
 #include "experiments/sweep.h"
 
@@ -25,5 +25,7 @@ Runner setup_sweep(CLI::App& sub) {
     return run_sweep(a->file, a->o) > 0 ? 0 : 1;
   };
 }
+
+const CommandSetup kSweepSetup("sweep", setup_sweep, Reach::TorchOnly);
 
 }  // namespace dul::apps

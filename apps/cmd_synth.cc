@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_synth.h"
 #include "core/train/signals.h"
 #include "core/config/loader.h"
 #include "core/log.h"
@@ -62,5 +62,7 @@ Runner setup_synth(CLI::App& sub) {
     return 0;
   };
 }
+
+const CommandSetup kSynthSetup("synth", setup_synth, Reach::TorchOnly);
 
 }  // namespace dul::apps

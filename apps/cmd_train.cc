@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_train.h"
 #include "core/log.h"
 #include "core/train/rank_launcher.h"
 #include "experiments/experiment_config.h"
@@ -48,5 +48,7 @@ Runner setup_train(CLI::App& sub) {
     return r.completed ? 0 : 128 + r.signal;
   };
 }
+
+const CommandSetup kTrainSetup("train", setup_train, Reach::TorchOnly);
 
 }  // namespace dul::apps

@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_weights_files.h"
 #include "modules/component_keys.h"
 #include "modules/weights.h"
 
@@ -53,5 +53,7 @@ Runner setup_weights(CLI::App& sub) {
     return files();
   };
 }
+
+const CommandSetup kWeightsSetup("weights", setup_weights, Reach::TorchOnly);
 
 }  // namespace dul::apps

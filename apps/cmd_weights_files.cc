@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "apps/command.h"
+#include "apps/cmd_weights_files.h"
 #include "core/safetensors.h"
 
 namespace dul::apps {
@@ -86,5 +86,7 @@ Runner setup_weights_files(CLI::App& sub) {
     return 2;
   };
 }
+
+const CommandSetup kWeightsFilesSetup("weights", setup_weights_files, Reach::LiteToo);
 
 }  // namespace dul::apps

@@ -1,10 +1,17 @@
-// The subcommand table's types. Each subcommand lives in its own apps/cmd_<name>.cc and exposes
-// a setup function that declares its options on a CLI11 subcommand and returns the function
-// that runs it (an exit code: 0 ok, 1 failure, 2 usage or not implemented).
+// Commands register themselves, as plugins do. A command is two files:
+//   apps/cmd_<name>.h   its declaration, torch-free: name, summary, help group and which forms
+//                       dul-lite runs. Every executable compiles every such header
+//                       (generated/all_command_declarations.cc), so the router, dul-lite and
+//                       dul-torch all know every command.
+//   apps/cmd_<name>.cc  its setup, which declares its options on a CLI11 subcommand and returns
+//                       the function that runs it (an exit code: 0 ok, 1 failure, 2 usage).
 //
-// Two executables share them: dul-lite (apps/front_main.cc) links no LibTorch and runs the
-// commands that need no tensors, dul-torch (apps/main.cc) every command; the router `dul`
-// (apps/router_main.cc) picks one by the table's `lite` column.
+//   inline const CommandDeclaration kDemoCommand({"demo", "run the method end to end", kRunGroup, ""});
+//   const CommandSetup kDemoSetup("demo", setup_demo, Reach::TorchOnly);
+//
+// Three executables share them: the router `dul` (apps/router_main.cc: declarations only)
+// hands a command line to dul-lite (apps/lite_main.cc, no LibTorch) when the declaration says
+// dul-lite runs that form, else to dul-torch (apps/torch_main.cc, every setup).
 #pragma once
 
 #include <functional>
@@ -20,40 +27,49 @@ namespace dul::apps {
 using Runner = std::function<int()>;
 using Setup = Runner (*)(CLI::App& sub);
 
-struct Command {
+// The help's groups, in the order `dul --help` shows them.
+inline constexpr const char* kRunGroup = "Run the method";
+inline constexpr const char* kDataGroup = "Data and stage 1";
+inline constexpr const char* kInspectGroup = "Inspect";
+
+struct CommandInfo {
   const char* name;
   const char* summary;
+  const char* group;  // one of the groups above
   // Which forms of the command dul-lite runs: "" none, "*" all, else the first words after the
   // command that it runs, separated by spaces ("check": `data check` only).
   const char* lite;
-  Setup setup;  // null: listed in the help only (dul-lite: the router hands it to dul-torch)
+};
+
+struct Command {
+  CommandInfo info;
+  Setup setup = nullptr;  // null: listed in the help only (dul-lite: the router hands it to dul-torch)
+};
+
+// From a command's torch-free header (an inline variable, so one per program).
+struct CommandDeclaration {
+  explicit CommandDeclaration(const CommandInfo& info, const char* source = __builtin_FILE());
+};
+
+// Where a setup runs. LiteToo: its source is torch-free and dul-lite compiles it as well
+// (cmake/front_end.cmake finds such sources by this word); a TorchOnly setup of the same
+// command supersedes it in dul-torch (`weights`: inspect and diff in dul-lite, keys and check
+// too in dul-torch).
+enum class Reach { TorchOnly, LiteToo };
+
+struct CommandSetup {
+  CommandSetup(const char* command, Setup setup, Reach reach, const char* source = __builtin_FILE());
 };
 
 // Whether dul-lite runs `command` with `sub`, the first word after it (empty if none).
-bool runs_in_lite(const Command& command, const std::string& sub);
+bool runs_in_lite(const CommandInfo& command, const std::string& sub);
 
-// Every command's name and summary, in help order (apps/command_table.cc, torch-free).
-const std::vector<Command>& command_table();
-// The table with every setup (apps/commands.cc: the full executable).
-const std::vector<Command>& commands();
-
-// Declared by each apps/cmd_*.cc.
-Runner setup_plugins(CLI::App& sub);
-Runner setup_config(CLI::App& sub);
-Runner setup_weights(CLI::App& sub);
-Runner setup_weights_files(CLI::App& sub);  // inspect and diff only: torch-free
-Runner setup_demo(CLI::App& sub);
-Runner setup_synth(CLI::App& sub);
-Runner setup_data(CLI::App& sub);
-Runner setup_render(CLI::App& sub);
-Runner setup_render_dataset(CLI::App& sub);
-Runner setup_priors(CLI::App& sub);
-Runner setup_eval_descriptors(CLI::App& sub);
-Runner setup_train(CLI::App& sub);
-Runner setup_eval(CLI::App& sub);
-Runner setup_descriptors(CLI::App& sub);
-Runner setup_select_t(CLI::App& sub);
-Runner setup_export(CLI::App& sub);
-Runner setup_sweep(CLI::App& sub);
+// Every declared command, in help order (by group, then name). Throws Error on a declaration
+// problem (two of one name, an unknown group).
+std::vector<CommandInfo> declared_commands();
+// The declared commands with the setups linked into this executable, in help order. Throws
+// Error where a setup names no declared command or two of one reach are linked; `lite`: also
+// where a form the declaration gives dul-lite has no LiteToo setup, or the reverse.
+std::vector<Command> linked_commands(bool lite);
 
 }  // namespace dul::apps

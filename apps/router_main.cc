@@ -1,8 +1,9 @@
 // dul: the router. It links neither LibTorch nor OpenCV, so it starts in about a millisecond,
 // and hands the command line, unchanged, to one of the two executables beside it (execv: the
-// same process id, the same exit status): dul-lite (apps/front_main.cc, no LibTorch) for the
+// same process id, the same exit status): dul-lite (apps/lite_main.cc, no LibTorch) for the
 // commands that need no tensors (plugins, config, data check, weights inspect and diff, the
-// help), dul-torch (apps/main.cc) for every other. docs/performance.md has the start-up times.
+// help), dul-torch (apps/torch_main.cc) for every other. It knows the commands from their
+// declarations (apps/cmd_*.h, apps/command.h). docs/performance.md has the start-up times.
 // dul-torch starts with two process settings in its environment (below): the heap in huge
 // pages, and OpenBLAS's idle threads put to sleep soon.
 #include <unistd.h>
@@ -15,32 +16,28 @@
 #include <string>
 
 #include "apps/command.h"
+#include "apps/global_options.h"
 #include "core/env_switch.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-// Whether dul-lite runs this command line (the command table's `lite` column). Global options
-// come before the command; `--help` before it is dul-lite's too (it lists every command).
+// Whether dul-lite runs this command line (the declaration's `lite`). Global options come
+// before the command; `--help` before it is dul-lite's too (it lists every command).
 bool runs_here(int argc, char** argv) {
   int i = 1;
   while (i < argc) {
-    const std::string a = argv[i];
-    if (a == "--threads" || a == "--log-level") {
-      i += 2;
-    } else if (a.rfind("--threads=", 0) == 0 || a.rfind("--log-level=", 0) == 0 || a == "-h" || a == "--help") {
-      ++i;
-    } else {
-      break;
-    }
+    const int words = dul::apps::global_option_words(argc, argv, i);
+    if (words == 0) break;
+    i += words;
   }
   if (i >= argc) return true;  // the help, or the usage error of no command
   const std::string cmd = argv[i];
   std::string sub;  // the first word after the command
   for (int j = i + 1; j < argc && sub.empty(); ++j)
     if (argv[j][0] != '-') sub = argv[j];
-  for (const auto& c : dul::apps::command_table())
+  for (const auto& c : dul::apps::declared_commands())
     if (cmd == c.name) return dul::apps::runs_in_lite(c, sub);
   return true;  // an unknown command: dul-lite's usage error names the commands
 }
@@ -78,16 +75,15 @@ void quiet_idle_blas_threads() { ::setenv("OPENBLAS_THREAD_TIMEOUT", "12", /*ove
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool lite = runs_here(argc, argv);
-  if (!lite) {
-    try {
-      ask_for_huge_pages();
-    } catch (const dul::Error& e) {  // a bad switch: named, as every dul error is
-      std::fprintf(stderr, "dul: %s\n", e.what());
-      return 1;
-    }
-    quiet_idle_blas_threads();
+  bool lite = true;
+  try {
+    lite = runs_here(argc, argv);
+    if (!lite) ask_for_huge_pages();
+  } catch (const dul::Error& e) {  // a bad switch or declaration: named, as every dul error is
+    std::fprintf(stderr, "dul: %s\n", e.what());
+    return 1;
   }
+  if (!lite) quiet_idle_blas_threads();
   const std::string exe = beside_me(lite ? "dul-lite" : "dul-torch");
   ::execv(exe.c_str(), argv);
   std::fprintf(stderr, "dul: cannot run %s: %s (it is built beside dul: cmake --build --preset release)\n", exe.c_str(),

@@ -1,5 +1,5 @@
 // What every plugin offers without being built: its name, one-line doc and options schema, per
-// family. Torch-free, so that dul-lite (apps/front_main.cc) can list plugins and resolve configs
+// family. Torch-free, so that dul-lite (apps/lite_main.cc) can list plugins and resolve configs
 // without loading LibTorch. A plugin declares its schema beside its options, in a
 // torch-free `*_options.h`:
 //

@@ -5,7 +5,11 @@
 //   const Registration<OptimizerFamily, AdamWOptions> kAdamW(kAdamWSchema, make_adamw);
 //
 // where kAdamWSchema is the PluginSchema in its `*_options.h` and make_adamw(const AdamWOptions&,
-// BuildContext&) returns std::shared_ptr<Product>. A plugin that dul-lite need not know (a
+// BuildContext&) returns std::shared_ptr<Product>. A factory that takes what other components
+// provide declares it as a third argument (core/build_context.h):
+//
+//   const Registration<ModuleFamily, LoraOptions> kLora(kLoraSchema, make_lora, Wiring::needing<ControlNetModule>());
+// A plugin that dul-lite need not know (a
 // test's own) may give its name and doc here instead: Registration<F, O>("name", "doc", make).
 // All plugin objects are linked into the shared libdul, so these static registrations always
 // run; a test asserts every expected name. Problems are recorded and reported by
@@ -18,14 +22,13 @@
 #include <string>
 #include <vector>
 
-#include "core/plugin_catalog.h"
+#include "core/build_context.h"
 #include "core/config/component.h"
+#include "core/plugin_catalog.h"
 #include "core/config/fields.h"
 #include "core/error.h"
 
 namespace dul {
-
-struct BuildContext;  // core/build_context.h: only the factories use its members
 
 template <class Family>
 class Registry final {
@@ -36,6 +39,7 @@ class Registry final {
   struct Entry {
     const PluginInfo* info = nullptr;
     Factory make;
+    Wiring wiring;
   };
 
   static Registry& instance() {
@@ -45,7 +49,7 @@ class Registry final {
 
   // The factory of a declared plugin (its schema must name the same options type).
   template <class Options, class Fn>
-  void add(const std::string& plugin, const std::string& source, Fn make) {
+  void add(const std::string& plugin, const std::string& source, Fn make, Wiring wiring = {}) {
     PluginInfo* info = family_for_registration(Family::name).find_mutable(plugin);
     if (!info) {
       registration_errors().push_back(std::string(Family::name) + " factory '" + plugin + "' (" + source + ") has no schema");
@@ -59,10 +63,16 @@ class Registry final {
       return;
     }
     info->has_factory = true;
-    entries_[plugin] = Entry{info, [make](const ConfigNode& options, const std::string& path, BuildContext& ctx) {
-                               Options o = parse_options<Options>(options, path);
-                               return std::shared_ptr<Product>(make(o, ctx));
-                             }};
+    Entry& e = entries_[plugin];
+    e.info = info;
+    e.wiring = std::move(wiring);
+    const Wiring* declared = &e.wiring;  // std::map: the entry stays where it is
+    const std::string who = std::string(Family::name) + " '" + plugin + "'";
+    e.make = [make, declared, who](const ConfigNode& options, const std::string& path, BuildContext& ctx) {
+      Options o = parse_options<Options>(options, path);
+      BuildContext::Building held_to(ctx, who, *declared);
+      return std::shared_ptr<Product>(make(o, ctx));
+    };
   }
 
   std::vector<const PluginInfo*> plugins() const {
@@ -100,16 +110,16 @@ class Registry final {
 template <class Family, class Options>
 struct Registration {
   template <class Fn>
-  Registration(const PluginSchema<Options>& schema, Fn make, const char* source = __builtin_FILE()) {
+  Registration(const PluginSchema<Options>& schema, Fn make, Wiring wiring = {}, const char* source = __builtin_FILE()) {
     if (std::string(schema.family) != Family::name)
       registration_errors().push_back(std::string(Family::name) + " factory '" + schema.name + "' (" + source +
                                       ") has a schema of family '" + schema.family + "'");
-    Registry<Family>::instance().template add<Options>(schema.name, source, std::move(make));
+    Registry<Family>::instance().template add<Options>(schema.name, source, std::move(make), std::move(wiring));
   }
   // Schema and factory at once: for plugins that dul-lite need not list.
   template <class Fn>
-  Registration(const char* plugin, const char* doc, Fn make, const char* source = __builtin_FILE())
-      : Registration(PluginSchema<Options>(Family::name, plugin, doc, source), std::move(make), source) {}
+  Registration(const char* plugin, const char* doc, Fn make, Wiring wiring = {}, const char* source = __builtin_FILE())
+      : Registration(PluginSchema<Options>(Family::name, plugin, doc, source), std::move(make), std::move(wiring), source) {}
 };
 
 // Builds a component through its family's registry.

@@ -95,7 +95,7 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
   for (int k = 0; k < 3; ++k) {
     if (!specs[static_cast<size_t>(k)]->enabled()) continue;
     BuildContext ctx;
-    ctx.ints["prior_kind"] = k;
+    ctx.provide(PriorKindWanted{k});
     sources[static_cast<size_t>(k)] = build_component<PriorFamily>(*specs[static_cast<size_t>(k)], ctx);
   }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -12,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/bounded_read.h"
 #include "core/error.h"
 #include "core/image_io.h"
 #include "core/log.h"
@@ -99,6 +101,17 @@ nlohmann::json turn_to_flight_log(GroundPlane& plane, const RenderInput& in, con
           {"agreement", std::hypot(sx, sy) / n}};
 }
 
+// Every listed image is a readable file: one that is missing or is a folder is an error naming
+// it before any stage runs, not a view the known poses or COLMAP quietly leave out. (A place
+// rendered from a given cloud may list none.)
+void check_images(const RenderInput& in) {
+  for (const std::string& image : in.images) {
+    std::error_code ec;
+    if (!fs::exists(image, ec)) throw Error(image + ": the UAV image does not exist");
+    check_regular_file(image, std::numeric_limits<uint64_t>::max(), "UAV image");
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -148,11 +161,13 @@ RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, 
 
 RenderResult render_perspective(const RenderInput& in, const FallbackOptions& fb, const FinishOptions& fin,
                                 const std::string& reason) {
+  check_images(in);
   return perspective_impl(in, fb, fin, reason, nullptr);
 }
 
 RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   const auto t_all = SteadyClock::now();
+  check_images(in);
   nlohmann::json timings;
   OrthoGeometry g;
   auto fallback = [&](const std::string& reason) {

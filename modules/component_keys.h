@@ -1,6 +1,6 @@
-// Building one component alone for `dul weights keys` / `dul weights check`: with the
-// components it takes its dimensions from built first (the ControlNet before the pixel decoder
-// and the LoRA adapters).
+// Building one component alone for `dul weights keys` / `dul weights check`: with the module
+// plugins that provide what it needs (their Wiring, core/build_context.h) built first, so the
+// ControlNet comes before the pixel decoder and the LoRA adapters without a list saying so.
 #pragma once
 
 #include <memory>

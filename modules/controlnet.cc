@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -226,20 +227,21 @@ const Registration<ModuleFamily, ControlNetOptions> kControlNet(kControlNetSchem
       const bool train_cond = o.cond_embedding == CondEmbeddingTraining::Train ||
                               (o.cond_embedding == CondEmbeddingTraining::Auto && o.weights.empty());
       if (train_cond) set_trainable(m->cond_embedding(), true);
-      ctx.ints["cross_attention_dim"] = c.cross_attention_dim;
-      ctx.ints["mid_channels"] = c.block_out.back();
-      ctx.ints["controlnet_downscale"] = int64_t(1) << (c.block_out.size() - 1);
+      ControlNetShape shape;
+      shape.cross_attention_dim = c.cross_attention_dim;
+      shape.mid_channels = c.block_out.back();
+      shape.downscale = int64_t(1) << (c.block_out.size() - 1);
       // The pixel decoder's skips: each down feature's channels and resolution level.
-      std::vector<int64_t> levels{0};
+      shape.feature_levels = {0};
       for (size_t i = 0; i < c.block_out.size(); ++i) {
-        for (int64_t l = 0; l < c.layers_per_block; ++l) levels.push_back(static_cast<int64_t>(i));
-        if (i + 1 < c.block_out.size()) levels.push_back(static_cast<int64_t>(i + 1));
+        for (int64_t l = 0; l < c.layers_per_block; ++l) shape.feature_levels.push_back(static_cast<int64_t>(i));
+        if (i + 1 < c.block_out.size()) shape.feature_levels.push_back(static_cast<int64_t>(i + 1));
       }
-      ctx.objects["controlnet_feature_channels"] = m->feature_channels();
-      ctx.objects["controlnet_feature_levels"] = levels;
-      ctx.objects["controlnet"] = std::static_pointer_cast<torch::nn::Module>(m);
+      shape.feature_channels = m->feature_channels();
+      ctx.provide(std::move(shape));
+      ctx.provide(ControlNetModule{std::static_pointer_cast<torch::nn::Module>(m)});
       return m;
-    });
+    }, Wiring::providing_only<ControlNetShape, ControlNetModule>());
 
 }  // namespace
 }  // namespace dul

@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -113,27 +114,25 @@ std::shared_ptr<M> finish(std::shared_ptr<M> m, const ComponentCommon& o) {
 }
 
 const Registration<ModuleFamily, ProjectorOptions> kProjector(kProjectorSchema, [](const ProjectorOptions& o, BuildContext& ctx) {
-      const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
-      const int64_t feat = ctx.get_int("prompt_feature_dim", o.preset == Preset::Sd15 ? 512 : 64);
+      const int64_t dim = o.dim > 0 ? o.dim : ctx.need<ControlNetShape>().cross_attention_dim;
+      const int64_t feat = ctx.need<PromptFeatureWidth>().dim;
       if (dim % o.heads != 0)
         throw ConfigError(fmt::format("projector.heads: {} heads do not divide the token width {} (projector.dim, or the "
                                       "ControlNet's cross_attention_dim when it is 0)", o.heads, dim));
-      const int64_t heads = o.heads;
-      ctx.ints["prompt_tokens"] = o.tokens;
-      return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, heads, o.positional), o);
-    });
+      return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, o.heads, o.positional), o);
+    }, Wiring::needing<ControlNetShape, PromptFeatureWidth>());
 
 const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(kCondEncoderSchema, [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers, o.presence_planes), o); });
 
 const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(kLatentHeadSchema, [](const LatentHeadOptions& o, BuildContext& ctx) {
       const bool sd15 = o.preset == Preset::Sd15;
       const int64_t width = o.width > 0 ? o.width : (sd15 ? 256 : 32);
-      const int64_t in = ctx.get_int("mid_channels", sd15 ? 1280 : 64);
-      const int64_t down = ctx.get_int("controlnet_downscale", sd15 ? 8 : 4);
+      const ControlNetShape& cn = ctx.need<ControlNetShape>();
       int64_t ups = 0;
-      while ((int64_t(1) << ups) < down) ++ups;
-      return finish(std::make_shared<LatentHeadImpl>(in, width, ups, ctx.get_int("latent_channels", 4), width >= 32 ? 8 : 1), o);
-    });
+      while ((int64_t(1) << ups) < cn.downscale) ++ups;
+      return finish(std::make_shared<LatentHeadImpl>(cn.mid_channels, width, ups, ctx.need<VaeShape>().latent_channels,
+                                                     width >= 32 ? 8 : 1), o);
+    }, Wiring::needing<ControlNetShape, VaeShape>());
 
 }  // namespace
 }  // namespace dul

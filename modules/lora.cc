@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "modules/provisions.h"
 
 namespace dul {
 
@@ -96,12 +97,12 @@ void LoraAdapterImpl::unmerge() {
 namespace {
 
 const Registration<ModuleFamily, LoraOptions> kLora(kLoraSchema, [](const LoraOptions& o, BuildContext& ctx) {
-      auto target = ctx.get<std::shared_ptr<torch::nn::Module>>("controlnet");
+      auto target = ctx.need<ControlNetModule>().module;
       auto m = std::make_shared<LoraAdapterImpl>(target, o.targets, LoraSpec{o.rank, o.alpha, o.dropout});
       if (!o.weights.empty()) m->load_adapter(o.weights);
       spdlog::debug("lora: {} layers adapted", m->adapted().size());
       return m;
-    });
+    }, Wiring::needing<ControlNetModule>());
 
 }  // namespace
 }  // namespace dul

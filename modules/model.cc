@@ -1,6 +1,9 @@
 #include "modules/model.h"
 
+#include <functional>
 #include <set>
+#include <string>
+#include <vector>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
@@ -27,25 +30,81 @@ std::shared_ptr<Role> build_role(const ComponentConfig& c, Preset p, BuildContex
   return m;
 }
 
+struct Slot {
+  const char* name;
+  const ComponentConfig* config;
+  std::function<void()> build;
+};
+
+// The slots in an order where each plugin comes after those that provide what it needs (their
+// Wiring, core/build_context.h); otherwise in the order given. Nothing here knows which slot
+// provides what: a ControlNet plugin that needed the VAE's shape would move after it.
+std::vector<Slot*> build_order(std::vector<Slot>& slots) {
+  const auto& registry = Registry<ModuleFamily>::instance();
+  auto wiring = [&](const Slot& s) -> const Wiring& { return registry.get(s.config->type, s.config->options.loc().str()).wiring; };
+  std::vector<Slot*> order, left;
+  for (Slot& s : slots) left.push_back(&s);
+  while (!left.empty()) {
+    bool placed = false;
+    for (size_t i = 0; i < left.size() && !placed; ++i) {
+      // Ready when no slot still waiting provides one of its needs.
+      bool ready = true;
+      for (const ProvisionId& need : wiring(*left[i]).needs)
+        for (Slot* other : left)
+          if (other != left[i])
+            for (const ProvisionId& p : wiring(*other).provides) ready = ready && p.type != need.type;
+      if (ready) {
+        order.push_back(left[i]);
+        left.erase(left.begin() + static_cast<std::ptrdiff_t>(i));
+        placed = true;
+      }
+    }
+    if (!placed) {
+      std::string names;
+      for (const Slot* s : left) names += (names.empty() ? "" : ", ") + std::string("model.") + s->name;
+      throw ConfigError("model: " + names + " need what each other provides (their plugins' Wiring)");
+    }
+  }
+  return order;
+}
+
 }  // namespace
 
 DiffusionUavLocImpl::DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& ctx) : cfg_(cfg) {
   const Preset p = cfg.preset;
-  vae = register_module("vae", build_role<VaeRole>(cfg.vae, p, ctx, "vae"));
-  controlnet = register_module("controlnet", build_role<ControlNetRole>(cfg.controlnet, p, ctx, "controlnet"));
-  if (cfg.lora.enabled()) lora = build_role<LoraRole>(cfg.lora, p, ctx, "lora");
+  std::vector<Slot> slots;
+  slots.push_back({"vae", &cfg.vae, [&] { vae = register_module("vae", build_role<VaeRole>(cfg.vae, p, ctx, "vae")); }});
+  slots.push_back({"controlnet", &cfg.controlnet, [&] {
+                     controlnet = register_module("controlnet", build_role<ControlNetRole>(cfg.controlnet, p, ctx, "controlnet"));
+                   }});
+  if (cfg.lora.enabled()) slots.push_back({"lora", &cfg.lora, [&] { lora = build_role<LoraRole>(cfg.lora, p, ctx, "lora"); }});
   if (cfg.text_prompt.enabled()) {
-    text_prompt = register_module("text_prompt", build_role<TextPromptRole>(cfg.text_prompt, p, ctx, "text_prompt"));
+    slots.push_back({"text_prompt", &cfg.text_prompt, [&] {
+                       text_prompt = register_module("text_prompt", build_role<TextPromptRole>(cfg.text_prompt, p, ctx, "text_prompt"));
+                     }});
   } else {
-    prompt_encoder = register_module("prompt_encoder", build_role<PromptEncoderRole>(cfg.prompt_encoder, p, ctx, "prompt_encoder"));
-    projector = register_module("projector", build_role<ProjectorRole>(cfg.projector, p, ctx, "projector"));
+    slots.push_back({"prompt_encoder", &cfg.prompt_encoder, [&] {
+                       prompt_encoder = register_module(
+                           "prompt_encoder", build_role<PromptEncoderRole>(cfg.prompt_encoder, p, ctx, "prompt_encoder"));
+                     }});
+    slots.push_back({"projector", &cfg.projector, [&] {
+                       projector = register_module("projector", build_role<ProjectorRole>(cfg.projector, p, ctx, "projector"));
+                     }});
     if (cfg.prompt_cache_mb > 0) prompt_cache_ = std::make_shared<PromptFeatureCache>(cfg.prompt_cache_mb << 20);
   }
-  cond_encoder = register_module("cond_encoder", build_role<CondEncoderRole>(cfg.cond_encoder, p, ctx, "cond_encoder"));
-  latent_head = register_module("latent_head", build_role<LatentHeadRole>(cfg.latent_head, p, ctx, "latent_head"));
+  slots.push_back({"cond_encoder", &cfg.cond_encoder, [&] {
+                     cond_encoder = register_module("cond_encoder", build_role<CondEncoderRole>(cfg.cond_encoder, p, ctx, "cond_encoder"));
+                   }});
+  slots.push_back({"latent_head", &cfg.latent_head, [&] {
+                     latent_head = register_module("latent_head", build_role<LatentHeadRole>(cfg.latent_head, p, ctx, "latent_head"));
+                   }});
   if (cfg.pixel_decoder.enabled())
-    pixel_decoder = register_module("pixel_decoder", build_role<PixelDecoderRole>(cfg.pixel_decoder, p, ctx, "pixel_decoder"));
-  noise = register_module("noise", build_role<NoiseScheduleRole>(cfg.noise, p, ctx, "noise"));
+    slots.push_back({"pixel_decoder", &cfg.pixel_decoder, [&] {
+                       pixel_decoder =
+                           register_module("pixel_decoder", build_role<PixelDecoderRole>(cfg.pixel_decoder, p, ctx, "pixel_decoder"));
+                     }});
+  slots.push_back({"noise", &cfg.noise, [&] { noise = register_module("noise", build_role<NoiseScheduleRole>(cfg.noise, p, ctx, "noise")); }});
+  for (Slot* s : build_order(slots)) s->build();
   const int64_t token_dim = text_prompt ? text_prompt->dim() : projector->dim();
   if (token_dim != controlnet->config().cross_attention_dim)
     throw ConfigError(std::string("model: ") + (text_prompt ? "text_prompt" : "projector") + ".dim (" + std::to_string(token_dim) +

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -113,18 +114,19 @@ namespace {
 
 const Registration<ModuleFamily, PixelDecoderOptions> kPixelDecoder(kPixelDecoderSchema, [](const PixelDecoderOptions& o, BuildContext& ctx) {
       PixelDecoderConfig c;
-      c.feature_channels = ctx.get<std::vector<int64_t>>("controlnet_feature_channels");
-      c.feature_levels = ctx.get<std::vector<int64_t>>("controlnet_feature_levels");
-      c.mid_channels = ctx.get_int("mid_channels");
+      const ControlNetShape& cn = ctx.need<ControlNetShape>();
+      c.feature_channels = cn.feature_channels;
+      c.feature_levels = cn.feature_levels;
+      c.mid_channels = cn.mid_channels;
       c.width = o.width > 0 ? o.width : (o.preset == Preset::Sd15 ? 128 : 32);
       int64_t ups = 0;
-      while ((int64_t(1) << ups) < ctx.get_int("vae_downscale", 8)) ++ups;
+      while ((int64_t(1) << ups) < ctx.need<VaeShape>().downscale) ++ups;
       c.image_upsamples = ups;
       auto m = std::make_shared<PixelDecoderImpl>(c);
       if (!o.weights.empty()) load_weights(*m, o.weights);
       set_trainable(*m, o.trainable);
       return m;
-    });
+    }, Wiring::needing<ControlNetShape, VaeShape>());
 
 }  // namespace
 }  // namespace dul

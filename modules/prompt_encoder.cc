@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "core/log.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -89,9 +90,9 @@ const Registration<ModuleFamily, PromptEncoderOptions> kPromptEncoder(kPromptEnc
       set_trainable(*m, o.trainable);
       m->frozen = !o.trainable;
       m->train(false);
-      ctx.ints["prompt_feature_dim"] = m->feature_dim();
+      ctx.provide(PromptFeatureWidth{m->feature_dim()});
       return m;
-    });
+    }, Wiring::providing_only<PromptFeatureWidth>());
 
 }  // namespace
 }  // namespace dul

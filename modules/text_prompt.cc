@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "modules/module_family.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -29,13 +30,12 @@ torch::Tensor TextPromptImpl::forward(const torch::Tensor& t) {
 namespace {
 
 const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(kTextPromptSchema, [](const TextPromptOptions& o, BuildContext& ctx) {
-      const int64_t dim = o.dim > 0 ? o.dim : ctx.get_int("cross_attention_dim", o.preset == Preset::Sd15 ? 768 : 64);
-      ctx.ints["prompt_tokens"] = o.tokens;
+      const int64_t dim = o.dim > 0 ? o.dim : ctx.need<ControlNetShape>().cross_attention_dim;
       auto m = std::make_shared<TextPromptImpl>(o.tokens, dim, o.adapter);
       if (!o.weights.empty()) load_weights(*m, o.weights);
       set_trainable(*m, o.trainable);
       return m;
-    });
+    }, Wiring::needing<ControlNetShape>());
 
 }  // namespace
 }  // namespace dul

@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "core/log.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 
 namespace dul {
@@ -201,10 +202,9 @@ const Registration<ModuleFamily, VaeOptions> kVae(kVaeSchema, [](const VaeOption
       auto m = std::make_shared<VaeImpl>(c);
       if (!o.weights.empty()) load_weights(*m, o.weights, LoadOptions{true, {}, kLegacyVaeNames});
       set_trainable(*m, o.trainable);
-      ctx.ints["latent_channels"] = c.latent_channels;
-      ctx.ints["vae_downscale"] = c.downscale();
+      ctx.provide(VaeShape{c.latent_channels, c.downscale()});
       return m;
-    });
+    }, Wiring::providing_only<VaeShape>());
 
 }  // namespace
 }  // namespace dul

@@ -8,7 +8,7 @@
 namespace dul {
 
 int prior_kind(const BuildContext& ctx, const std::string& plugin, std::initializer_list<int> allowed) {
-  const int kind = static_cast<int>(ctx.get_int("prior_kind"));
+  const int kind = ctx.need<PriorKindWanted>().kind;
   if (std::find(allowed.begin(), allowed.end(), kind) == allowed.end()) {
     std::string can;
     for (int k : allowed) can += (can.empty() ? "" : ", ") + std::string(kPriorNames[static_cast<size_t>(k)]);

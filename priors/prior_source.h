@@ -6,7 +6,7 @@
 //     semantic: {type: segment_classical}        # or torchscript (SAM), import, ground_truth
 //     depth:    {type: torchscript, model: depth_anything_v2_vits.pt}
 //
-// The factory learns which prior it is to produce from the build context ("prior_kind":
+// The factory learns which prior it is to produce from the build context (PriorKindWanted:
 // 0 edge, 1 semantic, 2 depth) and refuses kinds it cannot make. A source returns nothing for an
 // image it cannot serve (no geometry there, a model failure): no file is written, and the
 // loader masks that prior out.
@@ -42,6 +42,13 @@ class PriorSource {
  public:
   virtual ~PriorSource() = default;
   virtual std::optional<PriorMap> compute(const PriorInput& in) = 0;
+};
+
+// The priors run's provision to every prior source (core/build_context.h).
+struct PriorKindWanted {
+  static constexpr const char* what = "the prior kind to produce";
+  static constexpr bool from_host = true;
+  int kind = 0;
 };
 
 struct PriorFamily {

@@ -1,6 +1,7 @@
 // The optimizer family. A factory receives the parameter groups the trainer assembled (one per
-// trainable component, each with its learning-rate scale) in the build context under
-// "param_groups", and returns a torch optimizer with one param group per entry.
+// trainable component, each with its learning-rate scale) in the build context
+// (TrainableGroups), and returns a torch optimizer with one param group per entry; its
+// checkpointed state goes through the codec it registers (core/optim/optimizer_state.h).
 #pragma once
 
 #include <string>
@@ -25,5 +26,12 @@ struct ParamGroupSpec {
 };
 
 using ParamGroups = std::vector<ParamGroupSpec>;
+
+// The trainer's provision to every optimizer (core/build_context.h).
+struct TrainableGroups {
+  static constexpr const char* what = "the trainer's parameter groups";
+  static constexpr bool from_host = true;
+  ParamGroups groups;
+};
 
 }  // namespace dul

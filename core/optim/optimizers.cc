@@ -1,5 +1,5 @@
 // adam, adamw and sgd: thin, validated wrappers over LibTorch's optimizers, one param group per
-// trainable component.
+// trainable component, each with the codec of its checkpointed state.
 #include <memory>
 #include <vector>
 
@@ -9,6 +9,7 @@
 
 #include "core/build_context.h"
 #include "core/optim/optimizer.h"
+#include "core/optim/optimizer_state.h"
 #include "core/optim/optimizers_options.h"
 
 namespace dul {
@@ -16,7 +17,7 @@ namespace {
 
 template <class TorchOptions, class Fill>
 std::vector<torch::optim::OptimizerParamGroup> make_groups(BuildContext& ctx, double lr, double wd, Fill fill) {
-  auto& specs = ctx.get<ParamGroups>("param_groups");
+  const ParamGroups& specs = ctx.need<TrainableGroups>().groups;
   std::vector<torch::optim::OptimizerParamGroup> groups;
   for (const auto& g : specs) {
     auto opts = std::make_unique<TorchOptions>(lr * g.lr_scale);
@@ -64,9 +65,53 @@ std::shared_ptr<torch::optim::Optimizer> make_sgd(const SgdOptions& o, BuildCont
   return make_optimizer<torch::optim::SGD>(std::move(groups), torch::optim::SGDOptions(o.lr));
 }
 
+// Adam's and AdamW's state: the step count and the two moments (and AMSGrad's maximum).
+template <class ParamState>
+OptimizerStateCodec adam_state_codec() {
+  OptimizerStateCodec c;
+  c.save = [](const torch::optim::OptimizerParamState& any, const auto& put) {
+    const auto& s = static_cast<const ParamState&>(any);
+    put("step", torch::tensor(s.step(), torch::kInt64));
+    put("exp_avg", s.exp_avg());
+    put("exp_avg_sq", s.exp_avg_sq());
+    if (s.max_exp_avg_sq().defined()) put("max_exp_avg_sq", s.max_exp_avg_sq());
+  };
+  c.load = [](const ParamStateReader& in) -> std::unique_ptr<torch::optim::OptimizerParamState> {
+    if (!in.has("step")) return nullptr;  // never stepped
+    auto s = std::make_unique<ParamState>();
+    s->step(in.step());
+    s->exp_avg(in.need("exp_avg"));
+    s->exp_avg_sq(in.need("exp_avg_sq"));
+    if (torch::Tensor m = in.get("max_exp_avg_sq"); m.defined()) s->max_exp_avg_sq(m);
+    return s;
+  };
+  c.state_after_first_step = true;
+  return c;
+}
+
+// SGD's state: the momentum buffer, which exists only with momentum.
+OptimizerStateCodec sgd_state_codec() {
+  OptimizerStateCodec c;
+  c.save = [](const torch::optim::OptimizerParamState& any, const auto& put) {
+    const auto& s = static_cast<const torch::optim::SGDParamState&>(any);
+    if (s.momentum_buffer().defined()) put("momentum_buffer", s.momentum_buffer());
+  };
+  c.load = [](const ParamStateReader& in) -> std::unique_ptr<torch::optim::OptimizerParamState> {
+    torch::Tensor m = in.get("momentum_buffer");
+    if (!m.defined()) return nullptr;
+    auto s = std::make_unique<torch::optim::SGDParamState>();
+    s->momentum_buffer(m);
+    return s;
+  };
+  return c;
+}
+
 const Registration<OptimizerFamily, AdamOptions> kAdam(kAdamSchema, make_adam);
+const OptimizerStateRegistration<torch::optim::Adam> kAdamState("adam", adam_state_codec<torch::optim::AdamParamState>());
 const Registration<OptimizerFamily, AdamWOptions> kAdamW(kAdamWSchema, make_adamw);
+const OptimizerStateRegistration<torch::optim::AdamW> kAdamWState("adamw", adam_state_codec<torch::optim::AdamWParamState>());
 const Registration<OptimizerFamily, SgdOptions> kSgd(kSgdSchema, make_sgd);
+const OptimizerStateRegistration<torch::optim::SGD> kSgdState("sgd", sgd_state_codec());
 
 }  // namespace
 }  // namespace dul

@@ -28,6 +28,13 @@ class LrSchedule {
   std::vector<double> base_lrs_;
 };
 
+// The trainer's provision to every schedule (core/build_context.h).
+struct TrainingLength {
+  static constexpr const char* what = "the run's total step count";
+  static constexpr bool from_host = true;
+  int64_t total_steps = 0;
+};
+
 struct SchedulerFamily {
   using Product = LrSchedule;
   static constexpr const char* name = "scheduler";

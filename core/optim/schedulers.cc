@@ -1,5 +1,5 @@
 // constant, cosine and step schedules, each after an optional linear warmup, and ramp_cosine.
-// The total step count comes from the loop (build context "total_steps"), not from YAML.
+// The total step count comes from the loop (TrainingLength in the build context), not from YAML.
 #include <algorithm>
 #include "core/build_context.h"
 #include "core/optim/schedulers_options.h"
@@ -82,9 +82,11 @@ class Step final : public LrSchedule {
 
 const Registration<SchedulerFamily, ConstantOptions> kConstant(kConstantSchema, [](const ConstantOptions& o, BuildContext&) { return std::make_shared<Constant>(o); });
 const Registration<SchedulerFamily, CosineOptions> kCosine(kCosineSchema, [](const CosineOptions& o, BuildContext& ctx) {
-      return std::make_shared<Cosine>(o, ctx.get_int("total_steps", 1));
+      return std::make_shared<Cosine>(o, ctx.need<TrainingLength>().total_steps);
     });
-const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(kRampCosineSchema, [](const RampCosineOptions& o, BuildContext& ctx) { return std::make_shared<RampCosine>(o, ctx.get_int("total_steps", 1)); });
+const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(kRampCosineSchema, [](const RampCosineOptions& o, BuildContext& ctx) {
+      return std::make_shared<RampCosine>(o, ctx.need<TrainingLength>().total_steps);
+    });
 const Registration<SchedulerFamily, StepOptions> kStep(kStepSchema, [](const StepOptions& o, BuildContext&) { return std::make_shared<Step>(o); });
 
 }  // namespace

@@ -9,13 +9,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <map>
-#include <type_traits>
 
 #include <fmt/format.h>
-#include <torch/optim/adam.h>
-#include <torch/optim/adamw.h>
-#include <torch/optim/sgd.h>
 #include <torch/torch.h>
 
 #include "core/atomic_file.h"
@@ -24,7 +19,6 @@
 #include "core/log.h"
 #include "core/safetensors.h"
 #include "core/tensor_checksums.h"
-#include "core/torch_compat.h"
 
 namespace fs = std::filesystem;
 
@@ -171,97 +165,6 @@ void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const 
     const bool alive = writer > 0 && writer != ::getpid() && (::kill(writer, 0) == 0 || errno == EPERM);
     if (!alive) fs::remove_all(e.path());
   }
-}
-
-NamedTensors optimizer_state(torch::optim::Optimizer& opt) {
-  NamedTensors out;
-  auto& state = opt.state();
-  using Map = std::decay_t<decltype(state)>;
-  auto& groups = opt.param_groups();
-  for (size_t g = 0; g < groups.size(); ++g) {
-    for (size_t i = 0; i < groups[g].params().size(); ++i) {
-      const auto& p = groups[g].params()[i];
-      auto it = state.find(compat::optimizer_state_key<Map>(p));
-      if (it == state.end()) continue;
-      const std::string pre = fmt::format("group{}.param{}.", g, i);
-      if (auto* a = dynamic_cast<torch::optim::AdamParamState*>(it->second.get())) {
-        out.emplace_back(pre + "step", torch::tensor(a->step(), torch::kInt64));
-        out.emplace_back(pre + "exp_avg", a->exp_avg());
-        out.emplace_back(pre + "exp_avg_sq", a->exp_avg_sq());
-        if (a->max_exp_avg_sq().defined()) out.emplace_back(pre + "max_exp_avg_sq", a->max_exp_avg_sq());
-      } else if (auto* w = dynamic_cast<torch::optim::AdamWParamState*>(it->second.get())) {
-        out.emplace_back(pre + "step", torch::tensor(w->step(), torch::kInt64));
-        out.emplace_back(pre + "exp_avg", w->exp_avg());
-        out.emplace_back(pre + "exp_avg_sq", w->exp_avg_sq());
-        if (w->max_exp_avg_sq().defined()) out.emplace_back(pre + "max_exp_avg_sq", w->max_exp_avg_sq());
-      } else if (auto* s = dynamic_cast<torch::optim::SGDParamState*>(it->second.get())) {
-        if (s->momentum_buffer().defined()) out.emplace_back(pre + "momentum_buffer", s->momentum_buffer());
-      } else {
-        throw Error("checkpoint: cannot save the state of this optimizer type");
-      }
-    }
-  }
-  return out;
-}
-
-int64_t load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& named, const std::string& source) {
-  std::map<std::string, torch::Tensor> t;
-  for (const auto& [n, v] : named) t[n] = v;
-  auto& state = opt.state();
-  using Map = std::decay_t<decltype(state)>;
-  auto& groups = opt.param_groups();
-  const bool adam = dynamic_cast<torch::optim::Adam*>(&opt) != nullptr, adamw = dynamic_cast<torch::optim::AdamW*>(&opt) != nullptr;
-  if (!adam && !adamw && dynamic_cast<torch::optim::SGD*>(&opt) == nullptr)
-    throw FormatError(source + ": cannot restore the state of this optimizer (Adam, AdamW and SGD states are known)");
-  int64_t restored = 0;
-  for (size_t g = 0; g < groups.size(); ++g) {
-    for (size_t i = 0; i < groups[g].params().size(); ++i) {
-      const auto& p = groups[g].params()[i];
-      const std::string pre = fmt::format("group{}.param{}.", g, i);
-      auto get = [&](const std::string& k) -> torch::Tensor {
-        auto it = t.find(pre + k);
-        if (it == t.end()) return {};
-        if (!it->second.is_floating_point() && k != "step")
-          throw FormatError(source + ": optimizer state '" + pre + k + "' is not a floating-point tensor");
-        if (k != "step" && it->second.sizes() != p.sizes())
-          throw FormatError(source + ": optimizer state '" + pre + k + "' has shape " + shape_string(it->second.sizes()) +
-                            " but its parameter has " + shape_string(p.sizes()) + " (another model?)");
-        return it->second.to(p.device(), p.scalar_type());
-      };
-      if (adam || adamw) {
-        torch::Tensor step = get("step");
-        if (!step.defined()) continue;  // never stepped
-        auto need = [&](const std::string& k) {
-          torch::Tensor v = get(k);
-          if (!v.defined()) throw FormatError(source + ": optimizer state '" + pre + k + "' is missing (the parameter has a step count)");
-          return v;
-        };
-        const torch::Tensor& raw_step = t.at(pre + "step");
-        if (raw_step.numel() != 1 || raw_step.is_floating_point() || raw_step.item<int64_t>() < 0)
-          throw FormatError(source + ": optimizer state '" + pre + "step' is not one non-negative integer");
-        auto fill = [&](auto s) {
-          s->step(t.at(pre + "step").item<int64_t>());
-          s->exp_avg(need("exp_avg"));
-          s->exp_avg_sq(need("exp_avg_sq"));
-          if (torch::Tensor m = get("max_exp_avg_sq"); m.defined()) s->max_exp_avg_sq(m);
-          state[compat::optimizer_state_key<Map>(p)] = std::move(s);
-          ++restored;
-        };
-        if (adam)
-          fill(std::make_unique<torch::optim::AdamParamState>());
-        else
-          fill(std::make_unique<torch::optim::AdamWParamState>());
-      } else {
-        torch::Tensor m = get("momentum_buffer");
-        if (!m.defined()) continue;
-        auto s = std::make_unique<torch::optim::SGDParamState>();
-        s->momentum_buffer(m);
-        state[compat::optimizer_state_key<Map>(p)] = std::move(s);
-        ++restored;
-      }
-    }
-  }
-  return restored;
 }
 
 }  // namespace dul

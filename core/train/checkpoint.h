@@ -12,7 +12,6 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <torch/optim/optimizer.h>
 
 #include "core/tensor_io.h"
 
@@ -43,12 +42,5 @@ void verify_checkpoint_file(const std::string& dir, const std::string& file, con
 std::vector<std::string> list_checkpoints(const std::string& checkpoints_dir);
 // Deletes all but the newest `keep_last` and those named in `keep`.
 void prune_checkpoints(const std::string& checkpoints_dir, int keep_last, const std::vector<std::string>& keep);
-
-// Adam, AdamW and SGD state as named tensors ("group0.param3.exp_avg", ...), and back.
-NamedTensors optimizer_state(torch::optim::Optimizer& opt);
-// The state's tensors become the optimizer's own (not copied): from a checkpoint file that is
-// free; from a live optimizer, pass copies. Returns how many parameters' states it restored; a
-// state missing a tensor it needs, or an optimizer other than Adam, AdamW and SGD, is an error.
-int64_t load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& state, const std::string& source);
 
 }  // namespace dul

@@ -1,8 +1,6 @@
 #include "core/train/loop.h"
 
 #include <ATen/CPUGeneratorImpl.h>
-#include <torch/optim/adam.h>
-#include <torch/optim/adamw.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -17,6 +15,7 @@
 #include "core/build_context.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/optim/optimizer_state.h"
 #include "core/optim/scheduler.h"
 #include "core/runtime.h"
 #include "core/stopwatch.h"
@@ -111,7 +110,7 @@ void Loop::setup() {
     dist_->broadcast(all_trainable);
   }
   BuildContext octx;
-  octx.objects["param_groups"] = groups;
+  octx.provide(TrainableGroups{groups});
   // A batch larger than the training set (batches drop the last partial one) trains nothing:
   // an error, not a run of 0 steps that exits 0.
   if (task_.batches_per_epoch() < o_.accumulate)
@@ -120,7 +119,7 @@ void Loop::setup() {
                                   name_, task_.batches_per_epoch(), o_.accumulate));
   const int64_t per_epoch = task_.batches_per_epoch() / o_.accumulate;
   total_steps_ = o_.max_steps > 0 ? std::min(o_.max_steps, per_epoch * o_.epochs) : per_epoch * o_.epochs;
-  octx.ints["total_steps"] = total_steps_;
+  octx.provide(TrainingLength{total_steps_});
   optim_ = build_component<OptimizerFamily>(s_.optimizer, octx);
   sched_ = build_component<SchedulerFamily>(s_.scheduler, octx);
   sched_->attach(*optim_);
@@ -192,10 +191,9 @@ void Loop::resume() {
   }
   const int64_t restored = load_optimizer_state(*optim_, opt, from + "/optimizer.safetensors");
   state_ = TrainState::from_json(c.state.at("train"));
-  // Adam's moments exist for every parameter after its first step: none at all means the file
-  // was replaced, not that the run restarts its moments in silence.
-  const bool moments = dynamic_cast<torch::optim::Adam*>(optim_.get()) || dynamic_cast<torch::optim::AdamW*>(optim_.get());
-  if (moments && state_.step > 0 && restored == 0 && !trainable().empty())
+  // A state that exists for every parameter after its first step (Adam's moments): none at all
+  // means the file was replaced, not that the run restarts its moments in silence.
+  if (optimizer_keeps_state_per_step(*optim_) && state_.step > 0 && restored == 0 && !trainable().empty())
     throw FormatError(from + "/optimizer.safetensors: no optimizer state for any parameter, but the checkpoint is at step " +
                       std::to_string(state_.step));
   if (c.state.contains("scaler")) scaler_->restore(c.state["scaler"].value("scale", 1.0), c.state["scaler"].value("good", 0));

@@ -1,10 +1,13 @@
 // Smoke tests of the dul executable itself: what a user types, what they read.
 #include <gtest/gtest.h>
 
-#include <torch/torch.h>
-
 #include <cmath>
 #include <filesystem>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
 
 #include <nlohmann/json.hpp>
 
@@ -20,13 +23,25 @@ using test::TempDir;
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-TEST(Cli, HelpListsEverySubcommand) {
+// Every command an apps/cmd_*.h declares, found in the sources as a new maintainer adds one: the
+// help lists it (dul-lite's), and each answers its own --help (from whichever executable runs it).
+TEST(Cli, HelpListsEveryDeclaredCommand) {
+  const std::regex declared(R"re(CommandDeclaration\s+\w+\(\{\s*"([\w-]+)")re");
+  std::vector<std::string> commands;
+  for (const auto& e : std::filesystem::directory_iterator(test::source_path("apps"))) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("cmd_", 0) != 0 || e.path().extension() != ".h") continue;
+    const std::string text = test::read_text(e.path().string());
+    for (std::sregex_iterator m(text.begin(), text.end(), declared), end; m != end; ++m) commands.push_back((*m)[1]);
+  }
+  ASSERT_GE(commands.size(), 16u);
   auto r = run_dul({"--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* c : {"train", "eval", "eval-descriptors", "descriptors", "export", "render", "render-dataset", "priors",
-                        "synth", "data", "sweep", "select-t", "demo", "plugins", "config", "weights"})
-    EXPECT_TRUE(contains(r.out, c)) << c;
-  EXPECT_EQ(run_dul({"config", "--help"}).exit_code, 0);
+  for (const std::string& c : commands) {
+    EXPECT_TRUE(contains(r.out, "  " + c + " ")) << c;
+    const auto sub = run_dul({c, "--help"});
+    EXPECT_EQ(sub.exit_code, 0) << c << ": " << sub.err;
+  }
 }
 
 TEST(Cli, UnknownSubcommandIsAUsageError) {

@@ -110,7 +110,7 @@ std::map<std::string, Builder> builders() {
     // A source serves some kinds only: the first kind it accepts.
     for (int kind : {kPriorEdge, kPriorSemantic, kPriorDepth}) {
       BuildContext ctx;
-      ctx.ints["prior_kind"] = kind;
+      ctx.provide(PriorKindWanted{kind});
       try {
         build_with<PriorFamily>(p, o, ctx);
         return;
@@ -123,12 +123,12 @@ std::map<std::string, Builder> builders() {
   };
   b["optimizer"] = [](const std::string& p, const ConfigNode& o) {
     BuildContext ctx;
-    ctx.objects["param_groups"] = ParamGroups{{"w", {torch::zeros({2}, torch::requires_grad())}, 1.0, true}};
+    ctx.provide(TrainableGroups{ParamGroups{{"w", {torch::zeros({2}, torch::requires_grad())}, 1.0, true}}});
     build_with<OptimizerFamily>(p, o, ctx);
   };
   b["scheduler"] = [](const std::string& p, const ConfigNode& o) {
     BuildContext ctx;
-    ctx.ints["total_steps"] = 100;
+    ctx.provide(TrainingLength{100});
     build_with<SchedulerFamily>(p, o, ctx);
   };
   b["hook"] = [](const std::string& p, const ConfigNode& o) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <limits>
 
@@ -13,6 +14,7 @@
 
 #include "core/checksum.h"
 #include "core/error.h"
+#include "core/optim/optimizer_state.h"
 #include "core/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "tests/test_util.h"
@@ -111,6 +113,47 @@ TEST(CheckpointIntegrity, OptimizerStateWithoutItsMomentsIsAnErrorNamingTheKey) 
     ADD_FAILURE() << "expected an error";
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("opt.safetensors: optimizer state 'group0.param0.exp_avg' is missing"), std::string::npos) << e.what();
+  }
+}
+
+// Adam's moments into SGD, or states for more parameters than the optimizer has: refused, naming
+// the file and the optimizer, instead of a resume that restarts that state in silence.
+TEST(CheckpointIntegrity, AnotherOptimizersStateIsRefusedNamingTheFileAndTheOptimizer) {
+  auto p = torch::ones({8}, torch::requires_grad());
+  torch::optim::Adam adam({p});
+  p.sum().backward();
+  adam.step();
+  const NamedTensors saved = optimizer_state(adam);
+  ASSERT_FALSE(saved.empty());
+  torch::optim::SGD sgd({p}, torch::optim::SGDOptions(0.1).momentum(0.9));
+  auto expect_refused = [](const std::function<void()>& load, const std::string& key) {
+    try {
+      load();
+      ADD_FAILURE() << "expected an error";
+    } catch (const FormatError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("opt.safetensors: '" + key + "'"), std::string::npos) << what;
+      EXPECT_NE(what.find("'sgd'"), std::string::npos) << what;
+    }
+  };
+  expect_refused([&] { load_optimizer_state(sgd, saved, "opt.safetensors"); }, "group0.param0.exp_avg");
+  expect_refused([&] { load_optimizer_state(sgd, {{"group0.param1.momentum_buffer", torch::zeros({8})}}, "opt.safetensors"); },
+                 "group0.param1.momentum_buffer");
+}
+
+// An optimizer type that registered no codec (a subclass counts as its own type): saving it is an
+// error naming the type, not a checkpoint without its state.
+TEST(CheckpointIntegrity, AnOptimizerWithoutAStateCodecIsNamed) {
+  struct Unregistered : torch::optim::SGD {
+    using SGD::SGD;
+  };
+  auto p = torch::ones({2}, torch::requires_grad());
+  Unregistered opt({p}, torch::optim::SGDOptions(0.1));
+  try {
+    optimizer_state(opt);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Unregistered registers no state codec"), std::string::npos) << e.what();
   }
 }
 

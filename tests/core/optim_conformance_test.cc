@@ -13,6 +13,7 @@
 #include "core/build_context.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
+#include "core/optim/optimizer_state.h"
 #include "core/train/checkpoint.h"
 #include "tests/test_util.h"
 
@@ -21,7 +22,7 @@ namespace {
 
 std::shared_ptr<torch::optim::Optimizer> make_optimizer(const std::string& type, const torch::Tensor& w) {
   BuildContext ctx;
-  ctx.objects["param_groups"] = ParamGroups{{"w", {w}, 1.0, true}};
+  ctx.provide(TrainableGroups{ParamGroups{{"w", {w}, 1.0, true}}});
   return build_component<OptimizerFamily>(ComponentConfig("optimizer", type), ctx);
 }
 
@@ -63,8 +64,8 @@ TEST(OptimConformance, EveryRegisteredScheduleGivesFiniteRatesOnEveryGroup) {
     SCOPED_TRACE(name);
     torch::Tensor a = torch::zeros({2}).set_requires_grad(true), b = torch::zeros({2}).set_requires_grad(true);
     BuildContext ctx;
-    ctx.objects["param_groups"] = ParamGroups{{"a", {a}, 1.0, true}, {"b", {b}, 0.5, true}};
-    ctx.ints["total_steps"] = 100;
+    ctx.provide(TrainableGroups{ParamGroups{{"a", {a}, 1.0, true}, {"b", {b}, 0.5, true}}});
+    ctx.provide(TrainingLength{100});
     auto opt = build_component<OptimizerFamily>(ComponentConfig("optimizer", "sgd"), ctx);
     auto sched = build_component<SchedulerFamily>(ComponentConfig("scheduler", name), ctx);
     sched->attach(*opt);

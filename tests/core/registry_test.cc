@@ -70,7 +70,7 @@ TEST(Registry, BuildsFromAComponentConfig) {
   Field<ComponentConfig>::read(parse_yaml("type: sgd\nlr: 0.5\nmomentum: 0.0\n", "t.yaml"), spec, "optim");
   auto w = torch::zeros({3}, torch::requires_grad());
   BuildContext ctx;
-  ctx.objects["param_groups"] = ParamGroups{{"a", {w}, 0.5, true}};
+  ctx.provide(TrainableGroups{ParamGroups{{"a", {w}, 0.5, true}}});
   auto opt = build_component<OptimizerFamily>(spec, ctx);
   ASSERT_EQ(opt->param_groups().size(), 1u);
   EXPECT_DOUBLE_EQ(opt->param_groups()[0].options().get_lr(), 0.25);  // lr x lr_scale
@@ -81,7 +81,7 @@ TEST(Registry, BuildsFromAComponentConfig) {
 
 TEST(Schedulers, FactorsFollowTheirFormulas) {
   BuildContext ctx;
-  ctx.ints["total_steps"] = 110;
+  ctx.provide(TrainingLength{110});
   ComponentConfig spec("scheduler", "cosine");
   Field<ComponentConfig>::read(parse_yaml("warmup_steps: 10\nwarmup_start: 0.1\nmin_factor: 0.0\n", "t"), spec, "sched");
   auto s = build_component<SchedulerFamily>(spec, ctx);
@@ -101,7 +101,7 @@ TEST(Schedulers, ApplyScalesEachGroupsBaseLr) {
   auto a = torch::zeros({1}, torch::requires_grad());
   auto b = torch::zeros({1}, torch::requires_grad());
   BuildContext ctx;
-  ctx.objects["param_groups"] = ParamGroups{{"a", {a}, 1.0, true}, {"b", {b}, 10.0, true}};
+  ctx.provide(TrainableGroups{ParamGroups{{"a", {a}, 1.0, true}, {"b", {b}, 10.0, true}}});
   auto opt = build_component<OptimizerFamily>(ComponentConfig("optimizer", "adam"), ctx);
   ComponentConfig spec("scheduler", "step");
   Field<ComponentConfig>::read(parse_yaml("step_size: 1\ngamma: 0.5\n", "t"), spec, "sched");

@@ -11,6 +11,8 @@
 #include "modules/component_keys.h"
 #include "modules/lora_layers.h"
 #include "modules/model.h"
+#include "modules/module_family.h"
+#include "modules/provisions.h"
 #include "modules/weights.h"
 #include "tests/test_util.h"
 
@@ -382,11 +384,68 @@ TEST(Projector, HeadsThatDoNotDivideTheTokenWidthNameTheKey) {
   ComponentConfig spec("module", "projector");
   Field<ComponentConfig>::read(parse_yaml("preset: tiny\nheads: 3\n", "t"), spec, "model.projector");
   BuildContext ctx;
+  ControlNetShape cn;
+  cn.cross_attention_dim = 64;
+  ctx.provide(cn);
+  ctx.provide(PromptFeatureWidth{64});
   try {
     build_component<ModuleFamily>(spec, ctx);
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("projector.heads"), std::string::npos) << e.what();
+  }
+}
+
+// What a component takes from another comes by type, declared beside its registration: built
+// without its provider it names what it needs (no preset number stands in), and a factory that
+// reads or gives a provision it did not declare is refused.
+TEST(Wiring, AComponentWithoutItsProviderNamesWhatItNeeds) {
+  ComponentConfig spec("module", "projector");
+  Field<ComponentConfig>::read(parse_yaml("preset: tiny\n", "t"), spec, "model.projector");
+  BuildContext ctx;
+  try {
+    build_component<ModuleFamily>(spec, ctx);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("module 'projector' needs the ControlNet's dimensions"), std::string::npos) << e.what();
+  }
+}
+
+struct NoKeys {
+  template <class V>
+  void visit(V&) {}
+};
+const Registration<ModuleFamily, NoKeys> kUndeclaredNeed("test_undeclared_need", "test: reads the VAE's shape undeclared",
+                                                         [](const NoKeys&, BuildContext& ctx) {
+                                                           ctx.need<VaeShape>();
+                                                           return std::make_shared<torch::nn::Module>();
+                                                         });
+const Registration<ModuleFamily, NoKeys> kUndeclaredGift("test_undeclared_gift", "test: gives the VAE's shape undeclared",
+                                                         [](const NoKeys&, BuildContext& ctx) {
+                                                           ctx.provide(VaeShape{4, 8});
+                                                           return std::make_shared<torch::nn::Module>();
+                                                         });
+
+TEST(Wiring, AnUndeclaredNeedOrProvisionIsRefused) {
+  for (const char* name : {"test_undeclared_need", "test_undeclared_gift"}) {
+    SCOPED_TRACE(name);
+    BuildContext ctx;
+    ctx.provide(VaeShape{4, 8});
+    try {
+      build_component<ModuleFamily>(ComponentConfig("module", name), ctx);
+      FAIL() << "expected RegistryError";
+    } catch (const RegistryError& e) {
+      EXPECT_NE(std::string(e.what()).find("module '" + std::string(name) + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("without declaring it"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// `dul weights keys` builds a component's providers first, found from the declarations.
+TEST(Wiring, AComponentAloneGetsItsProvidersFromTheirDeclarations) {
+  for (const char* name : {"projector", "latent_head", "pixel_decoder", "lora", "text_prompt"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(build_component_alone(name, Preset::Tiny), nullptr);
   }
 }
 

@@ -28,7 +28,7 @@ std::shared_ptr<PriorSource> source(const std::string& yaml, int kind) {
   ComponentConfig spec("prior", "none", true);
   Field<ComponentConfig>::read(parse_yaml(yaml, "test.yaml"), spec, "priors.x");
   BuildContext ctx;
-  ctx.ints["prior_kind"] = kind;
+  ctx.provide(PriorKindWanted{kind});
   return build_component<PriorFamily>(spec, ctx);
 }
 

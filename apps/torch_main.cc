@@ -1,13 +1,17 @@
-// dul-torch: every subcommand, with LibTorch (apps/commands.cc). The router `dul`
-// (apps/router_main.cc) hands it every command that dul-lite (apps/front_main.cc) does not run.
+// dul-torch: every command, with LibTorch (each apps/cmd_*.cc registers its setup). The router
+// `dul` (apps/router_main.cc) hands it every command line that dul-lite (apps/lite_main.cc)
+// does not run.
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include "apps/cli_main.h"
+#include "core/env_switch.h"
+#include "core/error.h"
 #include "core/log.h"
 #include "core/op_shares.h"
-#include "core/env_switch.h"
 #include "core/runtime.h"
 
 int main(int argc, char** argv) {
@@ -24,5 +28,12 @@ int main(int argc, char** argv) {
     auto shares = std::make_shared<OpShares>(shapes ? OpShares::By::Shape : OpShares::By::Name);
     return [shares] { spdlog::info("self time per LibTorch operator (DUL_OP_SHARES):\n{}", shares->table(25)); };
   };
-  return apps::run_cli(argc, argv, apps::commands(), hooks);
+  std::vector<apps::Command> commands;
+  try {
+    commands = apps::linked_commands(/*lite=*/false);
+  } catch (const Error& e) {  // a declaration and its setups disagree: a bug of the build
+    std::fprintf(stderr, "dul-torch: %s\n", e.what());
+    return 1;
+  }
+  return apps::run_cli(argc, argv, commands, hooks);
 }
