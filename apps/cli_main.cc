@@ -8,12 +8,12 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/global_options.h"
-#include "core/env_switch.h"
+#include "core/runtime/env_switch.h"
 #include "core/error.h"
-#include "core/image_header.h"
-#include "core/log.h"
-#include "core/plugin_catalog.h"
-#include "core/progress.h"
+#include "core/io/image_header.h"
+#include "core/runtime/log.h"
+#include "core/registry/plugin_catalog.h"
+#include "core/runtime/progress.h"
 #include "core/train/signals.h"
 
 namespace dul::apps {

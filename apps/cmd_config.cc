@@ -6,7 +6,7 @@
 #include "apps/cmd_config.h"
 #include "core/config/yaml_io.h"
 #include "experiments/experiment_config.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 
 namespace dul::apps {
 namespace {

@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "apps/cmd_data.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"

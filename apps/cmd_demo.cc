@@ -7,7 +7,7 @@
 
 #include "apps/cmd_demo.h"
 #include "core/train/signals.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "experiments/demo.h"
 
 namespace dul::apps {

@@ -11,8 +11,8 @@
 #include "apps/cmd_descriptors.h"
 #include "core/train/signals.h"
 #include "apps/model_source.h"
-#include "core/atomic_file.h"
-#include "core/folder_lock.h"
+#include "core/io/atomic_file.h"
+#include "core/io/folder_lock.h"
 #include "retrieval/descriptor_io.h"
 #include "retrieval/dataset_eval.h"
 

@@ -10,10 +10,10 @@
 
 #include "apps/cmd_eval.h"
 #include "core/train/signals.h"
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "apps/model_source.h"
-#include "core/atomic_file.h"
-#include "core/log.h"
+#include "core/io/atomic_file.h"
+#include "core/runtime/log.h"
 #include "experiments/contrastive_task.h"
 #include "retrieval/dataset_eval.h"
 #include "retrieval/report.h"

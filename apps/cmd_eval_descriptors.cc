@@ -8,9 +8,9 @@
 #include <torch/torch.h>
 
 #include "apps/cmd_eval_descriptors.h"
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/runtime.h"
+#include "core/runtime/runtime.h"
 #include "retrieval/descriptor_io.h"
 #include "retrieval/evaluator.h"
 

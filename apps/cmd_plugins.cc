@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "apps/cmd_plugins.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 
 namespace dul::apps {
 

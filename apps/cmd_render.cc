@@ -7,15 +7,15 @@
 #include <filesystem>
 #include <fmt/format.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "apps/cmd_render.h"
 #include "core/train/signals.h"
 #include "apps/shard_option.h"
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/config/loader.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "core/formats/ply.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "datasets/folder_scan.h"
 #include "experiments/experiment_config.h"
 #include "datasets/synthetic/stage1_views.h"

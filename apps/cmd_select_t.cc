@@ -11,7 +11,7 @@
 #include "apps/cmd_select_t.h"
 #include "core/train/signals.h"
 #include "apps/model_source.h"
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
 #include "retrieval/dataset_eval.h"
 

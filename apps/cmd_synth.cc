@@ -5,7 +5,7 @@
 #include "apps/cmd_synth.h"
 #include "core/train/signals.h"
 #include "core/config/loader.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "datasets/synthetic/world.h"
 
 namespace dul::apps {

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "apps/cmd_train.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "core/train/rank_launcher.h"
 #include "experiments/experiment_config.h"
 #include "experiments/trainer.h"

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "apps/cmd_weights_files.h"
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 
 namespace dul::apps {
 namespace {

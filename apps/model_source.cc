@@ -4,9 +4,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/runtime.h"
+#include "core/runtime/runtime.h"
 #include "experiments/bundle.h"
 #include "experiments/inference.h"
 

@@ -17,7 +17,7 @@
 
 #include "apps/command.h"
 #include "apps/global_options.h"
-#include "core/env_switch.h"
+#include "core/runtime/env_switch.h"
 
 namespace {
 

@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "apps/cli_main.h"
-#include "core/env_switch.h"
+#include "core/runtime/env_switch.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/op_shares.h"
-#include "core/runtime.h"
+#include "core/runtime/log.h"
+#include "core/runtime/op_shares.h"
+#include "core/runtime/runtime.h"
 
 int main(int argc, char** argv) {
   using namespace dul;

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "core/runtime.h"
+#include "core/runtime/runtime.h"
 
 namespace dul::bench {
 

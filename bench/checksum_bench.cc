@@ -1,4 +1,4 @@
-// What the checkpoint and bundle checksums (core/tensor_checksums.h) cost: checksum64 over the
+// What the checkpoint and bundle checksums (core/io/tensor_checksums.h) cost: checksum64 over the
 // sd15 ControlNet's weights (the largest trainable set: trained in full, as the demo trains its
 // tiny one) beside the two baselines it rides with, measured in the same process: copying the
 // same bytes (memory speed) and writing them as safetensors (what a checkpoint does anyway).
@@ -11,8 +11,8 @@
 #include <torch/torch.h>
 
 #include "bench/bench_util.h"
-#include "core/checksum.h"
-#include "core/tensor_io.h"
+#include "core/io/checksum.h"
+#include "core/io/tensor_io.h"
 #include "modules/component_keys.h"
 
 using namespace dul;

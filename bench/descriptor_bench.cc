@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "bench/bench_util.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "modules/model.h"
 

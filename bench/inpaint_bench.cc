@@ -17,7 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bench/bench_util.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "geometry/finishing.h"
 
 using namespace dul;

@@ -2,7 +2,7 @@
 // backward (into the LoRA-free ControlNet's own weights, the heaviest case) time and achieved
 // GFLOP/s, beside the GFLOP/s of one large convolution measured in the same run (the ceiling
 // this machine's LibTorch reaches), and the tiny preset for comparison; then each pass's time
-// per LibTorch operator (self time, core/op_shares.h).
+// per LibTorch operator (self time, core/runtime/op_shares.h).
 #include <functional>
 #include <string>
 #include <utility>
@@ -12,9 +12,9 @@
 #include <torch/torch.h>
 
 #include "bench/bench_util.h"
-#include "core/flops.h"
-#include "core/op_shares.h"
-#include "core/runtime.h"
+#include "core/runtime/flops.h"
+#include "core/runtime/op_shares.h"
+#include "core/runtime/runtime.h"
 #include "modules/component_keys.h"
 #include "modules/controlnet.h"
 #include "modules/heads.h"

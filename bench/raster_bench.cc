@@ -16,7 +16,7 @@
 
 #include "bench/bench_util.h"
 #include "core/config/loader.h"
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 #include "core/formats/ply.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/ground_plane.h"

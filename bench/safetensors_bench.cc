@@ -13,7 +13,7 @@
 #include <torch/torch.h>
 
 #include "bench/bench_util.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 int main() {
   using namespace dul;

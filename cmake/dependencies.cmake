@@ -23,7 +23,7 @@ set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${TORCH_CXX_FLAGS}")
 # Which LibTorch this build uses: several can be installed (Debian's, an archive, a wheel's).
 if(TORCH_CUDA_LIBRARIES OR TARGET torch_cuda)
   set(DUL_TORCH_CUDA ON)
-  # Read by core/torch_compat.cc (the CUDA caching allocator's statistics).
+  # Read by core/runtime/torch_compat.cc (the CUDA caching allocator's statistics).
   add_compile_definitions(DUL_TORCH_CUDA=1)
   set(_dul_cuda_version "${CUDAToolkit_VERSION}")
   if(NOT _dul_cuda_version)

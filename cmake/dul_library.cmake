@@ -42,7 +42,7 @@ endfunction()
 
 # Unity batches: each source's compile is mostly LibTorch's templates, instantiated and
 # optimised again in every file; batching DUL_UNITY_BATCH sources shares that work. Sources keep
-# their helpers' names apart for it (shared ones live in headers such as core/stopwatch.h).
+# their helpers' names apart for it (shared ones live in headers such as core/runtime/stopwatch.h).
 function(dul_use_unity target)
   if(DUL_UNITY_BUILD)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${DUL_UNITY_BATCH})

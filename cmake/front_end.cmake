@@ -50,8 +50,8 @@ dul_sources_registering(DUL_LITE_DATASETS datasets "Registration<DatasetFamily")
 set(DUL_FRONT_SOURCES
     apps/lite_main.cc apps/cli_main.cc apps/command_registry.cc
     core/config/embedded.cc core/config/fields.cc core/config/loader.cc core/config/node.cc core/config/yaml_io.cc
-    core/plugin_catalog.cc core/log.cc core/paths.cc core/safetensors.cc core/mapped_file.cc core/atomic_file.cc
-    core/image_io.cc core/image_header.cc core/bounded_read.cc core/parallel.cc core/progress.cc
+    core/registry/plugin_catalog.cc core/runtime/log.cc core/io/paths.cc core/io/safetensors.cc core/io/mapped_file.cc core/io/atomic_file.cc
+    core/io/image_io.cc core/io/image_header.cc core/io/bounded_read.cc core/runtime/parallel.cc core/runtime/progress.cc
     datasets/cross_view_dataset.cc datasets/data_check.cc datasets/folder_scan.cc datasets/transforms.cc
     experiments/experiment_config.cc
     ${DUL_LITE_COMMANDS} ${DUL_LITE_DATASETS})

@@ -1,6 +1,6 @@
 #include "datasets/batch_loader.h"
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 
 namespace dul {
 

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "core/config/fields.h"
-#include "core/stopwatch.h"
+#include "core/runtime/stopwatch.h"
 
 namespace dul {
 

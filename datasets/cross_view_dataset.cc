@@ -5,8 +5,8 @@
 #include <set>
 
 #include "core/error.h"
-#include "core/log.h"
-#include "core/paths.h"
+#include "core/runtime/log.h"
+#include "core/io/paths.h"
 #include "datasets/folder_scan.h"
 
 namespace fs = std::filesystem;

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "core/config/fields.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "datasets/items.h"
 #include "datasets/transforms.h"
 #include "datasets/cross_view_options.h"

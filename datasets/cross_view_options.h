@@ -5,7 +5,7 @@
 
 #include "core/config/fields.h"
 #include "datasets/transforms.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 
 namespace dul {
 

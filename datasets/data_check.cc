@@ -11,10 +11,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/log.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/io/image_io.h"
+#include "core/runtime/log.h"
+#include "core/runtime/parallel.h"
+#include "core/runtime/progress.h"
 #include "datasets/folder_scan.h"
 
 namespace fs = std::filesystem;

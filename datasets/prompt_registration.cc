@@ -6,8 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/image_io.h"
-#include "core/parallel.h"
+#include "core/io/image_io.h"
+#include "core/runtime/parallel.h"
 #include "datasets/image_turns.h"
 
 namespace dul {

@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "datasets/image_turns.h"
 
 namespace fs = std::filesystem;

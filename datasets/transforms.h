@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/config/fields.h"
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 
 namespace dul {
 

@@ -7,15 +7,15 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "core/atomic_file.h"
-#include "core/bounded_read.h"
-#include "core/build_context.h"
+#include "core/io/atomic_file.h"
+#include "core/io/bounded_read.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/runtime.h"
-#include "core/safetensors.h"
-#include "core/tensor_checksums.h"
-#include "core/tensor_io.h"
+#include "core/runtime/log.h"
+#include "core/runtime/runtime.h"
+#include "core/io/safetensors.h"
+#include "core/io/tensor_checksums.h"
+#include "core/io/tensor_io.h"
 #include "experiments/bundle_manifest.h"
 #include "modules/weights.h"
 

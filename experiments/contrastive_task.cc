@@ -7,13 +7,13 @@
 
 #include <fmt/format.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/rng.h"
-#include "core/runtime.h"
-#include "core/safetensors.h"
-#include "core/tensor_io.h"
+#include "core/runtime/log.h"
+#include "core/runtime/rng.h"
+#include "core/runtime/runtime.h"
+#include "core/io/safetensors.h"
+#include "core/io/tensor_io.h"
 #include "core/train/distributed.h"
 #include "datasets/batch_loader.h"
 #include "datasets/data_check.h"

@@ -7,14 +7,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/folder_lock.h"
+#include "core/io/atomic_file.h"
+#include "core/io/folder_lock.h"
 #include "core/train/signals.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/runtime.h"
-#include "core/stopwatch.h"
+#include "core/runtime/log.h"
+#include "core/runtime/runtime.h"
+#include "core/runtime/stopwatch.h"
 #include "datasets/cross_view_dataset.h"
 #include "experiments/contrastive_task.h"
 #include "experiments/experiment_config.h"

@@ -7,12 +7,12 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/rng.h"
-#include "core/runtime.h"
-#include "core/tensor_io.h"
+#include "core/runtime/log.h"
+#include "core/runtime/rng.h"
+#include "core/runtime/runtime.h"
+#include "core/io/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "core/train/ema.h"
 #include "modules/weights.h"

@@ -1,5 +1,5 @@
 #include "datasets/text_prompts.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "experiments/method_task.h"
 
 #include <torch/torch.h>
@@ -9,11 +9,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/rng.h"
-#include "core/stopwatch.h"
+#include "core/runtime/log.h"
+#include "core/runtime/rng.h"
+#include "core/runtime/stopwatch.h"
 #include "core/train/distributed.h"
 #include "datasets/batch_loader.h"
 #include "datasets/cross_view_dataset.h"

@@ -11,7 +11,7 @@
 #include "core/config/fields.h"
 #include "core/error.h"
 #include "core/train/signals.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace fs = std::filesystem;
 

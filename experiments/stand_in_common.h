@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/nn/module.h>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 #include "core/train/loop.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/sample_reader.h"

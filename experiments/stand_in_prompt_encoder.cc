@@ -11,13 +11,13 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/build_context.h"
-#include "core/atomic_file.h"
+#include "core/registry/build_context.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/log.h"
-#include "core/rng.h"
-#include "core/stopwatch.h"
+#include "core/io/image_io.h"
+#include "core/runtime/log.h"
+#include "core/runtime/rng.h"
+#include "core/runtime/stopwatch.h"
 #include "datasets/transforms.h"
 #include "experiments/inference.h"
 #include "experiments/stand_in_common.h"

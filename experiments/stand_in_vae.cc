@@ -5,13 +5,13 @@
 #include <filesystem>
 #include <tuple>
 
-#include "core/build_context.h"
-#include "core/atomic_file.h"
+#include "core/registry/build_context.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/rng.h"
-#include "core/runtime.h"
-#include "core/stopwatch.h"
+#include "core/runtime/log.h"
+#include "core/runtime/rng.h"
+#include "core/runtime/runtime.h"
+#include "core/runtime/stopwatch.h"
 #include "experiments/inference.h"
 #include "experiments/stand_in_common.h"
 #include "experiments/stand_in_weights.h"

@@ -10,13 +10,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/train/signals.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "experiments/experiment_config.h"
 #include "experiments/inference.h"
 #include "experiments/synthetic_data.h"

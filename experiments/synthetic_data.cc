@@ -11,8 +11,8 @@
 
 #include "core/config/loader.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/stopwatch.h"
+#include "core/runtime/log.h"
+#include "core/runtime/stopwatch.h"
 #include "datasets/synthetic/stage1_views.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/stand_in_weights.h"

@@ -4,10 +4,10 @@
 // quick. With data.val_places > 0 it scores the held-out training places; otherwise the
 // evaluation sets, which on real benchmarks are the test split: not for model selection.
 #include <fmt/format.h>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "experiments/validation_hook_options.h"
 
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "core/train/hook.h"
 #include "core/train/task.h"
 #include "experiments/model_task.h"

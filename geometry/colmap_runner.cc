@@ -11,11 +11,11 @@
 
 #include <unistd.h>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/stopwatch.h"
-#include "core/subprocess.h"
+#include "core/runtime/log.h"
+#include "core/runtime/stopwatch.h"
+#include "core/runtime/subprocess.h"
 
 namespace fs = std::filesystem;
 

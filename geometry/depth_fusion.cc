@@ -7,7 +7,7 @@
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 
 namespace dul {
 

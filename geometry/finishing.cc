@@ -11,10 +11,10 @@
 #include <torch/script.h>
 #include <torch/torch.h>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/tensor_io.h"
+#include "core/io/image_io.h"
+#include "core/io/tensor_io.h"
 
 namespace fs = std::filesystem;
 

@@ -8,7 +8,7 @@
 #include <Eigen/Dense>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 
 namespace fs = std::filesystem;
 

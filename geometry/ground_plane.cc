@@ -13,7 +13,7 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include "core/error.h"
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 #include "geometry/robust_stats.h"
 
 namespace dul {

@@ -10,8 +10,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/log.h"
+#include "core/io/image_io.h"
+#include "core/runtime/log.h"
 #include "geometry/robust_stats.h"
 
 namespace fs = std::filesystem;

@@ -13,11 +13,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/bounded_read.h"
+#include "core/io/bounded_read.h"
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/log.h"
-#include "core/stopwatch.h"
+#include "core/io/image_io.h"
+#include "core/runtime/log.h"
+#include "core/runtime/stopwatch.h"
 #include "geometry/ground_fill.h"
 #include "geometry/ortho_geometry.h"
 #include "geometry/robust_stats.h"

@@ -12,7 +12,7 @@
 
 #include "core/formats/colmap_model.h"
 #include "core/formats/ply.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 
 namespace dul {
 

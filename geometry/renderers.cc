@@ -1,7 +1,7 @@
 // The renderer plugins: ortho_layered (the full stage-1 pipeline, with the fallback) and
 // perspective (the fallback alone, e.g. for the perspective-only ablation).
 #include "geometry/ortho_pipeline.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "geometry/renderers_options.h"
 
 namespace dul {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/config/fields.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 #include "geometry/ortho_pipeline.h"
 
 namespace dul {

@@ -12,7 +12,7 @@
 // The default is infonce: on the synthetic ablations (experiments/ablation_synthetic.yaml and
 // ablation_fidelity.yaml, the tiny model) it retrieved best (docs/losses.md, docs/paper-fidelity.md).
 #include <cmath>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "losses/latent_options.h"
 #include <limits>
 

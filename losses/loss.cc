@@ -1,7 +1,7 @@
 #include "losses/loss.h"
 
 #include "core/error.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 

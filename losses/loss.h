@@ -21,7 +21,7 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "losses/loss_options.h"
 
 namespace dul {

@@ -13,14 +13,14 @@
 // priors' resolution and brought to the image's size by max pooling (downscaling, so thin masks
 // survive) or nearest-neighbour upsampling.
 #include <map>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "losses/mask_options.h"
 
 #include <torch/torch.h>
 
 #include "core/error.h"
 #include "core/prior_kinds.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "losses/loss.h"
 
 namespace dul {

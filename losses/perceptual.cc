@@ -1,7 +1,7 @@
 // perceptual: sum over the configured taps l of w_l * mean |phi_l(pred) - phi_l(target)|, phi the
 // frozen VGG-16 feature extractor (torchvision layout, see losses/perceptual.h).
 #include "losses/perceptual.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "losses/perceptual_options.h"
 
 #include <algorithm>
@@ -11,9 +11,9 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/log.h"
-#include "core/safetensors.h"
-#include "core/tensor_io.h"
+#include "core/runtime/log.h"
+#include "core/io/safetensors.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 namespace {

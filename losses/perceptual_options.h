@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/config/fields.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 #include "losses/loss_options.h"
 
 namespace dul {

@@ -6,7 +6,7 @@
 // The transform is linear, so the bands of the difference are computed once: swt2(pred - target).
 // Transform conventions (filters, periodic boundaries, band names): losses/swt.h.
 #include "losses/swt.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "losses/swt_options.h"
 
 #include <cmath>

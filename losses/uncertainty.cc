@@ -11,7 +11,7 @@
 // those the trainer adds as weight x value (the paper's Eq. 19 weighs exactly perceptual, wavelet
 // and mask; the paper has no latent term, and configs/paper.yaml adds one at a fixed weight).
 #include <algorithm>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "losses/uncertainty_options.h"
 #include <map>
 
@@ -19,7 +19,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "losses/loss.h"
 
 namespace dul {

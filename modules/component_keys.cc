@@ -3,7 +3,7 @@
 #include <set>
 #include <vector>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "modules/roles.h"
 #include "modules/weights.h"

@@ -1,5 +1,5 @@
 // Building one component alone for `dul weights keys` / `dul weights check`: with the module
-// plugins that provide what it needs (their Wiring, core/build_context.h) built first, so the
+// plugins that provide what it needs (their Wiring, core/registry/build_context.h) built first, so the
 // ControlNet comes before the pixel decoder and the LoRA adapters without a list saying so.
 #pragma once
 
@@ -8,7 +8,7 @@
 
 #include <torch/nn/module.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/module_family.h"
 
 namespace dul {

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "core/config/fields.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 
 namespace dul {
 

@@ -1,5 +1,5 @@
 #include "modules/heads.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/heads_options.h"
 
 #include <fmt/format.h>

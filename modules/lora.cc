@@ -1,5 +1,5 @@
 #include "modules/lora.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/lora_options.h"
 
 #include <map>
@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "modules/provisions.h"
 
 namespace dul {

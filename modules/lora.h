@@ -10,7 +10,7 @@
 
 #include <torch/nn/module.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/lora_layers.h"
 #include "modules/module_family.h"
 #include "modules/roles.h"

@@ -7,7 +7,7 @@
 #include <torch/nn/functional.h>
 #include <torch/nn/init.h>
 
-#include "core/flops.h"
+#include "core/runtime/flops.h"
 
 namespace dul {
 
@@ -25,7 +25,7 @@ struct Holder : torch::nn::Module {
 // level; oneDNN does those about twice as fast (timed in docs/performance.md). So a CPU float32
 // image goes to oneDNN directly when
 // the weight has at least 1 M values (sd15's sizes), and only where oneDNN is on (it is turned
-// off where its backward fails the check of core/torch_compat.h). Smaller layers, the tiny
+// off where its backward fails the check of core/runtime/torch_compat.h). Smaller layers, the tiny
 // preset's among them, keep LibTorch's choice and so their numbers, bit for bit.
 torch::Tensor conv2d(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, int64_t stride, int64_t padding) {
   const bool one_large = x.dim() == 4 && x.size(0) == 1 && w.numel() >= (int64_t{1} << 20) && x.device().is_cpu() &&

@@ -8,7 +8,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
 
 namespace dul {
@@ -37,7 +37,7 @@ struct Slot {
 };
 
 // The slots in an order where each plugin comes after those that provide what it needs (their
-// Wiring, core/build_context.h); otherwise in the order given. Nothing here knows which slot
+// Wiring, core/registry/build_context.h); otherwise in the order given. Nothing here knows which slot
 // provides what: a ControlNet plugin that needed the VAE's shape would move after it.
 std::vector<Slot*> build_order(std::vector<Slot>& slots) {
   const auto& registry = Registry<ModuleFamily>::instance();

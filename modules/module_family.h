@@ -9,7 +9,7 @@
 #include <torch/nn/module.h>
 
 #include "core/config/fields.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "modules/component_options.h"
 
 namespace dul {

@@ -1,5 +1,5 @@
 #include "modules/noise_schedule.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/noise_schedule_options.h"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 #include "modules/pixel_decoder.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/pixel_decoder_options.h"
 
 #include <torch/nn/functional.h>

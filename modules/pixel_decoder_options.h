@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/config/fields.h"
-#include "core/plugin_catalog.h"
+#include "core/registry/plugin_catalog.h"
 #include "modules/component_options.h"
 
 namespace dul {

@@ -1,4 +1,4 @@
-// What model components provide to the components built after them (core/build_context.h):
+// What model components provide to the components built after them (core/registry/build_context.h):
 // the dimensions that come from another component, so that neither YAML nor a second preset
 // table repeats them.
 #pragma once

@@ -23,7 +23,7 @@
 #include <ATen/core/Generator.h>
 #include <torch/nn/module.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 

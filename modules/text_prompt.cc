@@ -1,5 +1,5 @@
 #include "modules/text_prompt.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/text_prompt_options.h"
 
 #include <torch/torch.h>

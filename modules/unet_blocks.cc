@@ -4,8 +4,8 @@
 
 #include <torch/nn/functional.h>
 
-#include "core/flops.h"
-#include "core/torch_compat.h"
+#include "core/runtime/flops.h"
+#include "core/runtime/torch_compat.h"
 
 namespace dul {
 

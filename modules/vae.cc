@@ -1,11 +1,11 @@
 #include "modules/vae.h"
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/vae_options.h"
 
 #include <torch/nn/functional.h>
 #include <torch/torch.h>
 
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "modules/provisions.h"
 #include "modules/weights.h"
 

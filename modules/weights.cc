@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 
 namespace dul {
 

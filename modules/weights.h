@@ -11,7 +11,7 @@
 #include <torch/nn/module.h>
 #include <torch/types.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 

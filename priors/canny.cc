@@ -1,7 +1,7 @@
 // canny: OpenCV's Canny edges, thresholds from the config or from the image's median intensity
 // (the usual 0.66 / 1.33 x median rule), after an optional Gaussian blur.
 #include <opencv2/imgproc.hpp>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/canny_options.h"
 
 #include "priors/prior_source.h"

@@ -3,7 +3,7 @@
 // (key: the place, or <altitude>_<place>); this source projects the cloud into the view with a
 // z-buffer. Views the reconstruction did not register get no map (masked downstream).
 #include <filesystem>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/geometry_prior_options.h"
 #include <list>
 #include <map>

@@ -4,7 +4,7 @@
 // and is far weaker than Depth-Anything-v2 (use the torchscript source when you have it); it
 // gives the model the view's near-far layout, and lets the pipeline run with no model at all.
 #include <cmath>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/ground_plane_depth_options.h"
 #include <filesystem>
 #include <fstream>

@@ -2,12 +2,12 @@
 // as semantic ids (class + 1; sky 0) and normalised depth (min-max, with the metric range in the
 // sidecar).
 #include <filesystem>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/ground_truth_options.h"
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "priors/depth_normalize.h"
 #include "priors/prior_source.h"
 

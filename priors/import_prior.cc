@@ -2,7 +2,7 @@
 // <root>/<image path minus extension><suffix>.png or .npy. Depth is re-normalised to the prior
 // format; edges are thresholded to 0/255; semantic ids are kept.
 #include <filesystem>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/import_prior_options.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "core/formats/npy.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "priors/depth_normalize.h"
 #include "priors/prior_source.h"
 

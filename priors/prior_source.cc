@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/prior_kinds.h"
 
 namespace dul {

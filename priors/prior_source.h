@@ -19,7 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/prior_kinds.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 
 namespace dul {
 
@@ -44,7 +44,7 @@ class PriorSource {
   virtual std::optional<PriorMap> compute(const PriorInput& in) = 0;
 };
 
-// The priors run's provision to every prior source (core/build_context.h).
+// The priors run's provision to every prior source (core/registry/build_context.h).
 struct PriorKindWanted {
   static constexpr const char* what = "the prior kind to produce";
   static constexpr bool from_host = true;

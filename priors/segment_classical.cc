@@ -3,7 +3,7 @@
 // map. It finds colour-coherent regions, not objects, and is markedly weaker than SAM's masks;
 // use the torchscript source with an exported SAM when one is available.
 #include <opencv2/imgproc.hpp>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/segment_classical_options.h"
 #include <opencv2/ximgproc/segmentation.hpp>
 

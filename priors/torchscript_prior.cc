@@ -4,7 +4,7 @@
 // scale-and-shift-invariant normalisation), or semantic logits [1, C, H, W] (argmax) or
 // instance masks [N, H, W] / [1, N, H, W] (logits > 0, painted largest first into an id map).
 #include <mutex>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "priors/torchscript_prior_options.h"
 
 #include <opencv2/imgproc.hpp>
@@ -12,7 +12,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/runtime.h"
+#include "core/runtime/runtime.h"
 #include "priors/depth_normalize.h"
 #include "priors/prior_source.h"
 

@@ -8,8 +8,8 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "core/file_identity.h"
-#include "core/log.h"
+#include "core/io/file_identity.h"
+#include "core/runtime/log.h"
 
 namespace dul {
 

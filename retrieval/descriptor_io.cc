@@ -9,10 +9,10 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "core/bounded_read.h"
+#include "core/io/bounded_read.h"
 #include "core/error.h"
 #include "core/formats/npy.h"
-#include "core/mapped_file.h"
+#include "core/io/mapped_file.h"
 #include "retrieval/scoring.h"
 
 namespace dul {
@@ -54,7 +54,7 @@ torch::Tensor load_descriptors(const std::string& path) {
   else
     throw FormatError(path + ": descriptors must be float32 or float64 (little-endian), got dtype '" + h.descr + "'");
   in.close();
-  // Mapped (core/mapped_file.h) and viewed without a copy: a fresh tensor would cost a page
+  // Mapped (core/io/mapped_file.h) and viewed without a copy: a fresh tensor would cost a page
   // fault per 4 KiB on its first touch. The finiteness check below is the first pass over the
   // data. The header's size check above guarantees that the file holds the data.
   const auto map = MappedFile::open(path);

@@ -4,11 +4,11 @@
 
 #include <torch/torch.h>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/train/signals.h"
 #include "core/formats/npy.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/runtime/parallel.h"
+#include "core/runtime/progress.h"
 #include "retrieval/scoring.h"
 #include "datasets/image_turns.h"
 

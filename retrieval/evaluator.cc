@@ -8,7 +8,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/stopwatch.h"
+#include "core/runtime/stopwatch.h"
 #include "retrieval/topk_metrics.h"
 
 namespace dul {

@@ -8,7 +8,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/stopwatch.h"
+#include "core/runtime/stopwatch.h"
 
 #ifdef DUL_HAVE_FAISS
 #include <faiss/IndexFlat.h>

@@ -1,8 +1,8 @@
 // The `metric` family: one plugin per protocol, its keys the evaluation settings (EvalOptions).
 //
 //   metric: {type: official, backend: matmul, memory_mib: 512}
-#include "core/registry.h"
-#include "core/build_context.h"
+#include "core/registry/registry.h"
+#include "core/registry/build_context.h"
 #include "retrieval/eval_options.h"
 #include "retrieval/evaluator.h"
 #include "retrieval/metrics.h"

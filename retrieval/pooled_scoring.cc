@@ -5,8 +5,8 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/parallel.h"
-#include "core/stopwatch.h"
+#include "core/runtime/parallel.h"
+#include "core/runtime/stopwatch.h"
 
 namespace dul {
 

@@ -8,8 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
-#include "core/atomic_file.h"
-#include "core/image_io.h"
+#include "core/io/atomic_file.h"
+#include "core/io/image_io.h"
 
 namespace fs = std::filesystem;
 

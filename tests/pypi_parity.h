@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/controlnet_options.h"
 #include "tests/test_util.h"
 

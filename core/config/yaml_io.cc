@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "core/bounded_read.h"
+#include "core/io/bounded_read.h"
 #include "core/config/embedded.h"
 #include "core/error.h"
 

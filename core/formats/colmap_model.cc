@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 
 #include <torch/optim/optimizer.h>
 
-#include "core/registry.h"
+#include "core/registry/registry.h"
 
 namespace dul {
 
@@ -27,7 +27,7 @@ struct ParamGroupSpec {
 
 using ParamGroups = std::vector<ParamGroupSpec>;
 
-// The trainer's provision to every optimizer (core/build_context.h).
+// The trainer's provision to every optimizer (core/registry/build_context.h).
 struct TrainableGroups {
   static constexpr const char* what = "the trainer's parameter groups";
   static constexpr bool from_host = true;

@@ -7,8 +7,8 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
-#include "core/plugin_catalog.h"
-#include "core/torch_compat.h"
+#include "core/registry/plugin_catalog.h"
+#include "core/runtime/torch_compat.h"
 
 namespace dul {
 

@@ -20,7 +20,7 @@
 
 #include <torch/optim/optimizer.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 

@@ -7,7 +7,7 @@
 #include <torch/optim/adamw.h>
 #include <torch/optim/sgd.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/optimizer_state.h"
 #include "core/optim/optimizers_options.h"

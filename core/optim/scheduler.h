@@ -9,7 +9,7 @@
 
 #include <torch/optim/optimizer.h>
 
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "core/optim/schedulers_options.h"
 
 namespace dul {
@@ -28,7 +28,7 @@ class LrSchedule {
   std::vector<double> base_lrs_;
 };
 
-// The trainer's provision to every schedule (core/build_context.h).
+// The trainer's provision to every schedule (core/registry/build_context.h).
 struct TrainingLength {
   static constexpr const char* what = "the run's total step count";
   static constexpr bool from_host = true;

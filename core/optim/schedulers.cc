@@ -1,7 +1,7 @@
 // constant, cosine and step schedules, each after an optional linear warmup, and ramp_cosine.
 // The total step count comes from the loop (TrainingLength in the build context), not from YAML.
 #include <algorithm>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/optim/schedulers_options.h"
 #include <cmath>
 

@@ -13,12 +13,12 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "core/atomic_file.h"
-#include "core/bounded_read.h"
+#include "core/io/atomic_file.h"
+#include "core/io/bounded_read.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/safetensors.h"
-#include "core/tensor_checksums.h"
+#include "core/runtime/log.h"
+#include "core/io/safetensors.h"
+#include "core/io/tensor_checksums.h"
 
 namespace fs = std::filesystem;
 

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 

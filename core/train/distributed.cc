@@ -9,16 +9,16 @@
 #include <torch/cuda.h>
 #include <torch/torch.h>
 
-#include "core/env_switch.h"
+#include "core/runtime/env_switch.h"
 #include "core/error.h"
-#include "core/log.h"
-#include "core/torch_compat.h"
-#include "core/torch_compat_c10d.h"
+#include "core/runtime/log.h"
+#include "core/runtime/torch_compat.h"
+#include "core/runtime/torch_compat_c10d.h"
 
 namespace dul {
 
 namespace {
-// torchrun's and Slurm's numbers, each in its range (core/env_switch.h names a bad one).
+// torchrun's and Slurm's numbers, each in its range (core/runtime/env_switch.h names a bad one).
 int env_int(const char* name, int fallback, int lo, int hi) { return static_cast<int>(env_integer(name, fallback, lo, hi)); }
 }  // namespace
 

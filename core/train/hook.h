@@ -12,7 +12,7 @@
 #include <opencv2/core.hpp>
 #include <torch/optim/optimizer.h>
 
-#include "core/registry.h"
+#include "core/registry/registry.h"
 
 namespace dul {
 

@@ -12,14 +12,14 @@
 
 #include <fmt/format.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "core/optim/optimizer_state.h"
 #include "core/optim/scheduler.h"
-#include "core/runtime.h"
-#include "core/stopwatch.h"
-#include "core/torch_compat.h"
+#include "core/runtime/runtime.h"
+#include "core/runtime/stopwatch.h"
+#include "core/runtime/torch_compat.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"
 #include "core/train/ema.h"

@@ -15,10 +15,10 @@
 
 #include <opencv2/core/version.hpp>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/log.h"
+#include "core/runtime/log.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"
 #include "core/version.h"

@@ -10,7 +10,7 @@
 #include <c10/core/Device.h>
 #include <nlohmann/json.hpp>
 
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 
 namespace dul {
 

@@ -16,7 +16,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/optim/optimizer.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 
 namespace dul {
 

@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 
 namespace dul::synth {
 namespace {

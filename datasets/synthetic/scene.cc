@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 
 namespace dul::synth {
 

@@ -7,7 +7,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 #include "datasets/synthetic/scene.h"
 
 namespace dul::synth {

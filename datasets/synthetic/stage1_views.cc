@@ -11,9 +11,9 @@
 #include "core/config/fields.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/io/image_io.h"
+#include "core/runtime/parallel.h"
+#include "core/runtime/progress.h"
 #include "datasets/synthetic/world.h"
 
 namespace fs = std::filesystem;

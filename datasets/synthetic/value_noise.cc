@@ -2,7 +2,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 #include "datasets/synthetic/scene.h"
 
 namespace dul::synth {

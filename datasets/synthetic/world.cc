@@ -14,17 +14,17 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/atomic_file.h"
+#include "core/io/atomic_file.h"
 #include "core/train/signals.h"
 #include "core/config/fields.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/formats/colmap_model.h"
-#include "core/image_io.h"
-#include "core/parallel.h"
-#include "core/progress.h"
-#include "core/rng.h"
-#include "core/stopwatch.h"
+#include "core/io/image_io.h"
+#include "core/runtime/parallel.h"
+#include "core/runtime/progress.h"
+#include "core/runtime/rng.h"
+#include "core/runtime/stopwatch.h"
 
 namespace fs = std::filesystem;
 

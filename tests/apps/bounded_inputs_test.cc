@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;

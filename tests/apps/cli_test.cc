@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/formats/npy.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "tests/test_util.h"
 
 namespace dul {

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <regex>
 
-#include "core/safetensors.h"
+#include "core/io/safetensors.h"
 #include "tests/test_util.h"
 
 namespace dul {

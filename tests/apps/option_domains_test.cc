@@ -21,13 +21,13 @@
 
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/error.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
 #include "core/prior_kinds.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "core/train/hook.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/synthetic/world.h"

@@ -12,10 +12,10 @@
 #include <torch/optim/adamw.h>
 #include <torch/torch.h>
 
-#include "core/checksum.h"
+#include "core/io/checksum.h"
 #include "core/error.h"
 #include "core/optim/optimizer_state.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "tests/test_util.h"
 

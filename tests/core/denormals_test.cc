@@ -1,4 +1,4 @@
-#include "core/denormals.h"
+#include "core/runtime/denormals.h"
 
 #include <cstdlib>
 #include <cstring>

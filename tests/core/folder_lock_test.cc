@@ -1,4 +1,4 @@
-// One writer per folder (core/folder_lock.h) and stops between units of work
+// One writer per folder (core/io/folder_lock.h) and stops between units of work
 // (core/train/signals.h): a second writer fails at once naming the holder, a dead holder's lock
 // is gone with it, and a signal outside a training loop becomes Stopped.
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "core/folder_lock.h"
+#include "core/io/folder_lock.h"
 #include "core/train/signals.h"
 #include "tests/test_util.h"
 

@@ -11,8 +11,8 @@
 
 #include "core/formats/colmap_model.h"
 #include "core/formats/npy.h"
-#include "core/image_io.h"
-#include "core/safetensors.h"
+#include "core/io/image_io.h"
+#include "core/io/safetensors.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
-#include "core/image_header.h"
+#include "core/io/image_header.h"
 
 namespace dul {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/memory_policy.h"
+#include "core/runtime/memory_policy.h"
 
 #include <cstdlib>
 #include <cstring>

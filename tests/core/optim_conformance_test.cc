@@ -10,7 +10,7 @@
 #include <set>
 #include <string>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
 #include "core/optim/optimizer_state.h"

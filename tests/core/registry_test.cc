@@ -4,11 +4,11 @@
 
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 
 namespace dul {
 namespace {

@@ -7,8 +7,8 @@
 #include <set>
 
 #include "core/error.h"
-#include "core/safetensors.h"
-#include "core/tensor_io.h"
+#include "core/io/safetensors.h"
+#include "core/io/tensor_io.h"
 #include "tests/test_util.h"
 
 namespace dul {

@@ -1,11 +1,11 @@
-// core/torch_compat.h against the LibTorch it is built with (1.13 on Debian 12, 2.6 on Debian 13).
+// core/runtime/torch_compat.h against the LibTorch it is built with (1.13 on Debian 12, 2.6 on Debian 13).
 #include <gtest/gtest.h>
 
 #include <ATen/Context.h>
 #include <torch/optim/adamw.h>
 #include <torch/torch.h>
 
-#include "core/torch_compat.h"
+#include "core/runtime/torch_compat.h"
 #include "core/train/distributed.h"
 
 namespace dul {
@@ -24,7 +24,7 @@ TEST(TorchCompat, OptimizerStateKeyFindsTheOptimizersOwnEntry) {
   EXPECT_EQ(static_cast<torch::optim::AdamWParamState&>(*it->second).step(), 1);
 }
 
-// The shape that Debian 13's oneDNN gets wrong (core/torch_compat.h): with the library's check in
+// The shape that Debian 13's oneDNN gets wrong (core/runtime/torch_compat.h): with the library's check in
 // force, the input gradient matches float64's.
 TEST(TorchCompat, ConvolutionInputGradientsMatchFloat64) {
   const auto& check = compat::onednn_conv_check();

@@ -12,7 +12,7 @@
 #include <set>
 #include <string>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "datasets/cross_view_dataset.h"

@@ -7,11 +7,11 @@
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "datasets/batch_loader.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/data_check.h"

@@ -7,7 +7,7 @@
 
 #include "core/config/loader.h"
 #include "core/error.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "datasets/synthetic/stage1_views.h"
 #include "datasets/synthetic/world.h"
 #include "tests/test_util.h"

@@ -9,7 +9,7 @@
 #include "core/config/loader.h"
 #include "core/formats/colmap_model.h"
 #include "core/formats/ply.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "datasets/synthetic/world.h"
 #include "tests/test_util.h"
 

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/train/signals.h"
 #include "datasets/cross_view_dataset.h"
 #include "experiments/contrastive_task.h"

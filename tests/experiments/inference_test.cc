@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/train/checkpoint.h"
 #include "experiments/bundle.h"
 #include "experiments/inference.h"

@@ -14,7 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <torch/torch.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "core/train/tensorboard.h"
 #include "modules/controlnet_options.h"
 #include "tests/experiments/train_fixture.h"

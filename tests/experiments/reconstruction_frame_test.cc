@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"

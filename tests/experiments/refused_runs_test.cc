@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"

@@ -10,7 +10,7 @@
 #include <map>
 
 #include "core/error.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "core/train/signals.h"
 #include "experiments/inference.h"
 #include "experiments/synthetic_data.h"

@@ -10,7 +10,7 @@
 #include <torch/torch.h>
 
 #include "core/config/loader.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "datasets/sample_reader.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/experiment_config.h"

@@ -14,7 +14,7 @@
 
 #include <torch/torch.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "core/train/rank_launcher.h"
 #include "tests/experiments/train_fixture.h"

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
-#include "core/tensor_io.h"
+#include "core/registry/build_context.h"
+#include "core/io/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "core/train/hook.h"
 #include "core/train/signals.h"

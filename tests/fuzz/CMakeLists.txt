@@ -24,14 +24,14 @@ add_custom_command(
           -P ${DUL_SRC}/cmake/embed_configs.cmake
   COMMENT "Embedding configs/")
 add_library(dul_parsers STATIC
-  ${DUL_SRC}/core/atomic_file.cc
-  ${DUL_SRC}/core/mapped_file.cc
-  ${DUL_SRC}/core/safetensors.cc
+  ${DUL_SRC}/core/io/atomic_file.cc
+  ${DUL_SRC}/core/io/mapped_file.cc
+  ${DUL_SRC}/core/io/safetensors.cc
   ${DUL_SRC}/core/formats/npy.cc
   ${DUL_SRC}/core/formats/colmap_model.cc
-  ${DUL_SRC}/core/image_io.cc
-  ${DUL_SRC}/core/image_header.cc
-  ${DUL_SRC}/core/bounded_read.cc
+  ${DUL_SRC}/core/io/image_io.cc
+  ${DUL_SRC}/core/io/image_header.cc
+  ${DUL_SRC}/core/io/bounded_read.cc
   ${DUL_SRC}/experiments/bundle_manifest.cc
   ${DUL_SRC}/core/config/embedded.cc
   ${DUL_SRC}/core/config/fields.cc

@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -6,8 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/config/loader.h"
-#include "core/image_io.h"
-#include "core/subprocess.h"
+#include "core/io/image_io.h"
+#include "core/runtime/subprocess.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/colmap_runner.h"
 #include "geometry/ortho_pipeline.h"

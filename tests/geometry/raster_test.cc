@@ -3,7 +3,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/rng.h"
+#include "core/runtime/rng.h"
 #include "geometry/layered_raster.h"
 #include "tests/geometry/raster_reference_fixture.h"
 #include "tests/test_util.h"

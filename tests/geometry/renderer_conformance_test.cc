@@ -11,7 +11,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/error.h"
 #include "datasets/synthetic/world.h"

@@ -16,9 +16,9 @@
 #include <torch/cuda.h>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
-#include "core/torch_compat.h"
+#include "core/runtime/torch_compat.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"
 #include "experiments/experiment_config.h"

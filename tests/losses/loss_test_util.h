@@ -4,10 +4,10 @@
 #include <memory>
 #include <string>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "losses/loss.h"
 
 namespace dul {

@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/registry.h"
+#include "core/registry/registry.h"
 #include "losses/loss.h"
 #include "tests/losses/loss_test_util.h"
 #include "tests/test_util.h"

@@ -5,7 +5,7 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "losses/perceptual.h"
 #include "tests/losses/loss_test_util.h"
 #include "tests/test_util.h"

@@ -4,7 +4,7 @@
 
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
 #include "modules/controlnet.h"

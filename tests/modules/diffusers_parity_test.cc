@@ -8,7 +8,7 @@
 
 #include <torch/torch.h>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/component_keys.h"
 #include "modules/controlnet.h"
 #include "modules/vae.h"

@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/component_keys.h"
 #include "tests/test_util.h"
 

@@ -11,10 +11,10 @@
 #include <set>
 #include <string>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/component_keys.h"
 #include "modules/model.h"
 #include "modules/weights.h"

@@ -3,11 +3,11 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/op_shares.h"
-#include "core/tensor_io.h"
+#include "core/runtime/op_shares.h"
+#include "core/io/tensor_io.h"
 #include "modules/component_keys.h"
 #include "modules/lora_layers.h"
 #include "modules/model.h"

@@ -15,10 +15,10 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
-#include "core/tensor_io.h"
+#include "core/io/tensor_io.h"
 #include "modules/component_keys.h"
 #include "modules/controlnet.h"
 #include "modules/lora.h"

@@ -3,7 +3,7 @@
 
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "modules/component_keys.h"
 #include "modules/model.h"
 

@@ -12,11 +12,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/error.h"
-#include "core/image_io.h"
-#include "core/plugin_catalog.h"
+#include "core/io/image_io.h"
+#include "core/registry/plugin_catalog.h"
 #include "core/prior_kinds.h"
 #include "datasets/synthetic/world.h"
 #include "priors/prior_source.h"

@@ -7,12 +7,12 @@
 #include <torch/script.h>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/formats/npy.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/priors_run.h"
 #include "experiments/render_dataset.h"

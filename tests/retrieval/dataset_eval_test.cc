@@ -7,10 +7,10 @@
 #include <opencv2/core.hpp>
 #include <torch/torch.h>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
-#include "core/image_io.h"
+#include "core/io/image_io.h"
 #include "datasets/cross_view_dataset.h"
 #include "retrieval/dataset_eval.h"
 #include "retrieval/descriptors.h"

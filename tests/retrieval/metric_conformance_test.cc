@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "retrieval/metrics.h"
 #include "tests/test_util.h"
 

@@ -10,12 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/formats/npy.h"
 #include "core/config/yaml_io.h"
-#include "core/registry.h"
-#include "core/rng.h"
+#include "core/registry/registry.h"
+#include "core/runtime/rng.h"
 #include "retrieval/evaluator.h"
 #include "retrieval/metrics.h"
 #include "retrieval/scoring.h"

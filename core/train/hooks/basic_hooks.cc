@@ -1,6 +1,6 @@
 // The built-in hooks: lr_schedule, checkpoint, logger (console and JSONL), tensorboard, timing.
 #include <chrono>
-#include "core/build_context.h"
+#include "core/registry/build_context.h"
 #include "core/train/hooks/basic_hooks_options.h"
 #include <filesystem>
 #include <fstream>
@@ -8,10 +8,10 @@
 
 #include <fmt/format.h>
 
-#include "core/atomic_file.h"
-#include "core/log.h"
+#include "core/io/atomic_file.h"
+#include "core/runtime/log.h"
 #include "core/optim/scheduler.h"
-#include "core/progress.h"
+#include "core/runtime/progress.h"
 #include "core/train/checkpoint.h"
 #include "core/train/hook.h"
 #include "core/train/tensorboard.h"
