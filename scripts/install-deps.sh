@@ -11,6 +11,8 @@ packages=(
   g++ clang libomp-dev cmake ninja-build git ccache pkg-config ca-certificates
   # clang's sanitizer and libFuzzer runtimes (scripts/fuzz.sh, the debug-asan preset)
   libclang-rt-dev
+  # the formatter and the linter (scripts/check-format.sh, run by .ci/run; scripts/tidy.sh)
+  clang-format clang-tidy
   # libraries the build links against
   libtorch-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libpcl-dev libyaml-cpp-dev libfmt-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev libfaiss-dev libgtest-dev libgmock-dev
