@@ -8,11 +8,11 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/global_options.h"
-#include "core/runtime/env_switch.h"
 #include "core/error.h"
 #include "core/io/image_header.h"
-#include "core/runtime/log.h"
 #include "core/registry/plugin_catalog.h"
+#include "core/runtime/env_switch.h"
+#include "core/runtime/log.h"
 #include "core/runtime/progress.h"
 #include "core/train/signals.h"
 
@@ -27,7 +27,9 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
   std::string log_level = "info";
   // At most 4 a core: more only slows every op down (100000 hang the process).
   const int most_threads = 4 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option(kThreadsOption, threads, "CPU threads (0: every core)")->capture_default_str()->check(CLI::Range(0, most_threads));
+  app.add_option(kThreadsOption, threads, "CPU threads (0: every core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, most_threads));
   app.add_option(kLogLevelOption, log_level, "trace, debug, info, warn, error, off")->capture_default_str();
 
   std::vector<std::pair<CLI::App*, Runner>> runners;
@@ -51,7 +53,9 @@ int run_cli(int argc, char** argv, const std::vector<Command>& commands, const C
     std::function<void()> finish = hooks.prepare ? hooks.prepare(threads) : std::function<void()>{};
     for (auto& [sub, run] : runners)
       if (sub->parsed()) {
-        if (!run) throw Error("'" + sub->get_name() + "' runs in dul-torch, not in this executable (the router `dul` picks the right one)");
+        if (!run)
+          throw Error("'" + sub->get_name() +
+                      "' runs in dul-torch, not in this executable (the router `dul` picks the right one)");
         const int rc = run();
         if (finish) finish();
         return rc;

@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kConfigCommand({"config",
-                                          "print a fully resolved config, or a component's schema",
-                                          kInspectGroup, "*"});
+inline const CommandDeclaration kConfigCommand({"config", "print a fully resolved config, or a component's schema",
+                                                kInspectGroup, "*"});
 
 }  // namespace dul::apps

@@ -1,11 +1,11 @@
 // dul data check --config CFG.yaml [overrides] | --root DIR --format university1652|sues200
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
-#include "core/registry/build_context.h"
 #include "apps/cmd_data.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/data_check.h"
 #include "experiments/experiment_config.h"

@@ -6,7 +6,7 @@
 namespace dul::apps {
 
 inline const CommandDeclaration kDataCommand({"data",
-                                          "check a dataset tree: counts per split, view and altitude; bad files",
-                                          kDataGroup, "check"});
+                                              "check a dataset tree: counts per split, view and altitude; bad files",
+                                              kDataGroup, "check"});
 
 }  // namespace dul::apps

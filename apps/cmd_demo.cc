@@ -2,12 +2,12 @@
 // synthetic world (experiments/demo.h). Exit 0 when the trained model beats every baseline on
 // R@1 in both directions, 3 when it does not (the table says by how much), 1 on an error, 128+N
 // when a signal N stopped its training (a rerun resumes from the checkpoint).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_demo.h"
-#include "core/train/signals.h"
 #include "core/runtime/log.h"
+#include "core/train/signals.h"
 #include "experiments/demo.h"
 
 namespace dul::apps {
@@ -18,9 +18,11 @@ Runner setup_demo(CLI::App& sub) {
   sub.add_option("--out", o->out, "output folder (resumable: finished stages are kept)")->capture_default_str();
   sub.add_option("--config", o->config, "training config")->capture_default_str();
   sub.add_option("--synth", o->synth, "synthetic world options")->capture_default_str();
-  sub.add_flag("--colmap", o->colmap, "stage 1 from COLMAP reconstructions of each place (slower; the fallback takes over where it fails)");
+  sub.add_flag("--colmap", o->colmap,
+               "stage 1 from COLMAP reconstructions of each place (slower; the fallback takes over where it fails)");
   sub.add_option("--colmap-view-size", o->colmap_view_size,
-                 "with --colmap: px of the views COLMAP reconstructs from, rendered again from the same cameras (0: the world's own)")
+                 "with --colmap: px of the views COLMAP reconstructs from, rendered again from the same cameras (0: "
+                 "the world's own)")
       ->capture_default_str();
   sub.add_option("--jobs", o->jobs, "places / images processed in parallel (0: every core)");
   return [o] {

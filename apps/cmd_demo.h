@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kDemoCommand({"demo",
-                                          "run the whole method end to end on the embedded synthetic world",
-                                          kRunGroup, ""});
+inline const CommandDeclaration kDemoCommand({"demo", "run the whole method end to end on the embedded synthetic world",
+                                              kRunGroup, ""});
 
 }  // namespace dul::apps

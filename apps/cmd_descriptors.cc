@@ -5,16 +5,16 @@
 // (satellite -> drone); `dul eval-descriptors` scores any pair of them.
 #include <filesystem>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_descriptors.h"
-#include "core/train/signals.h"
 #include "apps/model_source.h"
 #include "core/io/atomic_file.h"
 #include "core/io/folder_lock.h"
-#include "retrieval/descriptor_io.h"
+#include "core/train/signals.h"
 #include "retrieval/dataset_eval.h"
+#include "retrieval/descriptor_io.h"
 
 namespace fs = std::filesystem;
 
@@ -73,9 +73,9 @@ Runner setup_descriptors(CLI::App& sub) {
       write_descriptor_set((dir / "query_satellite").string(), pick_rows(s.satellite, s.query_satellite));
       write_descriptor_set((dir / "gallery_drone").string(), pick_rows(s.drone, s.gallery_drone));
       swap_in_set(dir, final_dir);
-      fmt::print("{}: {} drone queries, {} satellite gallery, {} satellite queries, {} drone gallery, D = {}\n", final_dir.string(),
-                 s.query_drone.size(), s.gallery_satellite.size(), s.query_satellite.size(), s.gallery_drone.size(),
-                 s.drone.descriptors.size(1));
+      fmt::print("{}: {} drone queries, {} satellite gallery, {} satellite queries, {} drone gallery, D = {}\n",
+                 final_dir.string(), s.query_drone.size(), s.gallery_satellite.size(), s.query_satellite.size(),
+                 s.gallery_drone.size(), s.drone.descriptors.size(1));
     }
     return 0;
   };

@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kDescriptorsCommand({"descriptors",
-                                          "write query and gallery descriptors to .npy files",
-                                          kRunGroup, ""});
+inline const CommandDeclaration kDescriptorsCommand({"descriptors", "write query and gallery descriptors to .npy files",
+                                                     kRunGroup, ""});
 
 }  // namespace dul::apps

@@ -5,15 +5,15 @@
 // report in --out (default: <run>/eval/<checkpoint>/, or <bundle>/eval/).
 #include <filesystem>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_eval.h"
-#include "core/train/signals.h"
-#include "core/io/folder_lock.h"
 #include "apps/model_source.h"
 #include "core/io/atomic_file.h"
+#include "core/io/folder_lock.h"
 #include "core/runtime/log.h"
+#include "core/train/signals.h"
 #include "experiments/contrastive_task.h"
 #include "retrieval/dataset_eval.h"
 #include "retrieval/report.h"
@@ -34,7 +34,9 @@ Runner setup_eval(CLI::App& sub) {
   sub.add_option("--json", a->json, "also write the metrics JSON here");
   sub.add_option("--out", a->out, "output folder (default: <run>/eval/<checkpoint>, or <bundle>/eval)");
   sub.add_option("--protocol", a->protocol, "official or sample4geo (default: the config's eval.protocol)");
-  sub.add_option("--split", a->split, "eval (the benchmark's evaluation sets) or val (the held-out places, data.val_places)")->capture_default_str();
+  sub.add_option("--split", a->split,
+                 "eval (the benchmark's evaluation sets) or val (the held-out places, data.val_places)")
+      ->capture_default_str();
   sub.add_flag("--no-report", a->no_report, "skip the visual report");
   sub.add_option("--report-queries", a->report_queries, "queries in the visual report")->capture_default_str();
   return [a] {
@@ -50,8 +52,9 @@ Runner setup_eval(CLI::App& sub) {
     // A contrastive baseline's run (task: contrastive) is scored through its own describer.
     const bool contrastive = m.config.config.task == TaskKind::Contrastive;
     const DatasetEvalResult r =
-        contrastive ? score_sets(extract_sets(*load_contrastive_describer(m.config.config, m.checkpoint), *data, sets, o), o)
-                    : evaluate_model(m.model, *data, sets, o);
+        contrastive
+            ? score_sets(extract_sets(*load_contrastive_describer(m.config.config, m.checkpoint), *data, sets, o), o)
+            : evaluate_model(m.model, *data, sets, o);
     const std::string md = r.markdown(contrastive ? "contrastive baseline" : "dul");
     write_file_atomic((fs::path(out) / "metrics.json").string(), r.json().dump(2) + "\n");
     write_file_atomic((fs::path(out) / "metrics.md").string(), md);

@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kEvalCommand({"eval",
-                                          "extract descriptors with a checkpoint and score a benchmark",
-                                          kRunGroup, ""});
+inline const CommandDeclaration kEvalCommand({"eval", "extract descriptors with a checkpoint and score a benchmark",
+                                              kRunGroup, ""});
 
 }  // namespace dul::apps

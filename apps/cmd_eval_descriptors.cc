@@ -2,14 +2,14 @@
 //   [--protocol official|sample4geo] [--backend matmul|faiss_flat|faiss_ivf|faiss_hnsw] [--json OUT]
 // The benchmarks' metrics (R@1, R@5, R@10, R@top1%, AP) from descriptor files
 // (docs/evaluation.md). --threads (a global option) sets the CPU threads.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "apps/cmd_eval_descriptors.h"
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/runtime/runtime.h"
 #include "retrieval/descriptor_io.h"
 #include "retrieval/evaluator.h"
@@ -49,9 +49,11 @@ int run(const Args& a) {
     throw Error(fmt::format("{} holds {}-dimensional descriptors but {} holds {}-dimensional ones", a.query, q.size(1),
                             a.gallery, g.size(1)));
   if (static_cast<int64_t>(ql.size()) != q.size(0))
-    throw Error(fmt::format("{}: {} labels for the {} descriptors of {}", a.query_labels, ql.size(), q.size(0), a.query));
+    throw Error(
+        fmt::format("{}: {} labels for the {} descriptors of {}", a.query_labels, ql.size(), q.size(0), a.query));
   if (static_cast<int64_t>(gl.size()) != g.size(0))
-    throw Error(fmt::format("{}: {} labels for the {} descriptors of {}", a.gallery_labels, gl.size(), g.size(0), a.gallery));
+    throw Error(
+        fmt::format("{}: {} labels for the {} descriptors of {}", a.gallery_labels, gl.size(), g.size(0), a.gallery));
 
   const c10::Device device = resolve_device(a.device);
   if (!device.is_cpu()) {
@@ -63,7 +65,9 @@ int run(const Args& a) {
   fmt::print("{}", report_table(r));
   if (!a.json.empty()) {
     nlohmann::json j = report_json(r);
-    j["files"] = {{"query", a.query}, {"query_labels", a.query_labels}, {"gallery", a.gallery},
+    j["files"] = {{"query", a.query},
+                  {"query_labels", a.query_labels},
+                  {"gallery", a.gallery},
                   {"gallery_labels", a.gallery_labels}};
     write_file_atomic(a.json, j.dump(2) + "\n");
     fmt::print("wrote {}\n", a.json);
@@ -75,7 +79,8 @@ int run(const Args& a) {
 
 Runner setup_eval_descriptors(CLI::App& sub) {
   auto a = std::make_shared<Args>();
-  sub.footer("CPU threads: the global --threads N (0: every core). Protocols, backends and file formats: docs/evaluation.md");
+  sub.footer(
+      "CPU threads: the global --threads N (0: every core). Protocols, backends and file formats: docs/evaluation.md");
   sub.add_option("--query", a->query, "query descriptors: .npy, float32 (or float64) [N, D]")->required();
   sub.add_option("--query-labels", a->query_labels, "query labels: integer .npy [N], or text with one integer per line")
       ->required();
@@ -94,14 +99,16 @@ Runner setup_eval_descriptors(CLI::App& sub) {
   sub.add_option("--chunk-queries", a->o.scoring.chunk_queries, "queries per scoring chunk (0: from --memory-mib)")
       ->capture_default_str();
   sub.add_option("--k", a->o.k, "FAISS backends: list length per query (0: automatic)")->capture_default_str();
-  sub.add_option("--beyond-k", a->beyond_k, "FAISS backends, positives beyond k: rescore (exact) or truncate (approximate)")
+  sub.add_option("--beyond-k", a->beyond_k,
+                 "FAISS backends, positives beyond k: rescore (exact) or truncate (approximate)")
       ->check(CLI::IsMember({"rescore", "truncate"}))
       ->capture_default_str();
   sub.add_option("--nlist", a->o.faiss.nlist, "faiss_ivf: cells (0: automatic)")->capture_default_str();
   sub.add_option("--nprobe", a->o.faiss.nprobe, "faiss_ivf: cells visited per query")->capture_default_str();
   sub.add_option("--hnsw-m", a->o.faiss.hnsw_m, "faiss_hnsw: links per node")->capture_default_str();
   sub.add_option("--ef-search", a->o.faiss.ef_search, "faiss_hnsw: search beam width")->capture_default_str();
-  sub.add_option("--ef-construction", a->o.faiss.ef_construction, "faiss_hnsw: build beam width")->capture_default_str();
+  sub.add_option("--ef-construction", a->o.faiss.ef_construction, "faiss_hnsw: build beam width")
+      ->capture_default_str();
   sub.add_flag("--no-index-recall", a->no_index_recall, "approximate backends: skip the recall@k against exact search");
   return [a] { return run(*a); };
 }

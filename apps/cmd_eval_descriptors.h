@@ -6,7 +6,7 @@
 namespace dul::apps {
 
 inline const CommandDeclaration kEvalDescriptorsCommand({"eval-descriptors",
-                                          "score descriptor files with the benchmarks' official metrics",
-                                          kRunGroup, ""});
+                                                         "score descriptor files with the benchmarks' official metrics",
+                                                         kRunGroup, ""});
 
 }  // namespace dul::apps

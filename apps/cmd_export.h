@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kExportCommand({"export",
-                                          "write an inference bundle (weights, config, key layout) from a checkpoint",
-                                          kRunGroup, ""});
+inline const CommandDeclaration kExportCommand(
+    {"export", "write an inference bundle (weights, config, key layout) from a checkpoint", kRunGroup, ""});
 
 }  // namespace dul::apps

@@ -1,6 +1,6 @@
 // dul plugins [--family F]: every registered plugin name with its one-line description.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_plugins.h"
 #include "core/registry/plugin_catalog.h"
@@ -10,8 +10,9 @@ namespace dul::apps {
 Runner setup_plugins(CLI::App& sub) {
   auto family = std::make_shared<std::string>();
   auto names_only = std::make_shared<bool>(false);
-  sub.add_option("--family", *family, "only this family (module, loss, dataset, renderer, prior, "
-                                      "optimizer, scheduler, hook, metric)");
+  sub.add_option("--family", *family,
+                 "only this family (module, loss, dataset, renderer, prior, "
+                 "optimizer, scheduler, hook, metric)");
   sub.add_flag("--names", *names_only, "print bare names, one per line");
   return [=] {
     if (!family->empty()) family_or_throw(*family);  // an unknown family is an error naming them

@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kPluginsCommand({"plugins",
-                                          "list the registered plugins of every family",
-                                          kInspectGroup, "*"});
+inline const CommandDeclaration kPluginsCommand({"plugins", "list the registered plugins of every family",
+                                                 kInspectGroup, "*"});
 
 }  // namespace dul::apps

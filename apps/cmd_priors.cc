@@ -2,12 +2,12 @@
 // dul priors --images DIR --out DIR
 #include <tuple>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_priors.h"
-#include "core/train/signals.h"
 #include "apps/shard_option.h"
+#include "core/train/signals.h"
 #include "experiments/experiment_config.h"
 #include "experiments/priors_run.h"
 

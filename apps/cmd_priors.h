@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kPriorsCommand({"priors",
-                                          "compute edge, semantic and depth priors for UAV images",
-                                          kDataGroup, ""});
+inline const CommandDeclaration kPriorsCommand({"priors", "compute edge, semantic and depth priors for UAV images",
+                                                kDataGroup, ""});
 
 }  // namespace dul::apps

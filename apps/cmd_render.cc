@@ -3,22 +3,22 @@
 // dul render-dataset --dataset ROOT --format F --out PROMPTS_ROOT [--shard i/N] [--jobs K]
 #include <tuple>
 
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <filesystem>
-#include <fmt/format.h>
 
-#include "core/registry/build_context.h"
 #include "apps/cmd_render.h"
-#include "core/train/signals.h"
 #include "apps/shard_option.h"
-#include "core/io/atomic_file.h"
 #include "core/config/loader.h"
-#include "core/io/image_io.h"
 #include "core/formats/ply.h"
+#include "core/io/atomic_file.h"
+#include "core/io/image_io.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
+#include "core/train/signals.h"
 #include "datasets/folder_scan.h"
-#include "experiments/experiment_config.h"
 #include "datasets/synthetic/stage1_views.h"
+#include "experiments/experiment_config.h"
 #include "experiments/render_dataset.h"
 #include "geometry/renderer.h"
 
@@ -55,7 +55,8 @@ Runner setup_render(CLI::App& sub) {
   sub.add_option("--work", a->work, "work folder (COLMAP workspace, logs, debug images)");
   sub.add_option("--poses", a->poses, "a COLMAP model of known poses (skips COLMAP)");
   sub.add_option("--depth", a->depth, "folder of depth maps <stem>.png or <stem>.depth.png for depth fusion");
-  sub.add_option("--depth-scale", a->depth_scale, "metres per unit of the depth PNGs (metric depth); 0: relative priors");
+  sub.add_option("--depth-scale", a->depth_scale,
+                 "metres per unit of the depth PNGs (metric depth); 0: relative priors");
   sub.add_option("--config", a->config, "experiment config; its `render:` section selects the renderer");
   sub.add_flag("--debug", a->debug, "write the layers, the hole mask and the cloud into the work folder");
   sub.add_option("overrides", a->overrides, "dotted overrides, e.g. render.raster.supersample=3");
@@ -68,7 +69,9 @@ Runner setup_render(CLI::App& sub) {
     if (in.images.empty()) throw Error(a->images + ": no images");
     in.cloud_path = a->cloud;
     in.poses_dir = a->poses;
-    in.work_dir = a->work.empty() ? (fs::path(a->out).parent_path() / (fs::path(a->out).stem().string() + "_work")).string() : a->work;
+    in.work_dir = a->work.empty()
+                      ? (fs::path(a->out).parent_path() / (fs::path(a->out).stem().string() + "_work")).string()
+                      : a->work;
     in.depth_png_scale_m = a->depth_scale;
     in.debug = a->debug;
     if (!a->depth.empty())
@@ -110,12 +113,16 @@ Runner setup_render_dataset(CLI::App& sub) {
   auto a = std::make_shared<Args>();
   sub.add_option("--dataset", a->dataset, "dataset root (official layout)")->required();
   sub.add_option("--view-size", a->view_size,
-                 "a synthetic world: reconstruct from its views rendered again at this size (px), as dul demo --colmap does; 0: the images");
+                 "a synthetic world: reconstruct from its views rendered again at this size (px), as dul demo --colmap "
+                 "does; 0: the images");
   sub.add_option("--format", a->format, "university1652 or sues200")->capture_default_str();
   sub.add_option("--out", a->out, "prompts root to write")->required();
   sub.add_option("--shard", a->shard, "this shard of the places, i/N")->capture_default_str();
   sub.add_option("--jobs", a->jobs, "places rendered in parallel")->capture_default_str();
-  sub.add_option("--source", a->source_name, "auto (reconstructed on a synthetic world, else COLMAP), reconstructed (the known cameras as a reconstruction gives them), synthetic (the known poses in the world's own frame: an upper bound) or colmap")
+  sub.add_option(
+         "--source", a->source_name,
+         "auto (reconstructed on a synthetic world, else COLMAP), reconstructed (the known cameras as a reconstruction "
+         "gives them), synthetic (the known poses in the world's own frame: an upper bound) or colmap")
       ->capture_default_str();
   sub.add_option("--priors-root", a->priors_root, "depth priors for depth fusion (the priors layout)");
   sub.add_option("--work", a->work, "work folder (default <out>/.work)");
@@ -138,7 +145,8 @@ Runner setup_render_dataset(CLI::App& sub) {
     o.jobs = a->jobs;
     o.debug = a->debug;
     o.keep_geometry = a->keep_geometry;
-    Field<GeometrySource>::read(ConfigNode::scalar(a->source_name, false, SourceLoc{"--source", 0, 0}), o.source, "--source");
+    Field<GeometrySource>::read(ConfigNode::scalar(a->source_name, false, SourceLoc{"--source", 0, 0}), o.source,
+                                "--source");
     if (a->view_size > 0) {
       synth::write_stage1_views(a->dataset, a->view_size, a->jobs);
       o.views_folder = synth::stage1_views_folder(a->view_size);

@@ -7,10 +7,10 @@
 namespace dul::apps {
 
 inline const CommandDeclaration kRenderCommand({"render",
-                                          "render the pseudo-satellite orthophoto (visual prompt) of one place",
-                                          kDataGroup, ""});
+                                                "render the pseudo-satellite orthophoto (visual prompt) of one place",
+                                                kDataGroup, ""});
 inline const CommandDeclaration kRenderDatasetCommand({"render-dataset",
-                                          "render the visual prompts of a whole benchmark",
-                                          kDataGroup, ""});
+                                                       "render the visual prompts of a whole benchmark", kDataGroup,
+                                                       ""});
 
 }  // namespace dul::apps

@@ -4,15 +4,15 @@
 // drone -> satellite R@1, then AP. The satellite descriptors do not depend on t: computed once.
 #include <sstream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "apps/cmd_select_t.h"
-#include "core/train/signals.h"
 #include "apps/model_source.h"
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
+#include "core/train/signals.h"
 #include "retrieval/dataset_eval.h"
 
 namespace dul::apps {
@@ -34,7 +34,8 @@ std::vector<int64_t> parse_steps(const std::string& list, int64_t T) {
       t = std::stoll(tok, &used);
     } catch (const std::exception&) {
     }
-    if (used != tok.size() || t < 0 || t >= T) throw ConfigError(fmt::format("--t: '{}' is not a step in [0, {})", tok, T));
+    if (used != tok.size() || t < 0 || t >= T)
+      throw ConfigError(fmt::format("--t: '{}' is not a step in [0, {})", tok, T));
     out.push_back(t);
   }
   return out;
@@ -80,11 +81,13 @@ Runner setup_select_t(CLI::App& sub) {
       }
       d_r1 /= n, d_ap /= n, s_r1 /= n, s_ap /= n;
       table += fmt::format("| {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", t, d_r1, d_ap, s_r1, s_ap);
-      j.push_back({{"t", t}, {"drone_to_satellite", {{"R@1", d_r1}, {"AP", d_ap}}}, {"satellite_to_drone", {{"R@1", s_r1}, {"AP", s_ap}}}});
+      j.push_back({{"t", t},
+                   {"drone_to_satellite", {{"R@1", d_r1}, {"AP", d_ap}}},
+                   {"satellite_to_drone", {{"R@1", s_r1}, {"AP", s_ap}}}});
       if (d_r1 > best_r1 || (d_r1 == best_r1 && d_ap > best_ap)) best = t, best_r1 = d_r1, best_ap = d_ap;
     }
-    fmt::print("{}\nbest t* = {} (drone -> satellite R@1 {:.2f}, AP {:.2f}): set model.noise.t_star={}\n", table, best, best_r1,
-               best_ap, best);
+    fmt::print("{}\nbest t* = {} (drone -> satellite R@1 {:.2f}, AP {:.2f}): set model.noise.t_star={}\n", table, best,
+               best_r1, best_ap, best);
     if (!a->json.empty()) write_file_atomic(a->json, nlohmann::json{{"steps", j}, {"best_t", best}}.dump(2) + "\n");
     return 0;
   };

@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kSelectTCommand({"select-t",
-                                          "sweep the noise step t* on the validation split",
-                                          kRunGroup, ""});
+inline const CommandDeclaration kSelectTCommand({"select-t", "sweep the noise step t* on the validation split",
+                                                 kRunGroup, ""});
 
 }  // namespace dul::apps

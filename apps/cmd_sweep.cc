@@ -19,7 +19,8 @@ Runner setup_sweep(CLI::App& sub) {
   sub.add_option("overrides", a->o.overrides, "dotted overrides applied to every variant, e.g. train.epochs=1");
   sub.add_option("--only", a->o.only, "run only these variants");
   sub.add_option("--out", a->o.out, "output folder (default: <output_dir>/<name>)");
-  sub.add_option("--jobs", a->o.jobs, "places / images processed in parallel when making synthetic data (0: every core)");
+  sub.add_option("--jobs", a->o.jobs,
+                 "places / images processed in parallel when making synthetic data (0: every core)");
   return [a] {
     install_stop_handlers();  // a signal stops it after the running variant's checkpoint: exit 128+N
     return run_sweep(a->file, a->o) > 0 ? 0 : 1;

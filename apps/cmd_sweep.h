@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kSweepCommand({"sweep",
-                                          "run and tabulate a set of experiment variants (ablations)",
-                                          kRunGroup, ""});
+inline const CommandDeclaration kSweepCommand({"sweep", "run and tabulate a set of experiment variants (ablations)",
+                                               kRunGroup, ""});
 
 }  // namespace dul::apps

@@ -1,11 +1,11 @@
 // dul synth --preset tiny|demo --format university1652|sues200 --out DIR [flags] [key=value ...]
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_synth.h"
-#include "core/train/signals.h"
 #include "core/config/loader.h"
 #include "core/runtime/log.h"
+#include "core/train/signals.h"
 #include "datasets/synthetic/world.h"
 
 namespace dul::apps {
@@ -28,7 +28,8 @@ Runner setup_synth(CLI::App& sub) {
   sub.add_option("--distractors", a->distractors, "University-1652: gallery-only places");
   sub.add_option("--scenes", a->scenes, "SUES-200: scenes");
   sub.add_option("--views", a->views, "views per orbit (azimuth steps)");
-  sub.add_option("--altitudes", a->altitudes, "University-1652: orbit altitudes in metres (one pitch each via pitches_deg=...)");
+  sub.add_option("--altitudes", a->altitudes,
+                 "University-1652: orbit altitudes in metres (one pitch each via pitches_deg=...)");
   sub.add_option("--size", a->size, "drone image size (px)");
   sub.add_option("--sat-size", a->sat_size, "satellite image size (px)");
   sub.add_option("--seed", a->seed, "world seed");

@@ -6,7 +6,7 @@
 namespace dul::apps {
 
 inline const CommandDeclaration kSynthCommand({"synth",
-                                          "generate the procedural cross-view world in a benchmark's layout",
-                                          kDataGroup, ""});
+                                               "generate the procedural cross-view world in a benchmark's layout",
+                                               kDataGroup, ""});
 
 }  // namespace dul::apps

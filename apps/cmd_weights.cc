@@ -1,8 +1,8 @@
 // dul weights inspect | diff      (apps/cmd_weights_files.cc)
 // dul weights keys --module M --preset P         the names and shapes a component expects
 // dul weights check --module M --preset P FILE   a checkpoint's fit to a component
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_weights_files.h"
 #include "modules/component_keys.h"
@@ -27,8 +27,8 @@ int check(const std::string& module, const std::string& preset_name, const std::
   for (const auto& k : r.missing) fmt::print("missing:    {}\n", k);
   for (const auto& k : r.mismatched) fmt::print("mis-shaped: {}\n", k);
   for (const auto& k : r.unexpected) fmt::print("unexpected: {}\n", k);
-  fmt::print("{} against {} ({}): {} match, {} missing, {} mis-shaped, {} unexpected{}\n", file, module, preset_name, r.loaded,
-             r.missing.size(), r.mismatched.size(), r.unexpected.size(),
+  fmt::print("{} against {} ({}): {} match, {} missing, {} mis-shaped, {} unexpected{}\n", file, module, preset_name,
+             r.loaded, r.missing.size(), r.mismatched.size(), r.unexpected.size(),
              r.prefix_used.empty() ? "" : " (keys under '" + r.prefix_used + "')");
   return r.ok() ? 0 : 1;
 }
@@ -40,7 +40,8 @@ Runner setup_weights(CLI::App& sub) {
   auto file = std::make_shared<std::string>();
   auto module = std::make_shared<std::string>();
   auto preset = std::make_shared<std::string>("sd15");
-  CLI::App* ks = sub.add_subcommand("keys", "the parameter names and shapes a component expects (name<TAB>[d0, d1, ...])");
+  CLI::App* ks =
+      sub.add_subcommand("keys", "the parameter names and shapes a component expects (name<TAB>[d0, d1, ...])");
   ks->add_option("--module", *module, "a module plugin: vae, controlnet, lora, prompt_encoder, ...")->required();
   ks->add_option("--preset", *preset, "tiny or sd15")->capture_default_str();
   CLI::App* ck = sub.add_subcommand("check", "missing, unexpected and mis-shaped keys of a checkpoint for a component");

@@ -5,8 +5,7 @@
 
 namespace dul::apps {
 
-inline const CommandDeclaration kWeightsCommand({"weights",
-                                          "inspect, compare and check safetensors weight files",
-                                          kInspectGroup, "inspect diff"});
+inline const CommandDeclaration kWeightsCommand({"weights", "inspect, compare and check safetensors weight files",
+                                                 kInspectGroup, "inspect diff"});
 
 }  // namespace dul::apps

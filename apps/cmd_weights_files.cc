@@ -1,8 +1,8 @@
 // dul weights inspect FILE     every tensor's name, dtype and shape, and the parameter count
 // dul weights diff A B         keys missing on either side, shape or dtype mismatches
 // Torch-free (the safetensors header is all they read): dul-lite runs them.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "apps/cmd_weights_files.h"
 #include "core/io/safetensors.h"
@@ -30,7 +30,8 @@ int inspect(const std::string& path, bool show_metadata) {
     wn = std::max(wn, t.name.size());
     wd = std::max(wd, std::string(dtype_name(t.dtype)).size());
   }
-  for (const auto& t : f.tensors()) fmt::print("{:<{}}  {:<{}}  {}\n", t.name, wn, dtype_name(t.dtype), wd, shape_of(t));
+  for (const auto& t : f.tensors())
+    fmt::print("{:<{}}  {:<{}}  {}\n", t.name, wn, dtype_name(t.dtype), wd, shape_of(t));
   uint64_t bytes = 0;
   for (const auto& t : f.tensors()) bytes += t.nbytes();
   fmt::print("{} tensors, {} parameters ({}), {:.1f} MiB of data\n", f.tensors().size(), f.total_numel(),
@@ -77,7 +78,8 @@ Runner setup_weights_files(CLI::App& sub) {
   CLI::App* ins = sub.add_subcommand("inspect", "list every tensor (name, dtype, shape) and the parameter count");
   ins->add_option("file", *file, "safetensors file")->required();
   ins->add_flag("--metadata", *metadata, "also print the __metadata__ entries");
-  CLI::App* dif = sub.add_subcommand("diff", "compare the keys, shapes and dtypes of two files (exit 1 if they differ)");
+  CLI::App* dif =
+      sub.add_subcommand("diff", "compare the keys, shapes and dtypes of two files (exit 1 if they differ)");
   dif->add_option("a", *a, "first safetensors file")->required();
   dif->add_option("b", *b, "second safetensors file")->required();
   return [=] {

@@ -81,7 +81,8 @@ std::vector<Command> linked_commands(bool lite) {
   for (const CommandInfo& c : declared) by_name[c.name] = &c;
   std::map<std::string, std::map<Reach, const Registered*>> linked;
   for (const auto& [name, r] : setups()) {
-    if (!by_name.count(name)) fail(r.source + ": a setup for the command '" + name + "', which no apps/cmd_*.h declares");
+    if (!by_name.count(name))
+      fail(r.source + ": a setup for the command '" + name + "', which no apps/cmd_*.h declares");
     if (r.reach == Reach::TorchOnly && lite)
       fail(r.source + ": the setup of '" + name + "' is TorchOnly but linked into dul-lite");
     auto& slot = linked[name][r.reach];
@@ -102,7 +103,8 @@ std::vector<Command> linked_commands(bool lite) {
       own = by_reach.count(Reach::TorchOnly) ? by_reach[Reach::TorchOnly] : by_reach[Reach::LiteToo];
     }
     if (lite && lite_form && !own)
-      fail(std::string("dul-lite runs forms of '") + c.name + "' (its declaration's `lite`), but no LiteToo setup of it is linked");
+      fail(std::string("dul-lite runs forms of '") + c.name +
+           "' (its declaration's `lite`), but no LiteToo setup of it is linked");
     if (!lite && !own) fail(std::string("the command '") + c.name + "' is declared but no setup of it is linked");
     cmd.setup = own ? own->setup : nullptr;
     out.push_back(cmd);

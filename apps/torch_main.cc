@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "apps/cli_main.h"
-#include "core/runtime/env_switch.h"
 #include "core/error.h"
+#include "core/runtime/env_switch.h"
 #include "core/runtime/log.h"
 #include "core/runtime/op_shares.h"
 #include "core/runtime/runtime.h"

@@ -18,8 +18,7 @@ struct Timing {
 Timing measure(const std::function<void()>& fn, double min_total_s = 1.0, int min_runs = 3, bool warmup = true);
 
 // "name  median  min  (x ratio vs baseline)"
-void report(const std::string& name, const Timing& t, const Timing* baseline = nullptr,
-            const std::string& extra = "");
+void report(const std::string& name, const Timing& t, const Timing* baseline = nullptr, const std::string& extra = "");
 
 // Threads from DUL_THREADS or every core.
 int setup_threads();

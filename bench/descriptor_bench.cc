@@ -7,8 +7,8 @@
 #include <torch/torch.h>
 
 #include "bench/bench_util.h"
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "modules/model.h"
 
 using namespace dul;
@@ -27,8 +27,10 @@ int main() {
     for (const int64_t b : {int64_t{1}, int64_t{8}}) {
       torch::manual_seed(0);
       const auto uav = torch::rand({b, 3, size, size}) * 2 - 1, prompt = torch::rand({b, 3, size, size}) * 2 - 1,
-                 priors = torch::rand({b, 3, size, size}), mask = torch::ones({b, 3}), sat = torch::rand({b, 3, size, size}) * 2 - 1;
-      const auto q = bench::measure([&] { m->predict_latent(uav, prompt, priors, mask); }, preset == "tiny" ? 1.0 : 8.0, 3);
+                 priors = torch::rand({b, 3, size, size}), mask = torch::ones({b, 3}),
+                 sat = torch::rand({b, 3, size, size}) * 2 - 1;
+      const auto q =
+          bench::measure([&] { m->predict_latent(uav, prompt, priors, mask); }, preset == "tiny" ? 1.0 : 8.0, 3);
       const auto s = bench::measure([&] { m->satellite_latent(sat); }, preset == "tiny" ? 1.0 : 8.0, 3);
       if (preset == "tiny" && b == 1) baseline = q;
       const std::string what = fmt::format("{} @{}, batch {}", preset, size, b);

@@ -74,9 +74,11 @@ int main(int argc, char** argv) {
       c.test = moved_holes(c.holes, k);
       cases.push_back(c);
     }
-  std::vector<std::pair<std::string, InpaintMethod>> methods = {
-      {"telea", InpaintMethod::Telea}, {"navier_stokes", InpaintMethod::NavierStokes},
-      {"shiftmap", InpaintMethod::ShiftMap}, {"fsr_fast", InpaintMethod::FsrFast}, {"fsr_best", InpaintMethod::FsrBest}};
+  std::vector<std::pair<std::string, InpaintMethod>> methods = {{"telea", InpaintMethod::Telea},
+                                                                {"navier_stokes", InpaintMethod::NavierStokes},
+                                                                {"shiftmap", InpaintMethod::ShiftMap},
+                                                                {"fsr_fast", InpaintMethod::FsrFast},
+                                                                {"fsr_best", InpaintMethod::FsrBest}};
   // DUL_INPAINT_METHODS=telea,fsr_fast picks some (telea, the baseline, always runs first).
   if (const char* pick = std::getenv("DUL_INPAINT_METHODS")) {
     const std::string list = std::string(",") + pick + ",";

@@ -28,12 +28,15 @@ int main() {
   auto conv = torch::nn::Conv2d(torch::nn::Conv2dOptions(320, 320, 3).padding(1));
   const auto x = torch::randn({1, 320, 64, 64});
   const double conv_flops = 2.0 * 320 * 320 * 9 * 64 * 64;
-  auto tc = bench::measure([&] {
-    torch::NoGradGuard ng;
-    conv(x);
-  }, 2.0, 3);
+  auto tc = bench::measure(
+      [&] {
+        torch::NoGradGuard ng;
+        conv(x);
+      },
+      2.0, 3);
   fmt::print("{} threads, OpenBLAS kernels {}\n", threads, blas_core());
-  bench::report("baseline: conv3x3 320->320 @64x64", tc, nullptr, fmt::format("{:.1f} GFLOP/s", conv_flops / tc.median_s / 1e9));
+  bench::report("baseline: conv3x3 320->320 @64x64", tc, nullptr,
+                fmt::format("{:.1f} GFLOP/s", conv_flops / tc.median_s / 1e9));
 
   for (Preset p : {Preset::Tiny, Preset::Sd15}) {
     const bool sd = p == Preset::Sd15;
@@ -66,13 +69,15 @@ int main() {
     const std::string what = fmt::format("{} ControlNet + latent head @256, batch 1", sd ? "sd15" : "tiny");
     auto tm = bench::measure(forward, sd ? 10.0 : 2.0, 3);
     bench::report(what + ", forward", tm, &tc,
-                  fmt::format("{:.1f} GFLOP, {:.1f} GFLOP/s ({:.1f}% of the conv's)", flops / 1e9, flops / tm.median_s / 1e9,
-                              100.0 * (flops / tm.median_s) / (conv_flops / tc.median_s)));
+                  fmt::format("{:.1f} GFLOP, {:.1f} GFLOP/s ({:.1f}% of the conv's)", flops / 1e9,
+                              flops / tm.median_s / 1e9, 100.0 * (flops / tm.median_s) / (conv_flops / tc.median_s)));
     auto tt = bench::measure(train, sd ? 20.0 : 2.0, 3);
-    bench::report(what + ", forward + backward", tt, &tc,
-                  fmt::format("{:.1f} GFLOP, {:.1f} GFLOP/s ({:.1f}% of the conv's)", train_flops / 1e9,
-                              train_flops / tt.median_s / 1e9, 100.0 * (train_flops / tt.median_s) / (conv_flops / tc.median_s)));
-    for (auto& [name, fn] : std::vector<std::pair<std::string, std::function<void()>>>{{"forward", forward}, {"forward + backward", train}}) {
+    bench::report(
+        what + ", forward + backward", tt, &tc,
+        fmt::format("{:.1f} GFLOP, {:.1f} GFLOP/s ({:.1f}% of the conv's)", train_flops / 1e9,
+                    train_flops / tt.median_s / 1e9, 100.0 * (train_flops / tt.median_s) / (conv_flops / tc.median_s)));
+    for (auto& [name, fn] : std::vector<std::pair<std::string, std::function<void()>>>{{"forward", forward},
+                                                                                       {"forward + backward", train}}) {
       OpShares ops;
       fn();
       shares += fmt::format("  {}, {}: self time per op\n{}", sd ? "sd15" : "tiny", name, ops.table(12));

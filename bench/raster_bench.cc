@@ -16,8 +16,8 @@
 
 #include "bench/bench_util.h"
 #include "core/config/loader.h"
-#include "core/runtime/rng.h"
 #include "core/formats/ply.h"
+#include "core/runtime/rng.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/ground_plane.h"
 #include "geometry/layered_raster.h"
@@ -42,8 +42,10 @@ Cloud make_cloud(size_t n, double half = 100) {
   for (size_t i = 0; i < n; ++i) {
     const float u = static_cast<float>(rng.uniform(-half, half)), v = static_cast<float>(rng.uniform(-half, half));
     const bool roof = std::fmod(std::abs(u), 40.0f) < 15 && std::fmod(std::abs(v), 40.0f) < 15;
-    c.uvh.emplace_back(u, v, roof ? 12.0f + static_cast<float>(rng.uniform(0, 0.5)) : static_cast<float>(rng.uniform(-0.05, 0.05)));
-    c.rgb.push_back({static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next())});
+    c.uvh.emplace_back(
+        u, v, roof ? 12.0f + static_cast<float>(rng.uniform(0, 0.5)) : static_cast<float>(rng.uniform(-0.05, 0.05)));
+    c.rgb.push_back(
+        {static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next())});
   }
   return c;
 }
@@ -71,7 +73,8 @@ std::optional<std::pair<double, double>> cloudcompare(const Cloud& c, double ste
   const fs::path ply = fs::temp_directory_path() / "dul_bench_cc.ply";
   PointCloud pc;
   pc.reserve(c.uvh.size());
-  for (size_t i = 0; i < c.uvh.size(); ++i) pc.add(c.uvh[i][0], c.uvh[i][1], c.uvh[i][2], c.rgb[i][0], c.rgb[i][1], c.rgb[i][2]);
+  for (size_t i = 0; i < c.uvh.size(); ++i)
+    pc.add(c.uvh[i][0], c.uvh[i][1], c.uvh[i][2], c.rgb[i][0], c.rgb[i][1], c.rgb[i][2]);
   write_ply(ply.string(), pc);
   const std::string base = "cd " + fs::temp_directory_path().string() +
                            " && QT_QPA_PLATFORM=offscreen CloudCompare -SILENT -AUTO_SAVE OFF -O " + ply.string();
@@ -105,8 +108,10 @@ PointCloud plane_scene(size_t n) {
     const double u = rng.uniform(-100, 100), v = rng.uniform(-100, 100), pick = rng.uniform(0, 1);
     const bool roof = std::fmod(std::abs(u), 40.0) < 15 && std::fmod(std::abs(v), 40.0) < 15;
     double h = rng.uniform(-3, 30);
-    if (pick < 0.07) h = rng.uniform(-0.05, 0.05);
-    else if (pick < 0.2 && roof) h = 12 + rng.uniform(0, 0.5);
+    if (pick < 0.07)
+      h = rng.uniform(-0.05, 0.05);
+    else if (pick < 0.2 && roof)
+      h = 12 + rng.uniform(0, 0.5);
     c.add(static_cast<float>(u), static_cast<float>(v + 0.05 * u), static_cast<float>(h + 0.02 * v), 100, 100, 100);
   }
   return c;
@@ -125,8 +130,10 @@ int main() {
     cv::Mat img(g.fine_height(), g.fine_width(), CV_8UC3), z(g.fine_height(), g.fine_width(), CV_32F);
     auto base = bench::measure([&] { zbuffer(c, g, img, z); }, 1.0, 2);
     auto layered = bench::measure([&] { rasterize_layers(c.uvh, c.rgb, g, o); }, 1.0, 2);
-    fmt::print("{} points, output {}x{} (splatting grid {}x{}):\n", n, g.width, g.height, g.fine_width(), g.fine_height());
-    bench::report("  baseline: nearest-pixel z-buffer", base, nullptr, fmt::format("{:.1f} Mpoints/s", n / base.median_s / 1e6));
+    fmt::print("{} points, output {}x{} (splatting grid {}x{}):\n", n, g.width, g.height, g.fine_width(),
+               g.fine_height());
+    bench::report("  baseline: nearest-pixel z-buffer", base, nullptr,
+                  fmt::format("{:.1f} Mpoints/s", n / base.median_s / 1e6));
     bench::report("  layered rasteriser (roof + ground, splats)", layered, &base,
                   fmt::format("{:.1f} Mpoints/s", n / layered.median_s / 1e6));
   }
@@ -143,10 +150,11 @@ int main() {
     bench::report("  baseline: nearest-pixel z-buffer", base);
     bench::report("  layered rasteriser (roof + ground, splats)", layered, &base);
     if (const auto cc = cloudcompare(c, 0.1)) {
-      fmt::print("  CloudCompare -RASTERIZE -PROJ MAX, whole process: {:.3f} s (loading alone {:.3f} s, so {:.3f} s "
-                 "rasterising); layered rasteriser / CloudCompare: {:.3f} (whole), {:.3f} (rasterising)\n",
-                 cc->first, cc->second, cc->first - cc->second, layered.median_s / cc->first,
-                 layered.median_s / std::max(1e-3, cc->first - cc->second));
+      fmt::print(
+          "  CloudCompare -RASTERIZE -PROJ MAX, whole process: {:.3f} s (loading alone {:.3f} s, so {:.3f} s "
+          "rasterising); layered rasteriser / CloudCompare: {:.3f} (whole), {:.3f} (rasterising)\n",
+          cc->first, cc->second, cc->first - cc->second, layered.median_s / cc->first,
+          layered.median_s / std::max(1e-3, cc->first - cc->second));
     } else {
       fmt::print("  CloudCompare: not installed (apt-get install cloudcompare), not compared\n");
     }
@@ -159,10 +167,11 @@ int main() {
     auto t_all = bench::measure([&] { fit_ground_plane(cloud, all, {}); }, 1.0, 1);
     auto t_sampled = bench::measure([&] { fit_ground_plane(cloud, sampled, {}); }, 1.0, 2);
     const GroundPlane a = fit_ground_plane(cloud, all, {}), b = fit_ground_plane(cloud, sampled, {});
-    fmt::print("ground plane of 500000 points (RANSAC up to {} iterations; inliers {} and {} of {}, normals {:.4f} "
-               "degrees apart):\n",
-               all.max_iterations, a.inliers, b.inliers, a.fitted,
-               std::acos(std::min(1.0, a.normal.dot(b.normal))) * 180 / M_PI);
+    fmt::print(
+        "ground plane of 500000 points (RANSAC up to {} iterations; inliers {} and {} of {}, normals {:.4f} "
+        "degrees apart):\n",
+        all.max_iterations, a.inliers, b.inliers, a.fitted,
+        std::acos(std::min(1.0, a.normal.dot(b.normal))) * 180 / M_PI);
     bench::report("  RANSAC on all the lower points", t_all);
     bench::report(fmt::format("  on {} of them, refined on all", sampled.sample_points), t_sampled, &t_all);
   }
@@ -197,7 +206,8 @@ int main() {
   fmt::print("whole render of one synthetic place (24 views of 256 px, {} points): {:.3f} s\n",
              res.sidecar["points"]["cloud"].get<int64_t>(), total);
   for (const char* step : {"geometry", "plane", "raster", "finish"})
-    fmt::print("  {:<10} {:8.3f} s  {:5.1f}% of the total\n", step, t[step].get<double>(), 100 * t[step].get<double>() / total);
+    fmt::print("  {:<10} {:8.3f} s  {:5.1f}% of the total\n", step, t[step].get<double>(),
+               100 * t[step].get<double>() / total);
   fs::remove_all(dir);
   return 0;
 }

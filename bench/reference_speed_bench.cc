@@ -10,8 +10,8 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
 #include "bench/bench_util.h"
 #include "core/io/tensor_io.h"
@@ -39,32 +39,38 @@ int main(int argc, char** argv) {
   save_weights(*cn, out + "/controlnet.safetensors");
   save_weights(*head, out + "/head.safetensors");
   const ControlNetConfig& c = cn->config();
-  const auto z = torch::randn({1, 4, 32, 32}), t = torch::tensor({300}, torch::kLong), h = torch::randn({1, 77, c.cross_attention_dim}),
-             cond = torch::rand({1, 3, 256, 256});
+  const auto z = torch::randn({1, 4, 32, 32}), t = torch::tensor({300}, torch::kLong),
+             h = torch::randn({1, 77, c.cross_attention_dim}), cond = torch::rand({1, 3, 256, 256});
   save_safetensors(out + "/inputs.safetensors", {{"sample", z}, {"timestep", t}, {"tokens", h}, {"cond", cond}});
 
   cn->eval();
   head->eval();
-  auto fwd = bench::measure([&] {
-    torch::NoGradGuard ng;
-    head->forward(cn->forward(z, t, h, cond).mid_feature);
-  }, seconds, 3);
+  auto fwd = bench::measure(
+      [&] {
+        torch::NoGradGuard ng;
+        head->forward(cn->forward(z, t, h, cond).mid_feature);
+      },
+      seconds, 3);
   // What dul's descriptors run: the mid feature only, without the down blocks' zero convs.
-  auto mid = bench::measure([&] {
-    torch::NoGradGuard ng;
-    head->forward(cn->forward(z, t, h, cond, ControlNetPass::MidOnly).mid_feature);
-  }, seconds, 3);
+  auto mid = bench::measure(
+      [&] {
+        torch::NoGradGuard ng;
+        head->forward(cn->forward(z, t, h, cond, ControlNetPass::MidOnly).mid_feature);
+      },
+      seconds, 3);
 
   for (auto& p : cn->parameters()) p.set_requires_grad(false);
   LoraAdapterImpl lora(cn, {"to_q", "to_k", "to_v", "to_out.0"}, LoraSpec{8, 8.0, 0.0});
   std::vector<torch::Tensor> params = lora.adapter_parameters();
   for (auto& p : head->parameters()) params.push_back(p);
   torch::optim::AdamW opt(params, torch::optim::AdamWOptions(1e-4));
-  auto step = bench::measure([&] {
-    opt.zero_grad();
-    head->forward(cn->forward(z, t, h, cond).mid_feature).pow(2).mean().backward();
-    opt.step();
-  }, seconds, 3);
+  auto step = bench::measure(
+      [&] {
+        opt.zero_grad();
+        head->forward(cn->forward(z, t, h, cond).mid_feature).pow(2).mean().backward();
+        opt.step();
+      },
+      seconds, 3);
 
   int64_t trainable = 0;
   for (const auto& p : params) trainable += p.numel();

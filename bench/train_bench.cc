@@ -79,9 +79,12 @@ int main(int argc, char** argv) {
   int tiny_steps = 10, sd15_steps = 2;
   bool sd15 = true;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--tiny-steps") && i + 1 < argc) tiny_steps = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--sd15-steps") && i + 1 < argc) sd15_steps = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-sd15")) sd15 = false;
+    if (!std::strcmp(argv[i], "--tiny-steps") && i + 1 < argc)
+      tiny_steps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--sd15-steps") && i + 1 < argc)
+      sd15_steps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-sd15"))
+      sd15 = false;
   }
   const int threads = bench::setup_threads();
   const std::string dir = (fs::temp_directory_path() / fmt::format("dul-train-bench-{}", ::getpid())).string();
@@ -100,8 +103,9 @@ int main(int argc, char** argv) {
              100 * tiny.data_fraction, tiny.steps);
   if (sd15) {
     const StepTimes big = run(dir, "sd15", config(dir, "sd15", 256, 1, sd15_steps));
-    fmt::print("sd15 @256, batch 1                 {:8.3f} s/step  data wait {:5.1f}%  ({} steps)  x{:.1f} the baseline\n",
-               big.median_s, 100 * big.data_fraction, big.steps, big.median_s / std::max(1e-9, tiny.median_s));
+    fmt::print(
+        "sd15 @256, batch 1                 {:8.3f} s/step  data wait {:5.1f}%  ({} steps)  x{:.1f} the baseline\n",
+        big.median_s, 100 * big.data_fraction, big.steps, big.median_s / std::max(1e-9, tiny.median_s));
   }
   fs::remove_all(dir);
   return 0;

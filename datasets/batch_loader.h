@@ -101,7 +101,8 @@ class BatchLoader {
       int64_t b;
       {
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [&] { return stopping_ || error_ || next_make_ >= total_ || next_make_ < next_take_ + o_.prefetch; });
+        cv_.wait(lock,
+                 [&] { return stopping_ || error_ || next_make_ >= total_ || next_make_ < next_take_ + o_.prefetch; });
         if (stopping_ || error_ || next_make_ >= total_) return;
         b = next_make_++;
       }

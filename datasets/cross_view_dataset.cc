@@ -5,8 +5,8 @@
 #include <set>
 
 #include "core/error.h"
-#include "core/runtime/log.h"
 #include "core/io/paths.h"
+#include "core/runtime/log.h"
 #include "datasets/folder_scan.h"
 
 namespace fs = std::filesystem;
@@ -65,7 +65,8 @@ void CrossViewDataset::hold_out_validation() {
   std::set<std::string> held;
   std::vector<std::string> ordered;
   for (const auto& [label, place] : places) ordered.push_back(place);
-  for (int64_t k = 0; k < opts_.val_places; ++k) held.insert(ordered[static_cast<size_t>((2 * k + 1) * n / (2 * opts_.val_places))]);
+  for (int64_t k = 0; k < opts_.val_places; ++k)
+    held.insert(ordered[static_cast<size_t>((2 * k + 1) * n / (2 * opts_.val_places))]);
   EvalSet v;
   v.name = "val";
   TrainLists kept;
@@ -93,7 +94,9 @@ std::vector<ScannedClass> CrossViewDataset::scan(const std::string& dir) const {
   for (const auto& m : found.stray) spdlog::warn("data: {}", m);
   if (!found.bad.empty()) {
     if (opts_.on_bad_sample == BadSamplePolicy::Error)
-      throw FormatError(found.bad.front() + (found.bad.size() > 1 ? " (and " + std::to_string(found.bad.size() - 1) + " more in " + dir + ")" : std::string()));
+      throw FormatError(found.bad.front() + (found.bad.size() > 1 ? " (and " + std::to_string(found.bad.size() - 1) +
+                                                                        " more in " + dir + ")"
+                                                                  : std::string()));
     for (const auto& m : found.bad) {
       spdlog::warn("data: {} (skipped)", m);
       bad_.record(m);
@@ -117,7 +120,9 @@ std::vector<DroneItem> CrossViewDataset::drone_items(const std::string& dir, int
       it.altitude = altitude;
       it.prompt = prompt_path(c.name, altitude, opts_.prompts_per_image ? fs::path(f).stem().string() : "");
       if (!opts_.text_prompts.empty())
-        it.text_key = opts_.text_prompt_key == TextPromptKey::Place ? c.name : opts_.text_prompt_key == TextPromptKey::Image ? it.rel : "caption";
+        it.text_key = opts_.text_prompt_key == TextPromptKey::Place   ? c.name
+                      : opts_.text_prompt_key == TextPromptKey::Image ? it.rel
+                                                                      : "caption";
       it.priors = prior_paths(it.rel);
       out.push_back(std::move(it));
     }
@@ -149,7 +154,8 @@ std::array<std::string, 3> CrossViewDataset::prior_paths(const std::string& rel)
   return out;
 }
 
-std::vector<TrainPair> CrossViewDataset::pair_by_place(std::vector<DroneItem>& drone, const std::vector<SatelliteItem>& sat) {
+std::vector<TrainPair> CrossViewDataset::pair_by_place(std::vector<DroneItem>& drone,
+                                                       const std::vector<SatelliteItem>& sat) {
   std::map<std::string, size_t> by_place;
   for (size_t s = 0; s < sat.size(); ++s) by_place.emplace(sat[s].place, s);
   std::vector<TrainPair> pairs;

@@ -18,15 +18,14 @@
 
 #include "core/config/fields.h"
 #include "core/registry/registry.h"
-#include "datasets/items.h"
-#include "datasets/transforms.h"
 #include "datasets/cross_view_options.h"
 #include "datasets/folder_scan.h"
+#include "datasets/items.h"
+#include "datasets/transforms.h"
 
 namespace dul {
 
 class TextPromptTable;  // datasets/text_prompts.h (LibTorch)
-
 
 // Counts skipped samples (on_bad_sample: skip) so they can be reported at the end.
 class BadSampleLog {

@@ -44,8 +44,7 @@ int64_t empty_classes(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     // Stray folders (not place ids) are skipped by the scan and named in a note, not counted.
-    if (!e.is_directory() || !is_place_id(name))
-      continue;
+    if (!e.is_directory() || !is_place_id(name)) continue;
     bool any = false;
     for (const auto& f : fs::directory_iterator(e.path())) any |= f.is_regular_file();
     n += any ? 0 : 1;
@@ -55,8 +54,7 @@ int64_t empty_classes(const std::string& dir) {
 
 // An evaluation set's name is its altitude in metres (SUES-200) or empty.
 int parse_altitude(const std::string& name) {
-  if (name.size() > 6 || !is_place_id(name))
-    return 0;
+  if (name.size() > 6 || !is_place_id(name)) return 0;
   return std::stoi(name);
 }
 
@@ -89,10 +87,13 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
     return rep;
   }
   auto no_places = [&](const CountRow& r) {
-    if (r.places == 0) rep.errors.push_back(fmt::format("{} {}{}: no places", r.split, r.view, r.altitude ? " at " + std::to_string(r.altitude) + " m" : ""));
+    if (r.places == 0)
+      rep.errors.push_back(fmt::format("{} {}{}: no places", r.split, r.view,
+                                       r.altitude ? " at " + std::to_string(r.altitude) + " m" : ""));
   };
   // Every query place needs its match in the other view's gallery (or, for training, its pair).
-  auto unmatched = [&](const std::string& what, const std::vector<std::string>& places, const std::set<std::string>& other) {
+  auto unmatched = [&](const std::string& what, const std::vector<std::string>& places,
+                       const std::set<std::string>& other) {
     for (const auto& p : places)
       if (!other.count(p)) rep.errors.push_back(fmt::format("place {}: {}", p, what));
   };
@@ -111,7 +112,8 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
     if (by_alt.empty()) by_alt[0] = {};
     for (const auto& [h, items] : by_alt) {
       CountRow r = count("train", "drone", h, items);
-      if (!items.empty()) r.empty_places = empty_classes((fs::path(ds.options().root) / parent_of(items.front().rel)).string());
+      if (!items.empty())
+        r.empty_places = empty_classes((fs::path(ds.options().root) / parent_of(items.front().rel)).string());
       rep.rows.push_back(r);
       no_places(r);
     }
@@ -129,17 +131,22 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
     if (opts.test_split) {
       for (const EvalSet& s : ds.eval_sets()) {
         const int h = parse_altitude(s.name);
-        for (auto [view, items] : {std::pair<const char*, const std::vector<DroneItem>*>{"query_drone", &s.query_drone}, {"gallery_drone", &s.gallery_drone}}) {
+        for (auto [view, items] : {std::pair<const char*, const std::vector<DroneItem>*>{"query_drone", &s.query_drone},
+                                   {"gallery_drone", &s.gallery_drone}}) {
           rep.rows.push_back(count("test", view, h, *items));
           no_places(rep.rows.back());
         }
-        for (auto [view, items] : {std::pair<const char*, const std::vector<SatelliteItem>*>{"query_satellite", &s.query_satellite}, {"gallery_satellite", &s.gallery_satellite}}) {
+        for (auto [view, items] :
+             {std::pair<const char*, const std::vector<SatelliteItem>*>{"query_satellite", &s.query_satellite},
+              {"gallery_satellite", &s.gallery_satellite}}) {
           rep.rows.push_back(count("test", view, h, *items));
           no_places(rep.rows.back());
         }
         const auto qd = places_of(s.query_drone), qs = places_of(s.query_satellite);
-        unmatched("query drone images but no gallery satellite image", {qd.begin(), qd.end()}, places_of(s.gallery_satellite));
-        unmatched("a query satellite image but no gallery drone images", {qs.begin(), qs.end()}, places_of(s.gallery_drone));
+        unmatched("query drone images but no gallery satellite image", {qd.begin(), qd.end()},
+                  places_of(s.gallery_satellite));
+        unmatched("a query satellite image but no gallery drone images", {qs.begin(), qs.end()},
+                  places_of(s.gallery_drone));
         add_drone(s.query_drone);
         add_drone(s.gallery_drone);
         add_sat(s.query_satellite);
@@ -153,7 +160,8 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
     rep.errors.push_back(e.what());
   }
   if (absent == splits)
-    rep.errors.push_back(fmt::format("{}: none of the {} layout's splits is there (is the format right?)", root.string(), ds.format()));
+    rep.errors.push_back(
+        fmt::format("{}: none of the {} layout's splits is there (is the format right?)", root.string(), ds.format()));
   // What the scans skipped: stray entries are named; unreadable entries and places without
   // their pair (under on_bad_sample: skip) are errors of the check.
   for (const auto& m : ds.scan_issues().stray) rep.notes.push_back(m);
@@ -169,7 +177,9 @@ DataCheckReport check_dataset(CrossViewDataset& ds, const DataCheckOptions& opts
 
   std::mutex mu;
   std::unique_ptr<Progress> progress;
-  if (opts.progress) progress = std::make_unique<Progress>("data check", static_cast<int64_t>(unique.size()), ProgressOptions{10.0, 0.1, 24, "file"});
+  if (opts.progress)
+    progress = std::make_unique<Progress>("data check", static_cast<int64_t>(unique.size()),
+                                          ProgressOptions{10.0, 0.1, 24, "file"});
   parallel_for(static_cast<int64_t>(unique.size()), opts.jobs, [&](int64_t k) {
     const FileCheck& f = unique[static_cast<size_t>(k)];
     try {
@@ -209,21 +219,23 @@ int64_t check_training_files(CrossViewDataset& ds, int jobs) {
   const DataCheckReport rep = check_dataset(ds, o);
   if (rep.errors.empty()) return 0;
   if (ds.options().on_bad_sample == BadSamplePolicy::Error) {
-    std::string msg = fmt::format("{} of {} training files are unreadable (data.on_bad_sample: skip drops them instead):",
-                                  rep.errors.size(), rep.files_checked);
+    std::string msg = fmt::format(
+        "{} of {} training files are unreadable (data.on_bad_sample: skip drops them instead):", rep.errors.size(),
+        rep.files_checked);
     for (size_t k = 0; k < std::min<size_t>(rep.errors.size(), 20); ++k) msg += "\n  " + rep.errors[k];
-    if (rep.errors.size() > 20) msg += fmt::format("\n  ... and {} more (dul data check lists them all)", rep.errors.size() - 20);
+    if (rep.errors.size() > 20)
+      msg += fmt::format("\n  ... and {} more (dul data check lists them all)", rep.errors.size() - 20);
     throw FormatError(msg);
   }
   for (const auto& e : rep.errors) spdlog::warn("data: skipping {}", e);
-  spdlog::warn("data: {} of {} training files unreadable, their samples skipped (data.on_bad_sample: skip)", rep.errors.size(),
-               rep.files_checked);
+  spdlog::warn("data: {} of {} training files unreadable, their samples skipped (data.on_bad_sample: skip)",
+               rep.errors.size(), rep.files_checked);
   return static_cast<int64_t>(rep.errors.size());
 }
 
 std::string format_report(const DataCheckReport& r) {
-  std::string s = fmt::format("{:<8} {:<18} {:>8} {:>8} {:>8} {:>6}\n", "split", "view", "altitude", "images", "places",
-                              "empty");
+  std::string s =
+      fmt::format("{:<8} {:<18} {:>8} {:>8} {:>8} {:>6}\n", "split", "view", "altitude", "images", "places", "empty");
   for (const auto& row : r.rows)
     s += fmt::format("{:<8} {:<18} {:>8} {:>8} {:>8} {:>6}\n", row.split, row.view,
                      row.altitude ? std::to_string(row.altitude) : "-", row.images, row.places, row.empty_places);

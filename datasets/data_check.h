@@ -14,7 +14,7 @@ struct DataCheckOptions {
   bool prior_sizes = true;  // decode each prior and its image to compare their sizes
   bool test_split = true;   // the test split's files too (training checks only its own)
   bool progress = true;
-  int jobs = 0;             // threads (0: every core)
+  int jobs = 0;  // threads (0: every core)
 };
 
 struct CountRow {

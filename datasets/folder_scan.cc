@@ -15,12 +15,17 @@ std::string entry_kind(const fs::path& p) {
   if (ec || st.type() == fs::file_type::not_found)
     return fs::is_symlink(fs::symlink_status(p, ec)) ? "a dangling link" : "missing";
   switch (st.type()) {
-    case fs::file_type::directory: return "a folder";
-    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::directory:
+      return "a folder";
+    case fs::file_type::fifo:
+      return "a FIFO";
     case fs::file_type::character:
-    case fs::file_type::block: return "a device";
-    case fs::file_type::socket: return "a socket";
-    default: return "not a regular file";
+    case fs::file_type::block:
+      return "a device";
+    case fs::file_type::socket:
+      return "a socket";
+    default:
+      return "not a regular file";
   }
 }
 
@@ -60,7 +65,9 @@ std::vector<ScannedClass> scan_class_folders(const std::string& dir, ScanIssues&
       continue;
     }
     // Up to 18 digits always fit in int64; University-1652 and SUES-200 use 4.
-    if (name.size() > 18) throw FormatError(e.path().string() + ": place id of " + std::to_string(name.size()) + " digits, more than the 18 a label holds");
+    if (name.size() > 18)
+      throw FormatError(e.path().string() + ": place id of " + std::to_string(name.size()) +
+                        " digits, more than the 18 a label holds");
     ScannedClass c;
     c.name = name;
     c.dir = e.path().string();
@@ -71,12 +78,14 @@ std::vector<ScannedClass> scan_class_folders(const std::string& dir, ScanIssues&
       if (f.is_regular_file(fec))
         c.files.push_back(f.path().string());
       else
-        issues.bad.push_back(f.path().string() + ": an image entry that is " + entry_kind(f.path()) + ", not a regular file");
+        issues.bad.push_back(f.path().string() + ": an image entry that is " + entry_kind(f.path()) +
+                             ", not a regular file");
     }
     std::sort(c.files.begin(), c.files.end());
     classes.push_back(std::move(c));
   }
-  std::sort(classes.begin(), classes.end(), [](const ScannedClass& a, const ScannedClass& b) { return a.name < b.name; });
+  std::sort(classes.begin(), classes.end(),
+            [](const ScannedClass& a, const ScannedClass& b) { return a.name < b.name; });
   std::sort(issues.stray.begin(), issues.stray.end());
   std::sort(issues.bad.begin(), issues.bad.end());
   return classes;

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 
@@ -24,11 +24,13 @@ torch::Tensor turn_images(const torch::Tensor& x, double deg) {
   const double aspect = static_cast<double>(x.size(2)) / static_cast<double>(x.size(3));  // H / W
   // affine_grid maps each output point (normalised coordinates, y down) to where it samples:
   // the inverse of OpenCV's counter-clockwise forward rotation, with the aspect in between.
-  const torch::Tensor theta =
-      torch::tensor({c, -s * aspect, 0.0, s / aspect, c, 0.0}, x.options().dtype(torch::kFloat)).view({1, 2, 3}).expand({x.size(0), 2, 3});
+  const torch::Tensor theta = torch::tensor({c, -s * aspect, 0.0, s / aspect, c, 0.0}, x.options().dtype(torch::kFloat))
+                                  .view({1, 2, 3})
+                                  .expand({x.size(0), 2, 3});
   const torch::Tensor grid = F::affine_grid(theta, x.sizes(), false);
-  return F::grid_sample(x.to(torch::kFloat), grid,
-                        F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kReflection).align_corners(false))
+  return F::grid_sample(
+             x.to(torch::kFloat), grid,
+             F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kReflection).align_corners(false))
       .to(x.dtype());
 }
 

@@ -48,7 +48,8 @@ double register_satellite_to_prompt(const cv::Mat& prompt, const cv::Mat& satell
 }
 
 std::map<std::string, double> register_satellites_to_prompts(const std::vector<DroneItem>& drones,
-                                                              const std::vector<SatelliteItem>& satellites, int turns, int jobs) {
+                                                             const std::vector<SatelliteItem>& satellites, int turns,
+                                                             int jobs) {
   std::map<int64_t, std::string> sat_of;
   for (const auto& s : satellites) sat_of.emplace(s.label, s.image);
   std::map<std::string, std::string> pairs;  // prompt -> satellite

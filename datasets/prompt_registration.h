@@ -18,11 +18,13 @@ namespace dul {
 
 // The turn (deg, counter-clockwise: datasets/image_turns.h's) that brings `satellite` into `prompt`'s
 // frame, among `turns` evenly spaced ones; `score` (optional) gets its cosine.
-double register_satellite_to_prompt(const cv::Mat& prompt, const cv::Mat& satellite, int turns, double* score = nullptr);
+double register_satellite_to_prompt(const cv::Mat& prompt, const cv::Mat& satellite, int turns,
+                                    double* score = nullptr);
 
 // Per prompt path: the turn of its place's satellite (matched by label), for every drone item
 // with a prompt. Items without a satellite are left out.
 std::map<std::string, double> register_satellites_to_prompts(const std::vector<DroneItem>& drones,
-                                                              const std::vector<SatelliteItem>& satellites, int turns, int jobs);
+                                                             const std::vector<SatelliteItem>& satellites, int turns,
+                                                             int jobs);
 
 }  // namespace dul

@@ -2,9 +2,9 @@
 
 #include <filesystem>
 
+#include <torch/torch.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <torch/torch.h>
 
 #include "core/error.h"
 #include "core/io/image_io.h"
@@ -17,7 +17,8 @@ namespace dul {
 torch::Tensor image_to_tensor(const cv::Mat& bgr, const ViewTransformOptions& o) {
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  torch::Tensor t = torch::from_blob(rgb.data, {rgb.rows, rgb.cols, 3}, torch::kUInt8).permute({2, 0, 1}).to(torch::kFloat);
+  torch::Tensor t =
+      torch::from_blob(rgb.data, {rgb.rows, rgb.cols, 3}, torch::kUInt8).permute({2, 0, 1}).to(torch::kFloat);
   t = t / 255.0;
   auto mean = torch::tensor({o.mean[0], o.mean[1], o.mean[2]}, torch::kFloat).view({3, 1, 1});
   auto std = torch::tensor({o.std[0], o.std[1], o.std[2]}, torch::kFloat).view({3, 1, 1});
@@ -76,7 +77,8 @@ auto SampleReader::guarded(const std::string& what, F f) const -> std::optional<
   }
 }
 
-DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool train, const GeometricDraw* turn) const {
+DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool train,
+                                     const GeometricDraw* turn) const {
   Rng rng(seed);
   const cv::Mat img = read_image(item.image, cv::IMREAD_COLOR);
   GeometricDraw g = draw_transform(t_.drone, train, rng);
@@ -95,7 +97,8 @@ DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool 
     if (m.rows != img.rows || m.cols != img.cols)
       throw FormatError(p + ": prior is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + " but its image " +
                         item.image + " is " + std::to_string(img.cols) + "x" + std::to_string(img.rows));
-    if (m.channels() != 1) throw FormatError(p + ": a prior map must have one channel, found " + std::to_string(m.channels()));
+    if (m.channels() != 1)
+      throw FormatError(p + ": a prior map must have one channel, found " + std::to_string(m.channels()));
     cv::Mat f;
     if (k == kPriorSemantic) {
       f = apply_geometry(semantic_to_float(m), t_.drone, g, train, Interp::Nearest);
@@ -111,7 +114,8 @@ DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool 
     s.prompt = text_->at(item.text_key);
   } else if (need_prompt_) {
     if (item.prompt.empty())
-      throw FormatError(item.image + ": no visual prompt (set the dataset's prompts_root, or run `dul render-dataset`)");
+      throw FormatError(item.image +
+                        ": no visual prompt (set the dataset's prompts_root, or run `dul render-dataset`)");
     if (!fs::exists(item.prompt)) throw FormatError(item.prompt + ": visual prompt missing for " + item.image);
     const cv::Mat pr = read_image(item.prompt, cv::IMREAD_COLOR);
     Rng prng(derive_seed(seed, 1, 0));
@@ -120,7 +124,8 @@ DroneSample SampleReader::read_drone(const DroneItem& item, uint64_t seed, bool 
       pg.flip = turn->flip;
       pg.rot = turn->rot;
     }
-    s.prompt = image_to_tensor(apply_jitter(apply_geometry(pr, t_.prompt, pg, train, t_.prompt.interpolation), pg), t_.prompt);
+    s.prompt =
+        image_to_tensor(apply_jitter(apply_geometry(pr, t_.prompt, pg, train, t_.prompt.interpolation), pg), t_.prompt);
   }
   return s;
 }
@@ -129,13 +134,15 @@ std::optional<DroneSample> SampleReader::drone(const DroneItem& item, uint64_t s
   return guarded(item.image, [&] { return read_drone(item, seed, train); });
 }
 
-SatelliteSample SampleReader::read_satellite(const SatelliteItem& item, uint64_t seed, bool train, double turn_deg) const {
+SatelliteSample SampleReader::read_satellite(const SatelliteItem& item, uint64_t seed, bool train,
+                                             double turn_deg) const {
   Rng rng(seed);
   const cv::Mat img = turn_image(read_image(item.image, cv::IMREAD_COLOR), turn_deg);
   const GeometricDraw g = draw_transform(t_.satellite, train, rng);
   SatelliteSample s;
   s.label = item.label;
-  s.image = image_to_tensor(apply_jitter(apply_geometry(img, t_.satellite, g, train, t_.satellite.interpolation), g), t_.satellite);
+  s.image = image_to_tensor(apply_jitter(apply_geometry(img, t_.satellite, g, train, t_.satellite.interpolation), g),
+                            t_.satellite);
   return s;
 }
 
@@ -143,7 +150,8 @@ std::optional<SatelliteSample> SampleReader::satellite(const SatelliteItem& item
   return guarded(item.image, [&] { return read_satellite(item, seed, train, 0.0); });
 }
 
-std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed, bool train) const {
+std::optional<TrainSample> SampleReader::pair(const DroneItem& d, const SatelliteItem& s, uint64_t seed,
+                                              bool train) const {
   const uint64_t sat_seed = derive_seed(seed, 3, 0);
   const bool shared = train && (t_.prompt_follows_satellite || t_.drone_mirrors_with_satellite);
   GeometricDraw turn;

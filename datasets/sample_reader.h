@@ -12,9 +12,9 @@
 
 #include <torch/types.h>
 
-#include "datasets/text_prompts.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/items.h"
+#include "datasets/text_prompts.h"
 #include "datasets/transforms.h"
 
 namespace dul {
@@ -67,7 +67,9 @@ class SampleReader {
   const TransformOptions& transform() const { return t_; }
   // Training pairs: per prompt path, the turn (deg) that brings its place's satellite into the
   // prompt's frame (datasets/prompt_registration.h), applied before the satellite's own draws.
-  void set_satellite_turns(std::shared_ptr<const std::map<std::string, double>> turns) { sat_turns_ = std::move(turns); }
+  void set_satellite_turns(std::shared_ptr<const std::map<std::string, double>> turns) {
+    sat_turns_ = std::move(turns);
+  }
 
  private:
   // `turn`: the satellite's draw, which the prompt takes (flip and quarter turns) instead of its

@@ -28,7 +28,8 @@ class Sues200 final : public CrossViewDataset {
       require_dir(dir.string(), "SUES-200 split");
       auto d = drone_items((dir / "drone").string(), h);
       t.drone.insert(t.drone.end(), d.begin(), d.end());
-      if (t.satellite.empty()) t.satellite = satellite_items((dir / "satellite").string());  // the same at every altitude
+      if (t.satellite.empty())
+        t.satellite = satellite_items((dir / "satellite").string());  // the same at every altitude
     }
     return t;
   }
@@ -53,7 +54,9 @@ class Sues200 final : public CrossViewDataset {
   std::vector<int> altitudes_;
 };
 
-const Registration<DatasetFamily, Sues200Options> kSues200(kSues200Schema, [](const Sues200Options& o, BuildContext&) { return std::make_shared<Sues200>(o); });
+const Registration<DatasetFamily, Sues200Options> kSues200(kSues200Schema, [](const Sues200Options& o, BuildContext&) {
+  return std::make_shared<Sues200>(o);
+});
 
 }  // namespace
 }  // namespace dul

@@ -24,6 +24,7 @@ struct Sues200Options : CrossViewOptions {
   }
 };
 
-inline const PluginSchema<Sues200Options> kSues200Schema("dataset", "sues200", "SUES-200 in its official split layout, evaluated per altitude");
+inline const PluginSchema<Sues200Options> kSues200Schema(
+    "dataset", "sues200", "SUES-200 in its official split layout, evaluated per altitude");
 
 }  // namespace dul

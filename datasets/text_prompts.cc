@@ -13,10 +13,12 @@ std::shared_ptr<const TextPromptTable> TextPromptTable::load(const std::string& 
   t->path_ = path;
   std::vector<int64_t> shape;
   for (auto& [name, x] : load_safetensors(path)) {
-    if (x.dim() != 2) throw FormatError(path + ": tensor '" + name + "' has shape " + c10::str(x.sizes()) + "; text tokens are [N, D]");
+    if (x.dim() != 2)
+      throw FormatError(path + ": tensor '" + name + "' has shape " + c10::str(x.sizes()) + "; text tokens are [N, D]");
     if (shape.empty()) shape = x.sizes().vec();
     if (x.sizes().vec() != shape)
-      throw FormatError(path + ": tensor '" + name + "' has shape " + c10::str(x.sizes()) + ", the others " + c10::str(shape));
+      throw FormatError(path + ": tensor '" + name + "' has shape " + c10::str(x.sizes()) + ", the others " +
+                        c10::str(shape));
     t->tokens_[name] = x.to(torch::kFloat).contiguous();
   }
   if (t->tokens_.empty()) throw FormatError(path + ": no text tokens in the file");

@@ -6,11 +6,16 @@ namespace dul {
 
 int cv_interp(Interp i) {
   switch (i) {
-    case Interp::Bicubic: return cv::INTER_CUBIC;
-    case Interp::Area: return cv::INTER_AREA;
-    case Interp::Bilinear: return cv::INTER_LINEAR;
-    case Interp::Lanczos: return cv::INTER_LANCZOS4;
-    case Interp::Nearest: return cv::INTER_NEAREST;
+    case Interp::Bicubic:
+      return cv::INTER_CUBIC;
+    case Interp::Area:
+      return cv::INTER_AREA;
+    case Interp::Bilinear:
+      return cv::INTER_LINEAR;
+    case Interp::Lanczos:
+      return cv::INTER_LANCZOS4;
+    case Interp::Nearest:
+      return cv::INTER_NEAREST;
   }
   return cv::INTER_LINEAR;
 }

@@ -17,8 +17,11 @@ namespace dul {
 
 enum class Interp { Bicubic, Area, Bilinear, Lanczos, Nearest };
 inline const EnumTable<Interp>& enum_table(Interp) {
-  static const EnumTable<Interp> t = {{"bicubic", Interp::Bicubic}, {"area", Interp::Area}, {"bilinear", Interp::Bilinear},
-                                      {"lanczos", Interp::Lanczos}, {"nearest", Interp::Nearest}};
+  static const EnumTable<Interp> t = {{"bicubic", Interp::Bicubic},
+                                      {"area", Interp::Area},
+                                      {"bilinear", Interp::Bilinear},
+                                      {"lanczos", Interp::Lanczos},
+                                      {"nearest", Interp::Nearest}};
   return t;
 }
 int cv_interp(Interp i);
@@ -41,12 +44,12 @@ struct ColorJitterOptions {
 };
 
 struct ViewTransformOptions {
-  int size = 256;                   // square output side
+  int size = 256;  // square output side
   Interp interpolation = Interp::Bicubic;
-  int crop_pad = 0;                 // train: reflect-pad by this many px, then random-crop `size`
-  double hflip = 0.0;               // train: probability of a horizontal flip
-  double rot90 = 0.0;               // train: probability of a rotation by 90, 180 or 270 degrees
-  ColorJitterOptions jitter;        // train
+  int crop_pad = 0;                           // train: reflect-pad by this many px, then random-crop `size`
+  double hflip = 0.0;                         // train: probability of a horizontal flip
+  double rot90 = 0.0;                         // train: probability of a rotation by 90, 180 or 270 degrees
+  ColorJitterOptions jitter;                  // train
   std::array<double, 3> mean{0.5, 0.5, 0.5};  // RGB, applied to x / 255: (x - mean) / std
   std::array<double, 3> std{0.5, 0.5, 0.5};   // the defaults map [0, 255] to [-1, 1] (the VAE's range)
 
@@ -94,7 +97,8 @@ struct TransformOptions {
       "training pairs: the UAV image and its priors flip left-right exactly when the satellite flips (the mirrored "
       "world's view; the drone's own hflip is then unused)");
     v("satellite_to_prompt_turns", satellite_to_prompt_turns,
-      "training pairs: turn each satellite into its prompt's frame, the best of this many turns by the pixels (0 or 1: off)");
+      "training pairs: turn each satellite into its prompt's frame, the best of this many turns by the pixels (0 or 1: "
+      "off)");
   }
 };
 
@@ -110,7 +114,8 @@ GeometricDraw draw_transform(const ViewTransformOptions& o, bool train, Rng& rng
 
 // Resize (and, with `train`, crop / flip / rotate) one HxWxC image; `interp` overrides the
 // configured filter (nearest for label maps).
-cv::Mat apply_geometry(const cv::Mat& img, const ViewTransformOptions& o, const GeometricDraw& d, bool train, Interp interp);
+cv::Mat apply_geometry(const cv::Mat& img, const ViewTransformOptions& o, const GeometricDraw& d, bool train,
+                       Interp interp);
 // Colour jitter on an 8-bit BGR image.
 cv::Mat apply_jitter(const cv::Mat& bgr, const GeometricDraw& d);
 

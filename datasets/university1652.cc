@@ -40,7 +40,11 @@ class University1652 final : public CrossViewDataset {
   }
 };
 
-const Registration<DatasetFamily, University1652Options> kUniversity1652(kUniversity1652Schema, [](const University1652Options& o, BuildContext&) { return std::make_shared<University1652>(o); });
+const Registration<DatasetFamily, University1652Options> kUniversity1652(kUniversity1652Schema,
+                                                                         [](const University1652Options& o,
+                                                                            BuildContext&) {
+                                                                           return std::make_shared<University1652>(o);
+                                                                         });
 
 }  // namespace
 }  // namespace dul

@@ -14,6 +14,7 @@ namespace dul {
 
 struct University1652Options : CrossViewOptions {};
 
-inline const PluginSchema<University1652Options> kUniversity1652Schema("dataset", "university1652", "University-1652 in its official folder layout (drone and satellite views)");
+inline const PluginSchema<University1652Options> kUniversity1652Schema(
+    "dataset", "university1652", "University-1652 in its official folder layout (drone and satellite views)");
 
 }  // namespace dul

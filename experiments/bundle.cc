@@ -4,18 +4,18 @@
 #include <fstream>
 #include <map>
 
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/io/bounded_read.h"
-#include "core/registry/build_context.h"
-#include "core/error.h"
-#include "core/runtime/log.h"
-#include "core/runtime/runtime.h"
 #include "core/io/safetensors.h"
 #include "core/io/tensor_checksums.h"
 #include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
+#include "core/runtime/log.h"
+#include "core/runtime/runtime.h"
 #include "experiments/bundle_manifest.h"
 #include "modules/weights.h"
 
@@ -26,7 +26,8 @@ namespace dul {
 namespace {
 
 bool needed_for_descriptors(const std::string& n) {
-  return n.rfind("pixel_decoder.", 0) != 0 && n.rfind("vae.decoder.", 0) != 0 && n.rfind("vae.post_quant_conv.", 0) != 0;
+  return n.rfind("pixel_decoder.", 0) != 0 && n.rfind("vae.decoder.", 0) != 0 &&
+         n.rfind("vae.post_quant_conv.", 0) != 0;
 }
 
 const char* kReadme = R"(# dul inference bundle
@@ -81,20 +82,22 @@ void export_bundle(DiffusionUavLoc& model, const ExperimentConfig& cfg, const st
     for (auto& [p, o] : originals) p.copy_(o);
   }
   write_file_atomic((fs::path(out_dir) / "config.yaml").string(), resolved_yaml);
-  nlohmann::json b{{"format", kBundleFormat},
-                   {"lora", has_lora ? (merge_lora ? "merged" : "separate") : "none"},
-                   {"t_star", cfg.eval.descriptors.t_star >= 0 ? cfg.eval.descriptors.t_star : model->noise->options().t_star},
-                   {"readout", Field<Readout>::write(cfg.eval.descriptors.readout).text()},
-                   {"scaling_factor", model->vae->config().scaling_factor},
-                   {"image_range", "[-1, 1] (x / 127.5 - 1 with the default transform)"},
-                   {"prompt", model->text_prompt ? "text" : "visual"},
-                   {"prompt_tokens", model->text_prompt ? model->text_prompt->tokens() : model->projector->tokens()},
-                   {"token_dim", model->text_prompt ? model->text_prompt->dim() : model->projector->dim()},
-                   {"tensors", keep.size()}};
+  nlohmann::json b{
+      {"format", kBundleFormat},
+      {"lora", has_lora ? (merge_lora ? "merged" : "separate") : "none"},
+      {"t_star", cfg.eval.descriptors.t_star >= 0 ? cfg.eval.descriptors.t_star : model->noise->options().t_star},
+      {"readout", Field<Readout>::write(cfg.eval.descriptors.readout).text()},
+      {"scaling_factor", model->vae->config().scaling_factor},
+      {"image_range", "[-1, 1] (x / 127.5 - 1 with the default transform)"},
+      {"prompt", model->text_prompt ? "text" : "visual"},
+      {"prompt_tokens", model->text_prompt ? model->text_prompt->tokens() : model->projector->tokens()},
+      {"token_dim", model->text_prompt ? model->text_prompt->dim() : model->projector->dim()},
+      {"tensors", keep.size()}};
   if (has_lora) b["lora_scale"] = model->lora->spec().alpha / static_cast<double>(model->lora->spec().rank);
   // What a load verifies: each tensor file's tensors and bytes as written.
   for (const char* f : {"model.safetensors", "lora.safetensors"})
-    if (std::string(f) == "model.safetensors" || (has_lora && !merge_lora)) b["checksums"][f] = safetensors_checksums(SafetensorsFile::open((fs::path(out_dir) / f).string()));
+    if (std::string(f) == "model.safetensors" || (has_lora && !merge_lora))
+      b["checksums"][f] = safetensors_checksums(SafetensorsFile::open((fs::path(out_dir) / f).string()));
   write_file_atomic((fs::path(out_dir) / "bundle.json").string(), b.dump(2) + "\n");
   write_file_atomic((fs::path(out_dir) / "README.md").string(), kReadme);
 }
@@ -103,7 +106,8 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
   const fs::path d(dir);
   if (!fs::exists(d / "bundle.json")) throw FormatError(dir + ": not a dul bundle (no bundle.json)");
   const std::string json_path = (d / "bundle.json").string();
-  const BundleManifest man = parse_bundle_manifest(read_bounded_text(json_path, kMaxSidecarBytes, "bundle description"), json_path);
+  const BundleManifest man =
+      parse_bundle_manifest(read_bounded_text(json_path, kMaxSidecarBytes, "bundle description"), json_path);
   const std::string lora = man.lora;
   // The weights file says how it was written; bundle.json must agree (merged weights read as
   // separate ones, or the reverse, would silently change every descriptor).
@@ -111,7 +115,8 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
     const SafetensorsFile f = SafetensorsFile::open((d / "model.safetensors").string());
     const auto it = f.metadata().find("lora");
     if (it != f.metadata().end() && it->second != lora)
-      throw FormatError(json_path + ": key 'lora' is \"" + lora + "\" but model.safetensors was written with \"" + it->second + "\"");
+      throw FormatError(json_path + ": key 'lora' is \"" + lora + "\" but model.safetensors was written with \"" +
+                        it->second + "\"");
   }
   if (man.checksums.is_null())
     spdlog::warn("{}: a bundle from before bundles recorded their tensors' checksums; loaded unverified", json_path);
@@ -131,9 +136,11 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
   // t* or the readout is theirs to make.
   bool overridden = false;
   for (const auto& o : overrides)
-    overridden = overridden || o.rfind("eval.descriptors.", 0) == 0 || o.rfind("model.noise.", 0) == 0 || o.rfind("eval.", 0) == 0;
+    overridden = overridden || o.rfind("eval.descriptors.", 0) == 0 || o.rfind("model.noise.", 0) == 0 ||
+                 o.rfind("eval.", 0) == 0;
   if (!overridden && man.readout != Field<Readout>::write(desc.readout).text())
-    throw FormatError(json_path + ": key 'readout' is \"" + man.readout + "\" but config.yaml's eval.descriptors.readout is \"" +
+    throw FormatError(json_path + ": key 'readout' is \"" + man.readout +
+                      "\" but config.yaml's eval.descriptors.readout is \"" +
                       Field<Readout>::write(desc.readout).text() + "\"");
   BuildContext ctx;
   ctx.device = resolve_device(out.config.config.run.device).str();
@@ -141,7 +148,8 @@ LoadedBundle load_bundle(const std::string& dir, const std::vector<std::string>&
   // As export wrote it: the descriptors' own t*, else the noise module's.
   const int64_t t_want = desc.t_star >= 0 ? desc.t_star : out.model->noise->options().t_star;
   if (!overridden && man.t_star != t_want)
-    throw FormatError(json_path + ": key 't_star' is " + std::to_string(man.t_star) + " but config.yaml gives t* = " + std::to_string(t_want));
+    throw FormatError(json_path + ": key 't_star' is " + std::to_string(man.t_star) +
+                      " but config.yaml gives t* = " + std::to_string(t_want));
   LoadOptions lo;
   lo.strict = false;
   lo.prefix = "";

@@ -17,14 +17,16 @@ BundleManifest parse_bundle_manifest(const std::string& text, const std::string&
     return b.at(k);
   };
   if (key("format") != kBundleFormat)
-    throw FormatError(path + ": key 'format' is " + key("format").dump() + "; this dul reads \"" + kBundleFormat + "\"");
+    throw FormatError(path + ": key 'format' is " + key("format").dump() + "; this dul reads \"" + kBundleFormat +
+                      "\"");
   BundleManifest m;
   const nlohmann::json& lora = key("lora");
   if (!lora.is_string() || (lora != "none" && lora != "merged" && lora != "separate"))
     throw FormatError(path + ": key 'lora' is " + lora.dump() + ", not none, merged or separate");
   m.lora = lora.get<std::string>();
   const nlohmann::json& t = key("t_star");
-  if (!t.is_number_integer() || t.get<int64_t>() < 0) throw FormatError(path + ": key 't_star' is " + t.dump() + ", not a non-negative integer");
+  if (!t.is_number_integer() || t.get<int64_t>() < 0)
+    throw FormatError(path + ": key 't_star' is " + t.dump() + ", not a non-negative integer");
   m.t_star = t.get<int64_t>();
   const nlohmann::json& r = key("readout");
   if (!r.is_string()) throw FormatError(path + ": key 'readout' is " + r.dump() + ", not a string");

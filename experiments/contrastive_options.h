@@ -17,7 +17,8 @@ struct ContrastiveOptions {
     v("temperature", temperature, "start of the learned softmax temperature (logit scale 1 / temperature)");
   }
   void validate() const {
-    require(label_smoothing >= 0 && label_smoothing < 1, "label_smoothing", "must lie in [0, 1), got {}", label_smoothing);
+    require(label_smoothing >= 0 && label_smoothing < 1, "label_smoothing", "must lie in [0, 1), got {}",
+            label_smoothing);
     require(temperature > 0 && temperature <= 10, "temperature", "must lie in (0, 10], got {}", temperature);
   }
 };

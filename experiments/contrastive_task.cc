@@ -7,13 +7,13 @@
 
 #include <fmt/format.h>
 
-#include "core/registry/build_context.h"
 #include "core/error.h"
+#include "core/io/safetensors.h"
+#include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
 #include "core/runtime/rng.h"
 #include "core/runtime/runtime.h"
-#include "core/io/safetensors.h"
-#include "core/io/tensor_io.h"
 #include "core/train/distributed.h"
 #include "datasets/batch_loader.h"
 #include "datasets/data_check.h"
@@ -52,21 +52,28 @@ class ContrastiveTask final : public TrainTask {
     data_ = build_component<DatasetFamily>(cfg_.data, dctx);
     if (data_->train_pairs().empty()) throw Error("train: the dataset has no training pairs");
     check_training_files(*data_, 0);
-    reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), false);
+    reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample,
+                                             &data_->bad_samples(), false);
     loader_ = std::make_unique<BatchLoader<TrainBatch>>(
         data_->train_pairs().size(), cfg_.train.loader, seed_,
-        [this](const std::vector<size_t>& idx, int64_t epoch) { return read_train_batch(*data_, *reader_, idx, seed_, epoch); },
+        [this](const std::vector<size_t>& idx, int64_t epoch) {
+          return read_train_batch(*data_, *reader_, idx, seed_, epoch);
+        },
         ctx.dist->rank(), ctx.dist->world());
     DiffusionUavLoc model = build_model(cfg_, device_);
     enc_ = model->prompt_encoder;
-    if (!enc_) throw ConfigError("task: contrastive needs the model's prompt encoder (model.prompt_encoder), which it trains");
+    if (!enc_)
+      throw ConfigError("task: contrastive needs the model's prompt encoder (model.prompt_encoder), which it trains");
     for (auto& p : enc_->parameters()) p.set_requires_grad(true);
     enc_->frozen = false;
     enc_->train(true);
-    logit_scale_ = torch::full({}, std::log(1.0 / cfg_.contrastive.temperature), torch::TensorOptions().device(device_)).requires_grad_(true);
-    spdlog::info("contrastive baseline: shared {} on UAV and satellite images, {} pairs, label smoothing {}, temperature {} (learned)",
-                 cfg_.model.prompt_encoder.type, data_->train_pairs().size(), cfg_.contrastive.label_smoothing,
-                 cfg_.contrastive.temperature);
+    logit_scale_ = torch::full({}, std::log(1.0 / cfg_.contrastive.temperature), torch::TensorOptions().device(device_))
+                       .requires_grad_(true);
+    spdlog::info(
+        "contrastive baseline: shared {} on UAV and satellite images, {} pairs, label smoothing {}, temperature {} "
+        "(learned)",
+        cfg_.model.prompt_encoder.type, data_->train_pairs().size(), cfg_.contrastive.label_smoothing,
+        cfg_.contrastive.temperature);
   }
 
   ParamGroups param_groups() override {
@@ -104,10 +111,12 @@ class ContrastiveTask final : public TrainTask {
     const auto n = static_cast<double>(b.drone.size());
     const torch::Tensor target = (1 - eps) * same / same.sum(1, true) + eps / n;
     const torch::Tensor loss = 0.5 * (soft_cross_entropy(logits, target) + soft_cross_entropy(logits.t(), target));
-    const torch::Tensor hit = logits.argmax(1).eq(torch::arange(b.drone.size(), lab.options())) | same.gather(1, logits.argmax(1, true)).squeeze(1).gt(0);
+    const torch::Tensor hit = logits.argmax(1).eq(torch::arange(b.drone.size(), lab.options())) |
+                              same.gather(1, logits.argmax(1, true)).squeeze(1).gt(0);
     l.total = loss;
     l.terms = {{"infonce", loss}};
-    l.logs = {{"temperature", 1.0 / logit_scale_.exp().item<double>()}, {"batch_top1", hit.to(torch::kFloat).mean().item<double>()}};
+    l.logs = {{"temperature", 1.0 / logit_scale_.exp().item<double>()},
+              {"batch_top1", hit.to(torch::kFloat).mean().item<double>()}};
     l.samples = b.drone.size();
     return l;
   }
@@ -134,7 +143,9 @@ class ContrastiveDescriber : public Describer {
     model_->prompt_encoder->train(false);
   }
   torch::Tensor drone(const DroneBatch& b) override { return embed(*model_->prompt_encoder, b.image.to(device_)); }
-  torch::Tensor satellite(const SatelliteBatch& b) override { return embed(*model_->prompt_encoder, b.image.to(device_)); }
+  torch::Tensor satellite(const SatelliteBatch& b) override {
+    return embed(*model_->prompt_encoder, b.image.to(device_));
+  }
 
  private:
   DiffusionUavLoc model_;
@@ -143,7 +154,9 @@ class ContrastiveDescriber : public Describer {
 
 }  // namespace
 
-std::unique_ptr<TrainTask> make_contrastive_task(const ExperimentConfig& cfg) { return std::make_unique<ContrastiveTask>(cfg); }
+std::unique_ptr<TrainTask> make_contrastive_task(const ExperimentConfig& cfg) {
+  return std::make_unique<ContrastiveTask>(cfg);
+}
 
 std::unique_ptr<Describer> load_contrastive_describer(const ExperimentConfig& cfg, const std::string& run_dir) {
   const c10::Device device = resolve_device(cfg.run.device);
@@ -159,12 +172,14 @@ std::unique_ptr<Describer> load_contrastive_describer(const ExperimentConfig& cf
     auto it = mine.find(info.name);
     if (it == mine.end()) continue;  // the logit scale
     const torch::Tensor t = read_tensor(f, info);
-    if (t.sizes() != it->second.sizes()) throw FormatError(file + ": '" + info.name + "' has shape " + shape_string(t.sizes()));
+    if (t.sizes() != it->second.sizes())
+      throw FormatError(file + ": '" + info.name + "' has shape " + shape_string(t.sizes()));
     it->second.copy_(t);
     ++loaded;
   }
   if (loaded != mine.size())
-    throw FormatError(fmt::format("{}: {} of the encoder's {} tensors (not a contrastive baseline's checkpoint?)", file, loaded, mine.size()));
+    throw FormatError(fmt::format("{}: {} of the encoder's {} tensors (not a contrastive baseline's checkpoint?)", file,
+                                  loaded, mine.size()));
   return std::make_unique<ContrastiveDescriber>(model, device);
 }
 

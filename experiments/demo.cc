@@ -7,14 +7,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/io/folder_lock.h"
-#include "core/train/signals.h"
 #include "core/registry/build_context.h"
-#include "core/error.h"
 #include "core/runtime/log.h"
 #include "core/runtime/runtime.h"
 #include "core/runtime/stopwatch.h"
+#include "core/train/signals.h"
 #include "datasets/cross_view_dataset.h"
 #include "experiments/contrastive_task.h"
 #include "experiments/experiment_config.h"
@@ -43,10 +43,12 @@ DemoOutcome run_demo(const DemoOptions& o) {
   const FolderLock lock = FolderLock::acquire(out.string(), "dul demo");  // one demo per --out
   // COLMAP prompts go to a folder of their own: a rerun with --colmap must not reuse (skip as
   // done) the prompts rendered from the known poses.
-  const fs::path world = out / "world", prompts = out / (o.colmap ? "prompts_colmap" : "prompts"), priors = out / "priors";
+  const fs::path world = out / "world", prompts = out / (o.colmap ? "prompts_colmap" : "prompts"),
+                 priors = out / "priors";
 
   std::vector<std::string> overrides = {"data.root=" + world.string(), "data.prompts_root=" + prompts.string(),
-                                        "data.priors_root=" + priors.string(), "run.output_dir=" + (out / "runs").string()};
+                                        "data.priors_root=" + priors.string(),
+                                        "run.output_dir=" + (out / "runs").string()};
   if (o.colmap) overrides.push_back("run.name=demo_colmap");  // its own run, not a resume of the other
   overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
   const ResolvedConfig data_rc = resolve_experiment(o.config, overrides);
@@ -68,7 +70,8 @@ DemoOutcome run_demo(const DemoOptions& o) {
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), vae.begin(), vae.end());
   // ... and for the prompt encoder's ImageNet weights (it learns from that VAE and the prompts).
   const fs::path enc_dir = out / (o.colmap ? "prompt_encoder_colmap" : "prompt_encoder");
-  const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config, enc_dir.string());
+  const std::vector<std::string> enc =
+      synthetic_prompt_encoder_overrides(resolve_experiment(o.config, overrides).config, enc_dir.string());
   overrides.insert(overrides.end() - static_cast<std::ptrdiff_t>(o.overrides.size()), enc.begin(), enc.end());
   const double t_stand_ins = seconds_since(t);
   throw_if_stopped("demo (after the stand-ins)");
@@ -143,18 +146,21 @@ DemoOutcome run_demo(const DemoOptions& o) {
                           prompt_turned(std::make_shared<RawPixelDescriber>(8, BaselineInput::Prompt, true)));
   const std::string set_centred = "visual prompt, raw-pixel cosine (8 px), each view minus its mean, " + best_of;
   describers.emplace_back(set_centred, prompt_turned(std::make_shared<RawPixelDescriber>(8, BaselineInput::Prompt)));
-  describers.emplace_back(fmt::format("visual prompt, VAE latent, satellite at the best of {} turns", turns),
-                          satellite_turned(std::make_shared<VaeLatentDescriber>(untrained, sat_side, BaselineInput::Prompt)));
+  describers.emplace_back(
+      fmt::format("visual prompt, VAE latent, satellite at the best of {} turns", turns),
+      satellite_turned(std::make_shared<VaeLatentDescriber>(untrained, sat_side, BaselineInput::Prompt)));
   if (fs::exists(enc_dir / "prompt_encoder_probe.safetensors")) {
     PromptEncoderProbe probe = load_prompt_encoder_probe(enc_dir.string(), untrained->vae->config().latent_channels);
     probe.conv->to(resolve_device(cfg.run.device));
-    describers.emplace_back(fmt::format("prompt encoder alone (its pre-training probe), satellite at the best of {} turns", turns),
-                            satellite_turned(std::make_shared<PromptEncoderProbeDescriber>(untrained, probe.conv, probe.up, sat_side)));
+    describers.emplace_back(
+        fmt::format("prompt encoder alone (its pre-training probe), satellite at the best of {} turns", turns),
+        satellite_turned(std::make_shared<PromptEncoderProbeDescriber>(untrained, probe.conv, probe.up, sat_side)));
   }
   describers.emplace_back("untrained model", std::make_unique<ModelDescriber>(untrained, eo.descriptors));
   describers.emplace_back("VAE latents of the UAV image", std::make_unique<VaeLatentDescriber>(untrained, sat_side));
   describers.emplace_back("UAV image, raw-pixel cosine (32 px)", std::make_unique<RawPixelDescriber>(32));
-  const std::string contrastive = "contrastive retrieval model (Sample4Geo's recipe, ResNet-18, UAV image <-> satellite)";
+  const std::string contrastive =
+      "contrastive retrieval model (Sample4Geo's recipe, ResNet-18, UAV image <-> satellite)";
   describers.emplace_back(contrastive, load_contrastive_describer(crc.config, ctr.run_dir));
   // The contrastive model reads its images at its own config's sizes.
   const auto contrastive_data = build_component<DatasetFamily>(crc.config.data, ctx);
@@ -162,13 +168,15 @@ DemoOutcome run_demo(const DemoOptions& o) {
   for (auto& [name, d] : describers) {
     CrossViewDataset& ds = name == contrastive ? *contrastive_data : *data;
     std::vector<SetDescriptors> described = extract_sets(*d, ds, sets, eo);
-    scores.push_back(score_sets(name == set_centred ? centre_each_view(std::move(described)) : std::move(described), eo));
+    scores.push_back(
+        score_sets(name == set_centred ? centre_each_view(std::move(described)) : std::move(described), eo));
   }
   const DatasetEvalResult& r_trained = scores.front();
   // Diagnostics, not baselines: the trained model with one input blanked shows what its
   // retrieval owes to each input (docs/demo-findings.md).
-  const std::vector<std::pair<std::string, InputAblation>> ablations = {
-      {"dul, prompt blanked", InputAblation::Prompt}, {"dul, priors absent", InputAblation::Priors}, {"dul, UAV image blanked", InputAblation::Uav}};
+  const std::vector<std::pair<std::string, InputAblation>> ablations = {{"dul, prompt blanked", InputAblation::Prompt},
+                                                                        {"dul, priors absent", InputAblation::Priors},
+                                                                        {"dul, UAV image blanked", InputAblation::Uav}};
   std::vector<DatasetEvalResult> ablated;
   for (const auto& [name, a] : ablations) {
     ModelDescriber d(trained, eo.descriptors, a);
@@ -182,14 +190,16 @@ DemoOutcome run_demo(const DemoOptions& o) {
     DescriptorOptions north_up = eo.descriptors;
     north_up.satellite_turns = 1;
     for (const auto& [c, label] : std::vector<std::pair<std::string, std::string>>{
-             {"truth", "prompts in the world's own frame (upper bound)"}, {"flight_log", "prompts north-up from the flight log (5 deg compass)"}}) {
+             {"truth", "prompts in the world's own frame (upper bound)"},
+             {"flight_log", "prompts north-up from the flight log (5 deg compass)"}}) {
       ComponentConfig cd = cfg.data;
       cd.options.set("prompts_root", ConfigNode::scalar(condition_prompts_root(prompts.string(), c), true));
       auto cdata = build_component<DatasetFamily>(cd, ctx);
       const auto& csets = cdata->eval_sets();
       // North-up prompts meet the satellite as it is: no turns to search.
       ModelDescriber as_is(trained, north_up);
-      conditions.emplace_back("dul, " + label + ", satellite as it is", score_sets(extract_sets(as_is, *cdata, csets, eo), eo));
+      conditions.emplace_back("dul, " + label + ", satellite as it is",
+                              score_sets(extract_sets(as_is, *cdata, csets, eo), eo));
       RawPixelDescriber pix(8, BaselineInput::Prompt);
       conditions.emplace_back("visual prompt 8 px, each view minus its mean, " + label,
                               score_sets(centre_each_view(extract_sets(pix, *cdata, csets, eo)), eo));
@@ -219,24 +229,31 @@ DemoOutcome run_demo(const DemoOptions& o) {
   // 7. What it wrote.
   nlohmann::json j;
   for (const auto& [name, r] : methods) j["methods"][name] = r->json();
-  for (size_t i = 1; i < diagnostics.size(); ++i) j["diagnostics"][diagnostics[i].first] = diagnostics[i].second->json();
+  for (size_t i = 1; i < diagnostics.size(); ++i)
+    j["diagnostics"][diagnostics[i].first] = diagnostics[i].second->json();
   for (const auto& [name, r] : other) j["other_conditions"][name] = r->json();
-  j["condition"] = o.colmap ? "COLMAP's reconstructions" : "the known cameras as a reconstruction gives them (docs/stage1.md)";
+  j["condition"] =
+      o.colmap ? "COLMAP's reconstructions" : "the known cameras as a reconstruction gives them (docs/stage1.md)";
   j["margin_r1_points"] = {{"drone->satellite", res.margin_d2s}, {"satellite->drone", res.margin_s2d}};
   j["beats_baselines"] = res.beats_baselines;
   j["run"] = tr.run_dir;
   // Per path over every prompt (a resumed run rendered only some); the reasons are this run's.
-  j["stage1"] = {{"geometry", o.colmap ? "colmap" : "reconstructed"}, {"places", stage1.paths}, {"reasons", rs.reasons},
+  j["stage1"] = {{"geometry", o.colmap ? "colmap" : "reconstructed"},
+                 {"places", stage1.paths},
+                 {"reasons", rs.reasons},
                  {"frames", rs.frames}};
   if (o.colmap) j["stage1"]["view_size_px"] = o.colmap_view_size;
-  j["seconds"] = {{"world", t_world},   {"priors", t_priors},           {"stage1", t_render},
-                  {"pretrain", t_stand_ins}, {"train", t_train},        {"contrastive", t_contrastive},
-                  {"eval", t_eval},     {"total", seconds_since(t0)}};
+  j["seconds"] = {{"world", t_world},        {"priors", t_priors},        {"stage1", t_render},
+                  {"pretrain", t_stand_ins}, {"train", t_train},          {"contrastive", t_contrastive},
+                  {"eval", t_eval},          {"total", seconds_since(t0)}};
   write_file_atomic((out / "results.json").string(), j.dump(2) + "\n");
-  const std::string md = "# dul demo\n\nStage 1: " + j["condition"].get<std::string>() + ".\n\n" + res.table +
-                         "\n## The trained model with one input blanked\n\n" + diagnostics_table +
-                         (conditions_table.empty() ? "" : "\n## Other stage-1 conditions (not the benchmarks'; not counted)\n\n" + conditions_table) +
-                         "\n## Stage 1, per place\n\n" + stage1.markdown;
+  const std::string md =
+      "# dul demo\n\nStage 1: " + j["condition"].get<std::string>() + ".\n\n" + res.table +
+      "\n## The trained model with one input blanked\n\n" + diagnostics_table +
+      (conditions_table.empty()
+           ? ""
+           : "\n## Other stage-1 conditions (not the benchmarks'; not counted)\n\n" + conditions_table) +
+      "\n## Stage 1, per place\n\n" + stage1.markdown;
   write_file_atomic((out / "results.md").string(), md);
   ReportOptions rep;
   rep.title = "dul demo: the tiny model on the synthetic world";
@@ -253,7 +270,8 @@ DemoOutcome run_demo(const DemoOptions& o) {
   fmt::print("R@1 over the best baseline: drone->satellite {:+.2f}, satellite->drone {:+.2f} points\n", res.margin_d2s,
              res.margin_s2d);
   fmt::print(
-      "times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, stand-in weights {:.0f} s, training {:.0f} s, contrastive baseline {:.0f} s, "
+      "times: world {:.0f} s, priors {:.0f} s, stage 1 {:.0f} s, stand-in weights {:.0f} s, training {:.0f} s, "
+      "contrastive baseline {:.0f} s, "
       "evaluation {:.0f} s; total {:.0f} s\n",
       t_world, t_priors, t_render, t_stand_ins, t_train, t_contrastive, t_eval, seconds_since(t0));
   fmt::print("results: {}\nreport:  {}\nrun:     {}\n", (out / "results.md").string(), html, tr.run_dir);

@@ -27,14 +27,14 @@ struct DemoOptions {
   std::vector<std::string> overrides;  // on the training config (after the demo's own)
   bool colmap = false;
   int colmap_view_size = 384;  // px of the views COLMAP reconstructs from (the model keeps the world's)
-  int jobs = 0;  // 0: every core
+  int jobs = 0;                // 0: every core
 };
 
 struct DemoOutcome {
-  std::string table;        // markdown, every method
+  std::string table;  // markdown, every method
   bool beats_baselines = false;
   double margin_d2s = 0, margin_s2d = 0;  // R@1 points over the best baseline, per direction
-  int signal = 0;  // training was stopped by this signal (nothing evaluated; a rerun resumes)
+  int signal = 0;                         // training was stopped by this signal (nothing evaluated; a rerun resumes)
 };
 
 DemoOutcome run_demo(const DemoOptions& o);

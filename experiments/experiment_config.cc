@@ -17,13 +17,15 @@ void RunOptions::validate() const {
 
 ComponentMap default_losses() {
   ComponentMap m("loss");
-  for (const char* t : {"perceptual", "swt", "mask", "latent", "uncertainty"}) m.items.emplace_back(t, ComponentConfig("loss", t, true));
+  for (const char* t : {"perceptual", "swt", "mask", "latent", "uncertainty"})
+    m.items.emplace_back(t, ComponentConfig("loss", t, true));
   return m;
 }
 
 ComponentList default_hooks() {
   ComponentList l("hook");
-  for (const char* t : {"lr_schedule", "checkpoint", "logger", "tensorboard", "timing"}) l.items.emplace_back("hook", t);
+  for (const char* t : {"lr_schedule", "checkpoint", "logger", "tensorboard", "timing"})
+    l.items.emplace_back("hook", t);
   return l;
 }
 

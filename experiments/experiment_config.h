@@ -10,15 +10,15 @@
 #include "core/config/fields.h"
 #include "experiments/contrastive_options.h"
 #include "experiments/priors_run.h"
-#include "experiments/train_options.h"
 #include "experiments/stand_in_weights_options.h"
+#include "experiments/train_options.h"
 #include "modules/model_options.h"
 #include "retrieval/eval_options.h"
 
 namespace dul {
 
 struct RunOptions {
-  std::string name = "default";   // run folder: <output_dir>/<name>/<timestamp>/
+  std::string name = "default";  // run folder: <output_dir>/<name>/<timestamp>/
   std::string output_dir = "runs";
   int64_t seed = 0;
   int threads = 0;                // 0: every core (LibTorch would start with one)
@@ -75,14 +75,15 @@ struct ExperimentConfig {
     v("hooks", hooks, "trainer hooks, in order");
     v("eval", eval, "evaluation: descriptors, protocol, scoring (dul eval, select-t, descriptors)");
     v("vae_pretrain", vae_pretrain, "synthetic worlds: the self-supervised VAE stand-in for SD's pretrained VAE");
-    v("prompt_encoder_pretrain", prompt_encoder_pretrain, "synthetic worlds: the stand-in for the prompt encoder's ImageNet weights");
+    v("prompt_encoder_pretrain", prompt_encoder_pretrain,
+      "synthetic worlds: the stand-in for the prompt encoder's ImageNet weights");
     v("contrastive", contrastive, "task: contrastive: the shared-encoder InfoNCE baseline (Sample4Geo's recipe)");
   }
 };
 
 struct ResolvedConfig {
-  ConfigNode tree;          // merged file tree with overrides (locations kept)
-  ExperimentConfig config;  // validated
+  ConfigNode tree;              // merged file tree with overrides (locations kept)
+  ExperimentConfig config;      // validated
   ConfigNode resolved() const;  // every key, defaults filled in
 };
 

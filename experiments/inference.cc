@@ -7,12 +7,12 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/error.h"
+#include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
 #include "core/runtime/rng.h"
 #include "core/runtime/runtime.h"
-#include "core/io/tensor_io.h"
 #include "core/train/checkpoint.h"
 #include "core/train/ema.h"
 #include "modules/weights.h"
@@ -37,12 +37,15 @@ std::string resolve_checkpoint(const std::string& path) {
     if (e.is_directory() && fs::is_directory(e.path() / "checkpoints")) runs.push_back(e.path());
   std::sort(runs.begin(), runs.end());
   if (!runs.empty()) return resolve_checkpoint(runs.back().string());
-  throw Error(path + ": neither a checkpoint (no model.safetensors), a run folder (no checkpoints/) nor a folder of runs");
+  throw Error(path +
+              ": neither a checkpoint (no model.safetensors), a run folder (no checkpoints/) nor a folder of runs");
 }
 
 std::string config_of_checkpoint(const std::string& checkpoint) {
   const fs::path p = fs::path(resolve_checkpoint(checkpoint)) / ".." / ".." / "config.yaml";
-  if (!fs::exists(p)) throw Error(checkpoint + ": no run config beside this checkpoint (" + p.lexically_normal().string() + "); give the config as the first argument, e.g. dul eval CFG.yaml --checkpoint ...");
+  if (!fs::exists(p))
+    throw Error(checkpoint + ": no run config beside this checkpoint (" + p.lexically_normal().string() +
+                "); give the config as the first argument, e.g. dul eval CFG.yaml --checkpoint ...");
   return p.lexically_normal().string();
 }
 
@@ -72,7 +75,8 @@ DiffusionUavLoc load_trained_model(const ExperimentConfig& cfg, const std::strin
     std::map<std::string, const TensorInfo*> averages;
     if (cfg.train.ema.evaluate)
       for (const auto& info : f.tensors())
-        if (info.name.rfind(std::string(kEmaPrefix) + "model.", 0) == 0) averages[info.name.substr(std::string(kEmaPrefix).size())] = &info;
+        if (info.name.rfind(std::string(kEmaPrefix) + "model.", 0) == 0)
+          averages[info.name.substr(std::string(kEmaPrefix).size())] = &info;
     torch::NoGradGuard ng;
     int64_t loaded = 0;
     for (const auto& info : f.tensors()) {

@@ -1,6 +1,6 @@
-#include "datasets/text_prompts.h"
-#include "core/registry/build_context.h"
 #include "experiments/method_task.h"
+#include "core/registry/build_context.h"
+#include "datasets/text_prompts.h"
 
 #include <torch/torch.h>
 
@@ -9,8 +9,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/runtime/log.h"
 #include "core/runtime/rng.h"
 #include "core/runtime/stopwatch.h"
@@ -56,7 +56,9 @@ class MethodTask final : public TrainTask, public ModelTask {
   int64_t fetch(int64_t n) override;
   // Every step's randomness from (seed, step), each sample's t and noise from (seed, step, its
   // index): a resumed run, and a run on more ranks, draw the same values.
-  void begin_step(int64_t step) override { torch::manual_seed(derive_seed(seed_, 0x5eed, static_cast<uint64_t>(step))); }
+  void begin_step(int64_t step) override {
+    torch::manual_seed(derive_seed(seed_, 0x5eed, static_cast<uint64_t>(step)));
+  }
   MicroLoss forward(int64_t m, int64_t step, bool keep_images) override;
   void inspect_gradients(std::vector<std::pair<std::string, double>>& log) override {
     if (!cfg_.train.log_grad_norms) return;
@@ -123,19 +125,22 @@ void MethodTask::build_data(int rank, int world) {
   if (data_->train_pairs().empty()) throw Error("train: the dataset has no training pairs");
   // Before step 1, not mid-way through a long run: one bad file among thousands stops here.
   check_training_files(*data_, 0);
-  reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), true,
-                                           data_->text_prompts());
+  reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample,
+                                           &data_->bad_samples(), true, data_->text_prompts());
   if (const int turns = data_->options().transform.satellite_to_prompt_turns; turns > 1) {
     // Prompts in a reconstruction's own frame: each satellite target turned into its prompt's.
     const auto t0 = SteadyClock::now();
     sat_turns_ = std::make_shared<const std::map<std::string, double>>(
         register_satellites_to_prompts(data_->train_drone(), data_->train_satellite(), turns, cfg_.run.threads));
     reader_->set_satellite_turns(sat_turns_);
-    spdlog::info("train: satellites registered to their prompts' frames (best of {} turns) in {:.1f} s", turns, seconds_since(t0));
+    spdlog::info("train: satellites registered to their prompts' frames (best of {} turns) in {:.1f} s", turns,
+                 seconds_since(t0));
   }
   loader_ = std::make_unique<BatchLoader<TrainBatch>>(
       data_->train_pairs().size(), cfg_.train.loader, seed_,
-      [this](const std::vector<size_t>& idx, int64_t epoch) { return read_train_batch(*data_, *reader_, idx, seed_, epoch); },
+      [this](const std::vector<size_t>& idx, int64_t epoch) {
+        return read_train_batch(*data_, *reader_, idx, seed_, epoch);
+      },
       rank, world);
 }
 
@@ -236,8 +241,8 @@ MicroLoss MethodTask::forward(int64_t m, int64_t step, bool keep) {
   auto to = [&](const torch::Tensor& x) { return x.defined() ? x.to(device_) : x; };
   std::vector<uint64_t> seeds;
   for (size_t i : b.indices) seeds.push_back(derive_seed(seed_, 0x71e5 + static_cast<uint64_t>(step), i));
-  const TrainOutputs out = model_->forward_train(to(b.drone.image), to(b.drone.prompt), to(b.drone.priors), to(b.drone.prior_mask),
-                                                 to(b.satellite.image), seeds);
+  const TrainOutputs out = model_->forward_train(to(b.drone.image), to(b.drone.prompt), to(b.drone.priors),
+                                                 to(b.drone.prior_mask), to(b.satellite.image), seeds);
   const LossInputs in = make_loss_inputs(out, b, device_);
   for (auto& term : terms_) l.terms.emplace_back(term.name, term.loss->forward(in, l.logs));
   // The combiner's terms go through it; every other term adds weight x value.

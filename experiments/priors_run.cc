@@ -9,19 +9,19 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/io/atomic_file.h"
-#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/io/folder_lock.h"
+#include "core/io/atomic_file.h"
 #include "core/io/file_identity.h"
+#include "core/io/folder_lock.h"
 #include "core/io/image_io.h"
-#include "core/runtime/log.h"
-#include "core/runtime/parallel.h"
 #include "core/io/paths.h"
 #include "core/prior_kinds.h"
-#include "core/train/signals.h"
+#include "core/registry/build_context.h"
+#include "core/runtime/log.h"
+#include "core/runtime/parallel.h"
 #include "core/runtime/progress.h"
 #include "core/runtime/stopwatch.h"
+#include "core/train/signals.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/folder_scan.h"
 #include "priors/prior_source.h"
@@ -51,7 +51,8 @@ std::vector<PriorsJob> dataset_prior_jobs(const ComponentConfig& data) {
   } catch (const SplitAbsent& e) {  // a split that is there but broken is an error
     spdlog::info("priors: no test split ({})", e.what());
   }
-  if (jobs.empty()) throw FormatError(ds->options().root + ": no drone images in any split of the " + ds->format() + " layout");
+  if (jobs.empty())
+    throw FormatError(ds->options().root + ": no drone images in any split of the " + ds->format() + " layout");
   return jobs;
 }
 
@@ -84,7 +85,8 @@ void link_or_copy(const std::string& from, const std::string& to) {
 
 PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& cfg, const PriorsRunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards) throw Error(fmt::format("priors: bad shard {}/{}", o.shard, o.shards));
+  if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
+    throw Error(fmt::format("priors: bad shard {}/{}", o.shard, o.shards));
   // One writer per folder and shard (the shards of a Slurm array write one --out at once, to
   // disjoint files); what a killed run left half-written goes first.
   const FolderLock lock = FolderLock::acquire(o.out, "dul priors", lock_name_for_shard(o.shard, o.shards));
@@ -134,7 +136,8 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
       if (done(base)) {
         ++skipped;
       } else {
-        PriorInput in{first.image, first.rel, read_image(first.image, cv::IMREAD_COLOR), first.root, first.place, first.altitude};
+        PriorInput in{first.image, first.rel,   read_image(first.image, cv::IMREAD_COLOR),
+                      first.root,  first.place, first.altitude};
         for (int k = 0; k < 3; ++k) {
           auto& src = sources[static_cast<size_t>(k)];
           if (!src) continue;
@@ -142,7 +145,8 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
           std::optional<PriorMap> m = src->compute(in);
           if (!m) {
             // Remember "unavailable" so that a rerun does not retry; the loader masks it.
-            write_file_atomic(file + ".none", "no " + std::string(kPriorNames[static_cast<size_t>(k)]) + " prior for this image\n");
+            write_file_atomic(file + ".none",
+                              "no " + std::string(kPriorNames[static_cast<size_t>(k)]) + " prior for this image\n");
             ++unavailable[static_cast<size_t>(k)];
             continue;
           }
@@ -190,11 +194,12 @@ PriorsSummary run_priors(const std::vector<PriorsJob>& all, const PriorsConfig& 
 }
 
 std::string format_summary(const PriorsSummary& s) {
-  std::string out = fmt::format("{} images: {} computed, {} linked (identical files), {} already done, {} failed, in {:.1f} s\n",
-                                s.images, s.computed, s.linked, s.skipped, s.failed, s.seconds);
+  std::string out =
+      fmt::format("{} images: {} computed, {} linked (identical files), {} already done, {} failed, in {:.1f} s\n",
+                  s.images, s.computed, s.linked, s.skipped, s.failed, s.seconds);
   for (int k = 0; k < 3; ++k)
-    out += fmt::format("  {:<9} {} written, {} unavailable\n", kPriorNames[static_cast<size_t>(k)], s.written[static_cast<size_t>(k)],
-                       s.unavailable[static_cast<size_t>(k)]);
+    out += fmt::format("  {:<9} {} written, {} unavailable\n", kPriorNames[static_cast<size_t>(k)],
+                       s.written[static_cast<size_t>(k)], s.unavailable[static_cast<size_t>(k)]);
   for (const auto& e : s.errors) out += "error: " + e + "\n";
   return out;
 }

@@ -9,14 +9,14 @@
 
 #include <fmt/format.h>
 
-#include "core/io/atomic_file.h"
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/io/folder_lock.h"
 #include "core/formats/colmap_model.h"
 #include "core/formats/ply.h"
+#include "core/io/atomic_file.h"
+#include "core/io/folder_lock.h"
 #include "core/io/image_io.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
 #include "core/runtime/parallel.h"
 #include "core/runtime/progress.h"
@@ -34,11 +34,10 @@ namespace fs = std::filesystem;
 namespace dul {
 
 const EnumTable<GeometrySource>& enum_table(GeometrySource) {
-  static const EnumTable<GeometrySource> t = {
-      {"auto", GeometrySource::Auto},
-      {"colmap", GeometrySource::Colmap},
-      {"synthetic", GeometrySource::Synthetic},
-      {"reconstructed", GeometrySource::Reconstructed}};
+  static const EnumTable<GeometrySource> t = {{"auto", GeometrySource::Auto},
+                                              {"colmap", GeometrySource::Colmap},
+                                              {"synthetic", GeometrySource::Synthetic},
+                                              {"reconstructed", GeometrySource::Reconstructed}};
   return t;
 }
 
@@ -71,7 +70,8 @@ std::vector<PlaceGroup> place_groups(CrossViewDataset& ds) {
   } catch (const SplitAbsent& e) {  // a split that is there but broken is an error
     spdlog::info("render-dataset: no test split ({})", e.what());
   }
-  if (groups.empty()) throw FormatError(ds.options().root + ": no drone images in any split of the " + ds.format() + " layout");
+  if (groups.empty())
+    throw FormatError(ds.options().root + ": no drone images in any split of the " + ds.format() + " layout");
   std::vector<PlaceGroup> out;
   for (auto& [k, g] : groups) out.push_back(std::move(g));
   return out;
@@ -97,7 +97,8 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
   auto ds = build_component<DatasetFamily>(data, ctx);
   const fs::path out(o.out), work = o.work.empty() ? out / ".work" : fs::path(o.work);
   // One writer per folder and shard; what a killed run left half-written goes first.
-  const FolderLock lock = FolderLock::acquire(out.string(), "dul render-dataset", lock_name_for_shard(o.shard, o.shards));
+  const FolderLock lock =
+      FolderLock::acquire(out.string(), "dul render-dataset", lock_name_for_shard(o.shard, o.shards));
   if (const int64_t n = remove_stale_temporaries(out.string(), o.shards > 1 ? 3600 : 0))
     spdlog::info("render-dataset: removed {} temporary files of an interrupted run", n);
 
@@ -150,7 +151,8 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
     }
     RenderInput in;
     for (const DroneItem* d : g.items) in.images.push_back(d->image);
-    const fs::path gt = fs::path(ds->options().root) / "synthetic" / g.place / (g.altitude ? std::to_string(g.altitude) : "");
+    const fs::path gt =
+        fs::path(ds->options().root) / "synthetic" / g.place / (g.altitude ? std::to_string(g.altitude) : "");
     const bool has_truth = fs::exists(gt / "sparse");
     const bool known = source != GeometrySource::Colmap && has_truth;
     if (source != GeometrySource::Colmap && !has_truth)
@@ -158,7 +160,8 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
     in.work_dir = (work / (g.altitude ? std::to_string(g.altitude) + "_" + g.place : g.place)).string();
     if (known) {
       in.poses_dir = (gt / "sparse").string();
-      for (const auto& img : in.images) in.depth_maps.push_back((gt / "depth" / (fs::path(img).stem().string() + ".png")).string());
+      for (const auto& img : in.images)
+        in.depth_maps.push_back((gt / "depth" / (fs::path(img).stem().string() + ".png")).string());
       in.depth_png_scale_m = 0.01;
       if (source == GeometrySource::Reconstructed) {
         // The known cameras in a frame of their own, with a reconstruction's pose errors; the
@@ -198,10 +201,13 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
         const auto& c = scene.at("satellite").at("center");
         const FrameVsTruth f = frame_vs_truth(r.sidecar, r.poses, colmap::read_model((gt / "sparse").string()),
                                               {c.at(0).get<double>(), c.at(1).get<double>()});
-        r.sidecar["evaluation_only"] = {{"note", "the synthetic world's ground truth, for the report: no stage reads it"},
-                                        {"frame_vs_truth", f.json()}};
+        r.sidecar["evaluation_only"] = {
+            {"note", "the synthetic world's ground truth, for the report: no stage reads it"},
+            {"frame_vs_truth", f.json()}};
       }
-      if (r.sidecar.contains("evaluation_only")) frame = {{"place", g.place}, {"altitude", g.altitude}, {"frame", r.sidecar["evaluation_only"]["frame_vs_truth"]}};
+      if (r.sidecar.contains("evaluation_only"))
+        frame = {
+            {"place", g.place}, {"altitude", g.altitude}, {"frame", r.sidecar["evaluation_only"]["frame_vs_truth"]}};
       // Per-image prompts first: the sidecar, written last, marks the place as done.
       // An image the reconstruction did not register has no framing of its own: it takes the place's.
       if (!r.per_image.empty()) {
@@ -209,7 +215,8 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
         for (const DroneItem* d : g.items) {
           const std::string name = fs::path(d->image).filename().string();
           const auto it = r.per_image.find(name);
-          write_image((dir / g.place / (fs::path(name).stem().string() + ".png")).string(), it != r.per_image.end() ? it->second : r.image);
+          write_image((dir / g.place / (fs::path(name).stem().string() + ".png")).string(),
+                      it != r.per_image.end() ? it->second : r.image);
         }
       }
       write_image(png.string(), r.image);
@@ -241,7 +248,8 @@ RenderDatasetSummary render_dataset(const ComponentConfig& data, const Component
 std::string format_frames(const std::vector<nlohmann::json>& frames) {
   std::map<std::string, std::vector<double>> v;
   for (const auto& f : frames)
-    for (const char* k : {"turn_deg", "scale", "offset_m", "center_error_rel", "center_error_m", "rotation_error_deg"}) {
+    for (const char* k :
+         {"turn_deg", "scale", "offset_m", "center_error_rel", "center_error_m", "rotation_error_deg"}) {
       const double x = f.at("frame").at(k).get<double>();
       v[k].push_back(std::string(k) == "turn_deg" ? std::abs(x) : x);
     }
@@ -249,15 +257,17 @@ std::string format_frames(const std::vector<nlohmann::json>& frames) {
     std::sort(x.begin(), x.end());
     return x[static_cast<size_t>(std::lround(p * static_cast<double>(x.size() - 1)))];
   };
-  std::string out = fmt::format("  the prompts' frame against the satellite's (ground truth, {} places): 10% / median / 90%\n", frames.size());
+  std::string out = fmt::format(
+      "  the prompts' frame against the satellite's (ground truth, {} places): 10% / median / 90%\n", frames.size());
   for (const auto& [k, x] : v)
-    out += fmt::format("    {:<20} {:8.4g} {:8.4g} {:8.4g}\n", k == "turn_deg" ? "|turn_deg|" : k, q(x, 0.1), q(x, 0.5), q(x, 0.9));
+    out += fmt::format("    {:<20} {:8.4g} {:8.4g} {:8.4g}\n", k == "turn_deg" ? "|turn_deg|" : k, q(x, 0.1), q(x, 0.5),
+                       q(x, 0.9));
   return out;
 }
 
 std::string format_summary(const RenderDatasetSummary& s) {
-  std::string out = fmt::format("{} places: {} rendered, {} already done, {} failed, in {:.1f} s\n", s.places, s.rendered,
-                                s.skipped, s.failed, s.seconds);
+  std::string out = fmt::format("{} places: {} rendered, {} already done, {} failed, in {:.1f} s\n", s.places,
+                                s.rendered, s.skipped, s.failed, s.seconds);
   for (const auto& [p, n] : s.paths) out += fmt::format("  path {:<14} {}\n", p, n);
   for (const auto& [r, n] : s.reasons) out += fmt::format("  {} x {}\n", n, r);
   if (!s.frames.empty()) out += format_frames(s.frames);

@@ -30,8 +30,8 @@ enum class GeometrySource { Auto, Colmap, Synthetic, Reconstructed };
 const EnumTable<GeometrySource>& enum_table(GeometrySource);
 
 struct RenderDatasetOptions {
-  std::string out;          // prompts root
-  std::string work;         // "" : <out>/.work
+  std::string out;   // prompts root
+  std::string work;  // "" : <out>/.work
   GeometrySource source = GeometrySource::Auto;
   int shard = 0, shards = 1;
   int jobs = 1;

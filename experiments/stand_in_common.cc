@@ -10,8 +10,8 @@
 
 #include "core/config/fields.h"
 #include "core/error.h"
-#include "core/train/signals.h"
 #include "core/io/tensor_io.h"
+#include "core/train/signals.h"
 
 namespace fs = std::filesystem;
 
@@ -59,8 +59,11 @@ LoopSetup stand_in_loop(int64_t steps, double lr, const std::string& device, con
 void run_stand_in(TrainTask& task, const LoopSetup& setup) {
   const TrainResult r = run_loop(task, setup);
   if (!r.completed)
-    throw Stopped(r.signal, fmt::format("{}: stopped by signal {} after step {}; its checkpoint is in {}: run the same command again to resume",
-                            task.name(), r.signal, r.state.step, r.run_dir));
+    throw Stopped(
+        r.signal,
+        fmt::format(
+            "{}: stopped by signal {} after step {}; its checkpoint is in {}: run the same command again to resume",
+            task.name(), r.signal, r.state.step, r.run_dir));
 }
 
 std::pair<double, double> curve_ends(const std::vector<double>& v) {
@@ -84,7 +87,9 @@ void save_module(torch::nn::Module& m, const std::string& path, const std::strin
 torch::Tensor resized(const torch::Tensor& x, int64_t size) {
   if (x.size(2) == size && x.size(3) == size) return x;
   namespace F = torch::nn::functional;
-  return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false));
+  return F::interpolate(
+      x,
+      F::InterpolateFuncOptions().size(std::vector<int64_t>{size, size}).mode(torch::kBilinear).align_corners(false));
 }
 
 torch::Tensor dihedral_variants(const torch::Tensor& x) {
@@ -108,7 +113,8 @@ nlohmann::json generator_to_json(const at::Generator& g) {
 
 void generator_from_json(const nlohmann::json& j, at::Generator& g) {
   const auto bytes = j.get<std::vector<uint8_t>>();
-  g.set_state(torch::from_blob(const_cast<uint8_t*>(bytes.data()), {static_cast<int64_t>(bytes.size())}, torch::kUInt8).clone());
+  g.set_state(torch::from_blob(const_cast<uint8_t*>(bytes.data()), {static_cast<int64_t>(bytes.size())}, torch::kUInt8)
+                  .clone());
 }
 
 }  // namespace dul

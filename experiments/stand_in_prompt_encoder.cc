@@ -11,10 +11,10 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/registry/build_context.h"
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/io/image_io.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
 #include "core/runtime/rng.h"
 #include "core/runtime/stopwatch.h"
@@ -35,7 +35,8 @@ namespace {
 // checkpoint_state() keeps.
 class PromptEncoderTask final : public TrainTask {
  public:
-  PromptEncoderTask(const ExperimentConfig& cfg, const PromptEncoderPretrainOptions& o, std::shared_ptr<CrossViewDataset> data)
+  PromptEncoderTask(const ExperimentConfig& cfg, const PromptEncoderPretrainOptions& o,
+                    std::shared_ptr<CrossViewDataset> data)
       : cfg_(cfg),
         o_(o),
         data_(std::move(data)),
@@ -66,7 +67,8 @@ class PromptEncoderTask final : public TrainTask {
   void start_epoch(int64_t, int64_t) override {}
   int64_t fetch(int64_t n) override {
     std::vector<int64_t> idx;
-    for (int64_t i = 0; i < o_.batch_size; ++i) idx.push_back(static_cast<int64_t>(rng_.next() % static_cast<uint64_t>(pool_.size(0))));
+    for (int64_t i = 0; i < o_.batch_size; ++i)
+      idx.push_back(static_cast<int64_t>(rng_.next() % static_cast<uint64_t>(pool_.size(0))));
     sel_ = torch::tensor(idx);
     return n;
   }
@@ -96,7 +98,8 @@ class PromptEncoderTask final : public TrainTask {
   torch::Tensor predict(const torch::Tensor& x) { return torch::pixel_shuffle(head_(enc_->forward(x).spatial), up_); }
   // An image as the reader reads prompts (no augmentation: dihedral_variants() does that).
   torch::Tensor as_prompt(const std::string& path) const {
-    return image_to_tensor(apply_geometry(read_image(path, cv::IMREAD_COLOR), tr_.prompt, GeometricDraw{}, false, tr_.prompt.interpolation),
+    return image_to_tensor(apply_geometry(read_image(path, cv::IMREAD_COLOR), tr_.prompt, GeometricDraw{}, false,
+                                          tr_.prompt.interpolation),
                            tr_.prompt);
   }
 
@@ -120,14 +123,16 @@ void PromptEncoderTask::setup(const TaskContext& ctx) {
   // The training places' satellites and prompts, read once (synthetic worlds are small).
   std::vector<torch::Tensor> images;
   for (const auto& sat : data_->train_satellite())
-    if (auto v = reader_.satellite(sat, 0, false)) images.push_back(resized(v->image.unsqueeze(0), tr_.prompt.size).squeeze(0));
+    if (auto v = reader_.satellite(sat, 0, false))
+      images.push_back(resized(v->image.unsqueeze(0), tr_.prompt.size).squeeze(0));
   std::set<std::string> prompts;
   for (const auto& d : data_->train_drone())
     if (!d.prompt.empty()) prompts.insert(d.prompt);
   for (const auto& p : prompts) images.push_back(as_prompt(p));
   if (o_.uav_images)
     for (const auto& d : data_->train_drone()) images.push_back(as_prompt(d.image));
-  if (images.empty()) throw Error("prompt encoder pre-training: the dataset at " + data_->options().root + " has no training images");
+  if (images.empty())
+    throw Error("prompt encoder pre-training: the dataset at " + data_->options().root + " has no training images");
   // Every image under the eight flips and rotations, and the frozen VAE's latent of each, once:
   // the targets do not change, and encoding them at every step cost most of its time.
   pool_ = dihedral_variants(torch::stack(images));
@@ -139,16 +144,20 @@ void PromptEncoderTask::setup(const TaskContext& ctx) {
   const double sf = vae_->config().scaling_factor;
   const int64_t feat_res = tr_.prompt.size / 32, lat_res = tr_.satellite.size / vae_->config().downscale();
   if (feat_res < 1 || lat_res % feat_res != 0)
-    throw Error(fmt::format("prompt encoder pre-training: a {} px prompt gives a {}x{} feature map, which does not divide the "
-                            "{}x{} latent of a {} px satellite",
-                            tr_.prompt.size, feat_res, feat_res, lat_res, lat_res, tr_.satellite.size));
+    throw Error(
+        fmt::format("prompt encoder pre-training: a {} px prompt gives a {}x{} feature map, which does not divide the "
+                    "{}x{} latent of a {} px satellite",
+                    tr_.prompt.size, feat_res, feat_res, lat_res, lat_res, tr_.satellite.size));
   up_ = lat_res / feat_res;
   const int64_t lc = vae_->config().latent_channels;
   {
     torch::NoGradGuard ng;
     std::vector<torch::Tensor> chunks;
     for (int64_t i = 0; i < pool_.size(0); i += 64)
-      chunks.push_back(vae_->encode(resized(pool_.slice(0, i, std::min(i + 64, pool_.size(0))).to(device_), tr_.satellite.size)).mean * sf);
+      chunks.push_back(
+          vae_->encode(resized(pool_.slice(0, i, std::min(i + 64, pool_.size(0))).to(device_), tr_.satellite.size))
+              .mean *
+          sf);
     targets_ = torch::cat(chunks);
   }
   head_ = torch::nn::Conv2d(torch::nn::Conv2dOptions(enc_->feature_dim(), lc * up_ * up_, 1));
@@ -222,18 +231,24 @@ PromptEncoderPretrainResult pretrain_prompt_encoder(const ExperimentConfig& cfg,
   fs::create_directories(out_dir);
 
   PromptEncoderTask task(cfg, o, data);
-  run_stand_in(task, stand_in_loop(o.steps, o.lr, cfg.run.device, (fs::path(out_dir) / "prompt_encoder-training").string(), settings));
+  run_stand_in(task, stand_in_loop(o.steps, o.lr, cfg.run.device,
+                                   (fs::path(out_dir) / "prompt_encoder-training").string(), settings));
   std::tie(res.mse_first, res.mse_last) = curve_ends(task.mses());
   task.held_out(res);
   task.save(res);
   res.seconds = seconds_since(t0);
-  const nlohmann::json j = {{"mse_first", res.mse_first}, {"mse_last", res.mse_last},   {"heldout_mse", res.heldout_mse},
-                            {"heldout_r1", res.heldout_r1}, {"heldout_places", res.heldout_places}, {"settings", settings},
+  const nlohmann::json j = {{"mse_first", res.mse_first},
+                            {"mse_last", res.mse_last},
+                            {"heldout_mse", res.heldout_mse},
+                            {"heldout_r1", res.heldout_r1},
+                            {"heldout_places", res.heldout_places},
+                            {"settings", settings},
                             {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");
-  spdlog::info("prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}; on {} evaluation places' "
-               "prompts: MSE {:.4f}, prompt->satellite R@1 {:.2f}",
-               o.steps, res.seconds, res.mse_first, res.mse_last, res.heldout_places, res.heldout_mse, res.heldout_r1);
+  spdlog::info(
+      "prompt encoder pre-training: {} steps in {:.0f} s, latent MSE {:.4f} -> {:.4f}; on {} evaluation places' "
+      "prompts: MSE {:.4f}, prompt->satellite R@1 {:.2f}",
+      o.steps, res.seconds, res.mse_first, res.mse_last, res.heldout_places, res.heldout_mse, res.heldout_r1);
   return res;
 }
 
@@ -241,11 +256,14 @@ PromptEncoderProbe load_prompt_encoder_probe(const std::string& out_dir, int64_t
   const std::string path = (fs::path(out_dir) / "prompt_encoder_probe.safetensors").string();
   const NamedTensors t = load_safetensors(path);
   auto weight = std::find_if(t.begin(), t.end(), [](const auto& e) { return e.first == "weight"; });
-  if (weight == t.end() || weight->second.dim() != 4) throw FormatError(path + ": no 4-d tensor 'weight' (a 1x1 convolution)");
+  if (weight == t.end() || weight->second.dim() != 4)
+    throw FormatError(path + ": no 4-d tensor 'weight' (a 1x1 convolution)");
   const int64_t out = weight->second.size(0), in = weight->second.size(1);
-  const auto up = static_cast<int64_t>(std::lround(std::sqrt(static_cast<double>(out) / static_cast<double>(latent_channels))));
+  const auto up =
+      static_cast<int64_t>(std::lround(std::sqrt(static_cast<double>(out) / static_cast<double>(latent_channels))));
   if (up < 1 || up * up * latent_channels != out)
-    throw FormatError(fmt::format("{}: {} output channels are not {} latent channels times a square", path, out, latent_channels));
+    throw FormatError(
+        fmt::format("{}: {} output channels are not {} latent channels times a square", path, out, latent_channels));
   PromptEncoderProbe p;
   p.conv = torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 1));
   load_weights(*p.conv, path);

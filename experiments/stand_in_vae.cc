@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <tuple>
 
-#include "core/registry/build_context.h"
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
 #include "core/runtime/rng.h"
 #include "core/runtime/runtime.h"
@@ -36,7 +36,8 @@ torch::Tensor read_view(const SampleReader& reader, const ImageSource& s, uint64
   return v ? v->image : torch::Tensor();
 }
 
-torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSource>& pool, Rng& rng, int64_t n, int64_t size) {
+torch::Tensor read_batch(const SampleReader& reader, const std::vector<ImageSource>& pool, Rng& rng, int64_t n,
+                         int64_t size) {
   std::vector<torch::Tensor> xs;
   while (static_cast<int64_t>(xs.size()) < n) {
     const auto& s = pool[static_cast<size_t>(rng.next() % pool.size())];
@@ -66,8 +67,10 @@ class VaeTask final : public TrainTask {
     device_ = ctx.device;
     for (const auto& d : data_->train_drone()) pool_.push_back({&d, nullptr});
     for (const auto& s : data_->train_satellite()) pool_.push_back({nullptr, &s});
-    if (pool_.empty()) throw Error("vae pre-training: the dataset at " + data_->options().root + " has no training images");
-    reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample, &data_->bad_samples(), false);
+    if (pool_.empty())
+      throw Error("vae pre-training: the dataset at " + data_->options().root + " has no training images");
+    reader_ = std::make_unique<SampleReader>(data_->options().transform, data_->options().on_bad_sample,
+                                             &data_->bad_samples(), false);
     vae_ = build_model(cfg_, device_)->vae;
     for (auto& p : vae_->parameters()) p.set_requires_grad(true);
   }
@@ -112,7 +115,10 @@ class VaeTask final : public TrainTask {
     torch::NoGradGuard ng;
     std::vector<torch::Tensor> means;
     for (int64_t n = 0; n < o_.scale_samples; n += o_.batch_size)
-      means.push_back(vae_->encode(read_batch(*reader_, pool_, rng_, std::min(o_.batch_size, o_.scale_samples - n), size_).to(device_)).mean);
+      means.push_back(
+          vae_->encode(
+                  read_batch(*reader_, pool_, rng_, std::min(o_.batch_size, o_.scale_samples - n), size_).to(device_))
+              .mean);
     return 1.0 / torch::cat(means).std().item<double>();
   }
   VaeRole& vae() { return *vae_; }
@@ -143,8 +149,8 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   BuildContext ctx;
   auto data = build_component<DatasetFamily>(cfg.data, ctx);
   const int64_t size = data->options().transform.satellite.size;
-  const nlohmann::json settings = {{"steps", o.steps}, {"batch_size", o.batch_size}, {"lr", o.lr}, {"kl_weight", o.kl_weight},
-                                    {"seed", cfg.run.seed}, {"size", size}};
+  const nlohmann::json settings = {{"steps", o.steps},         {"batch_size", o.batch_size}, {"lr", o.lr},
+                                   {"kl_weight", o.kl_weight}, {"seed", cfg.run.seed},       {"size", size}};
   if (const nlohmann::json j = finished_stand_in(res.weights, info, settings); !j.is_null()) {
     res.scaling_factor = j.at("scaling_factor").get<double>();
     res.l1_first = j.value("l1_first", 0.0);
@@ -156,18 +162,22 @@ VaePretrainResult pretrain_vae(const ExperimentConfig& cfg, const VaePretrainOpt
   fs::create_directories(out_dir);
 
   VaeTask task(cfg, o, data);
-  run_stand_in(task, stand_in_loop(o.steps, o.lr, cfg.run.device, (fs::path(out_dir) / "vae-training").string(), settings));
+  run_stand_in(task,
+               stand_in_loop(o.steps, o.lr, cfg.run.device, (fs::path(out_dir) / "vae-training").string(), settings));
   std::tie(res.l1_first, res.l1_last) = curve_ends(task.l1s());
   res.scaling_factor = task.scaling_factor();
   for (auto& p : task.vae().parameters()) p.set_requires_grad(false);
 
   save_module(task.vae(), res.weights, "dul vae pre-training");
   res.seconds = seconds_since(t0);
-  const nlohmann::json j = {{"scaling_factor", res.scaling_factor}, {"l1_first", res.l1_first}, {"l1_last", res.l1_last},
-                            {"settings", settings}, {"seconds", res.seconds}};
+  const nlohmann::json j = {{"scaling_factor", res.scaling_factor},
+                            {"l1_first", res.l1_first},
+                            {"l1_last", res.l1_last},
+                            {"settings", settings},
+                            {"seconds", res.seconds}};
   write_file_atomic(info, j.dump(2) + "\n");  // written last: its presence marks a finished file
-  spdlog::info("vae pre-training: {} steps in {:.0f} s, L1 {:.4f} -> {:.4f}, scaling factor {:.4f}", o.steps, res.seconds,
-               res.l1_first, res.l1_last, res.scaling_factor);
+  spdlog::info("vae pre-training: {} steps in {:.0f} s, L1 {:.4f} -> {:.4f}, scaling factor {:.4f}", o.steps,
+               res.seconds, res.l1_first, res.l1_last, res.scaling_factor);
   return res;
 }
 

@@ -28,11 +28,11 @@
 namespace dul {
 
 struct VaePretrainResult {
-  std::string weights;          // safetensors, diffusers names (model.vae.weights)
-  double scaling_factor = 0;    // model.vae.scaling_factor
+  std::string weights;               // safetensors, diffusers names (model.vae.weights)
+  double scaling_factor = 0;         // model.vae.scaling_factor
   double l1_first = 0, l1_last = 0;  // reconstruction error (mean over the first / last 10% of steps)
   double seconds = 0;
-  bool reused = false;          // the file existed: nothing was trained
+  bool reused = false;  // the file existed: nothing was trained
 };
 
 // Trains cfg.model.vae on cfg.data's training images and writes `out_dir`/vae.safetensors and

@@ -10,13 +10,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/atomic_file.h"
-#include "core/train/signals.h"
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/log.h"
+#include "core/train/signals.h"
 #include "experiments/experiment_config.h"
 #include "experiments/inference.h"
 #include "experiments/synthetic_data.h"
@@ -34,7 +34,8 @@ void SweepOptions::validate() const {
   for (const auto& v : variants) {
     require(!v.name.empty() && v.name.find('/') == std::string::npos, "variants", "each needs a name without '/'");
     require(seen.insert(v.name).second, "variants", "'{}' appears twice", v.name);
-    require(!v.config.empty() || !config.empty(), "config", "variant '{}' has no config and the sweep names none", v.name);
+    require(!v.config.empty() || !config.empty(), "config", "variant '{}' has no config and the sweep names none",
+            v.name);
   }
 }
 
@@ -71,15 +72,21 @@ nlohmann::json rows_json(const DatasetEvalResult& r) {
   j["protocol"] = protocol_name(r.protocol);
   for (const auto& row : r.rows) {
     const auto& m = row.report.metrics;
-    j["rows"].push_back({{"set", row.set}, {"direction", row.direction}, {"R@1", m.r1}, {"R@5", m.r5}, {"R@10", m.r10},
-                         {"R@top1", m.r_top1}, {"AP", m.ap}});
+    j["rows"].push_back({{"set", row.set},
+                         {"direction", row.direction},
+                         {"R@1", m.r1},
+                         {"R@5", m.r5},
+                         {"R@10", m.r10},
+                         {"R@top1", m.r_top1},
+                         {"AP", m.ap}});
   }
   return j;
 }
 
 DatasetEvalResult result_of(const nlohmann::json& j) {
   DatasetEvalResult r;
-  r.protocol = j.at("protocol").get<std::string>() == protocol_name(Protocol::sample4geo) ? Protocol::sample4geo : Protocol::official;
+  r.protocol = j.at("protocol").get<std::string>() == protocol_name(Protocol::sample4geo) ? Protocol::sample4geo
+                                                                                          : Protocol::official;
   for (const auto& row : j.at("rows")) {
     DirectionResult d;
     d.set = row.at("set").get<std::string>();
@@ -100,13 +107,15 @@ std::string csv(const std::vector<Finished>& done) {
   for (const auto& f : done)
     for (const auto& row : f.result.rows) {
       const auto& m = row.report.metrics;
-      out += fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f}\n", f.name, row.set, row.direction, m.r1, m.r5, m.r10, m.ap);
+      out += fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f}\n", f.name, row.set, row.direction, m.r1, m.r5, m.r10,
+                         m.ap);
     }
   return out;
 }
 
 // One bar per variant (per set when there are several), labelled with its value.
-void bar_chart(const std::string& path, const std::vector<Finished>& done, const std::string& metric, const std::string& title) {
+void bar_chart(const std::string& path, const std::vector<Finished>& done, const std::string& metric,
+               const std::string& title) {
   std::vector<std::pair<std::string, double>> bars;
   for (const auto& f : done)
     for (const auto& [k, v] : f.result.flat()) {
@@ -124,15 +133,16 @@ void bar_chart(const std::string& path, const std::vector<Finished>& done, const
   for (int g = 0; g <= 4; ++g) {
     const int y = top + plot_h - g * plot_h / 4;
     cv::line(img, {left, y}, {w - 10, y}, {220, 220, 220}, 1);
-    cv::putText(img, fmt::format("{:g}", vmax * g / 4), {10, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {80, 80, 80}, 1, cv::LINE_AA);
+    cv::putText(img, fmt::format("{:g}", vmax * g / 4), {10, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {80, 80, 80}, 1,
+                cv::LINE_AA);
   }
   for (size_t i = 0; i < bars.size(); ++i) {
     const int x = left + gap + static_cast<int>(i) * (bar_w + gap);
     const int h = static_cast<int>(plot_h * bars[i].second / vmax);
-    cv::rectangle(img, {x, top + plot_h - h}, {x + bar_w, top + plot_h}, i == 0 ? cv::Scalar(180, 110, 40) : cv::Scalar(200, 170, 120),
-                  cv::FILLED);
-    cv::putText(img, fmt::format("{:.1f}", bars[i].second), {x + 8, top + plot_h - h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
-                cv::LINE_AA);
+    cv::rectangle(img, {x, top + plot_h - h}, {x + bar_w, top + plot_h},
+                  i == 0 ? cv::Scalar(180, 110, 40) : cv::Scalar(200, 170, 120), cv::FILLED);
+    cv::putText(img, fmt::format("{:.1f}", bars[i].second), {x + 8, top + plot_h - h - 6}, cv::FONT_HERSHEY_SIMPLEX,
+                0.5, {0, 0, 0}, 1, cv::LINE_AA);
     // Names run downwards at an angle: a rotated text block.
     cv::Mat label(24, 150, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::putText(label, bars[i].first.substr(0, 22), {2, 17}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
@@ -180,8 +190,9 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
         const std::string priors = (data / ("priors-" + section_hash(resolved, "priors"))).string();
         ov.push_back("data.root=" + (data / "world").string());
         ov.push_back("data.priors_root=" + priors);
-        ov.push_back("data.prompts_root=" + (data / ("prompts-" + section_hash(resolved, "render") + "-" +
-                                                     section_hash(resolved, "priors"))).string());
+        ov.push_back(
+            "data.prompts_root=" +
+            (data / ("prompts-" + section_hash(resolved, "render") + "-" + section_hash(resolved, "priors"))).string());
       }
       ResolvedConfig rc = resolve_experiment(config, ov);
       if (!s.synthetic_world.empty()) {
@@ -191,7 +202,8 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
         prepare_synthetic_data(rc.config, so);
         // The VAE stand-in, shared by the variants that train it alike (on images of one size).
         const std::string vae_dir = (data / ("vae-" + section_hash(rc.resolved(), "vae_pretrain") + "-" +
-                                             section_hash(rc.resolved(), "data.transform"))).string();
+                                             section_hash(rc.resolved(), "data.transform")))
+                                        .string();
         const std::vector<std::string> vae = synthetic_vae_overrides(rc.config, vae_dir);
         if (!vae.empty()) {
           ov.insert(ov.end(), vae.begin(), vae.end());
@@ -199,9 +211,11 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
         }
         // It learns from the prompts too: keyed by what makes them as well.
         const ConfigNode res = rc.resolved();
-        const std::string enc_dir = (data / ("prompt_encoder-" + section_hash(res, "prompt_encoder_pretrain") + "-" +
-                                             section_hash(res, "vae_pretrain") + "-" + section_hash(res, "data.transform") +
-                                             "-" + section_hash(res, "render") + "-" + section_hash(res, "priors"))).string();
+        const std::string enc_dir =
+            (data / ("prompt_encoder-" + section_hash(res, "prompt_encoder_pretrain") + "-" +
+                     section_hash(res, "vae_pretrain") + "-" + section_hash(res, "data.transform") + "-" +
+                     section_hash(res, "render") + "-" + section_hash(res, "priors")))
+                .string();
         const std::vector<std::string> enc = synthetic_prompt_encoder_overrides(rc.config, enc_dir);
         if (!enc.empty()) {
           ov.insert(ov.end(), enc.begin(), enc.end());
@@ -215,7 +229,8 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
       inv.resume = "auto";
       const TrainResult tr = run_training(rc, inv);
       if (!tr.completed)
-        throw Stopped(tr.signal, "sweep " + s.name + ": stopped by signal " + std::to_string(tr.signal) + " during variant " + v.name +
+        throw Stopped(tr.signal, "sweep " + s.name + ": stopped by signal " + std::to_string(tr.signal) +
+                                     " during variant " + v.name +
                                      " after its checkpoint; run the sweep again to resume it");
       throw_if_stopped("sweep " + s.name);
       DiffusionUavLoc model = load_trained_model(rc.config, tr.run_dir);
@@ -241,7 +256,8 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
 
   std::vector<std::pair<std::string, const DatasetEvalResult*>> rows;
   for (const auto& f : done) rows.emplace_back(f.name, &f.result);
-  std::string md = "# " + s.name + "\n\n" + (rows.empty() ? std::string("no finished variants\n") : markdown_table(rows));
+  std::string md =
+      "# " + s.name + "\n\n" + (rows.empty() ? std::string("no finished variants\n") : markdown_table(rows));
   md += "\n| Variant | Change |\n|---|---|\n";
   for (const auto& f : done) md += "| " + f.name + " | " + (f.note.empty() ? "-" : f.note) + " |\n";
   write_file_atomic((out / "results.md").string(), md);

@@ -31,8 +31,8 @@ struct SweepVariant {
 
 struct SweepOptions {
   std::string name;
-  std::string config;                  // training config of every variant without its own
-  std::string synthetic_world;         // "" or a synth options file: prepare the demo's data
+  std::string config;           // training config of every variant without its own
+  std::string synthetic_world;  // "" or a synth options file: prepare the demo's data
   std::string output_dir = "runs/sweeps";
   std::vector<std::string> overrides;  // every variant
   std::vector<SweepVariant> variants;
@@ -41,7 +41,8 @@ struct SweepOptions {
   void visit(V& v) {
     v("name", name, "sweep name: results go to <output_dir>/<name>/");
     v("config", config, "training config of the variants (relative to this file, or builtin:...)");
-    v("synthetic_world", synthetic_world, "synth options file: make the synthetic world, priors and prompts as dul demo does");
+    v("synthetic_world", synthetic_world,
+      "synth options file: make the synthetic world, priors and prompts as dul demo does");
     v("output_dir", output_dir, "folder of the sweeps (relative to the working directory)");
     v("overrides", overrides, "dotted overrides applied to every variant");
     v("variants", variants, "the variants, in table order");

@@ -41,8 +41,8 @@ void make_world(const std::string& synth_config, const fs::path& root) {
   const synth::SynthSummary s = synth::write_world(o, tmp.string());
   fs::create_directories(root.parent_path());
   fs::rename(tmp, root);
-  spdlog::info("world: {} places, {} UAV and {} satellite images in {:.1f} s", s.places, s.drone_images, s.satellite_images,
-               s.seconds);
+  spdlog::info("world: {} places, {} UAV and {} satellite images in {:.1f} s", s.places, s.drone_images,
+               s.satellite_images, s.seconds);
 }
 
 }  // namespace
@@ -60,7 +60,8 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   po.jobs = o.jobs;
   r.priors = run_priors(dataset_prior_jobs(cfg.data), cfg.priors, po);
   spdlog::info("priors: {}", format_summary(r.priors));
-  if (r.priors.failed) throw Error(fmt::format("priors failed for {} images (first: {})", r.priors.failed, r.priors.errors.front()));
+  if (r.priors.failed)
+    throw Error(fmt::format("priors failed for {} images (first: {})", r.priors.failed, r.priors.errors.front()));
   r.priors_s = seconds_since(t);
 
   t = SteadyClock::now();
@@ -70,7 +71,8 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
   if (o.colmap && o.colmap_view_size > 0) {
     r.stage1_views = synth::write_stage1_views(option(cfg.data, "root"), o.colmap_view_size, o.jobs);
     ro.views_folder = synth::stage1_views_folder(o.colmap_view_size);
-    spdlog::info("stage 1: COLMAP reads {}x{} px views ({} rendered now)", o.colmap_view_size, o.colmap_view_size, r.stage1_views);
+    spdlog::info("stage 1: COLMAP reads {}x{} px views ({} rendered now)", o.colmap_view_size, o.colmap_view_size,
+                 r.stage1_views);
   }
   ro.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   r.render = render_dataset(cfg.data, cfg.render, ro);
@@ -85,7 +87,8 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
       if (std::string(c) == "flight_log") spec.options.set("heading_from_flight_log", ConfigNode::scalar("true"));
       r.conditions[c] = render_dataset(cfg.data, spec, co);
       spdlog::info("stage 1 ({}): {}", c, format_summary(r.conditions[c]));
-      if (r.conditions[c].failed) throw Error(fmt::format("stage 1 ({}) failed for {} places", c, r.conditions[c].failed));
+      if (r.conditions[c].failed)
+        throw Error(fmt::format("stage 1 ({}) failed for {} places", c, r.conditions[c].failed));
     }
   }
   r.render_s = seconds_since(t);
@@ -93,7 +96,8 @@ SyntheticDataResult prepare_synthetic_data(const ExperimentConfig& cfg, const Sy
 }
 
 std::string condition_prompts_root(const std::string& prompts_root, const std::string& condition) {
-  return (fs::path(prompts_root).parent_path() / (fs::path(prompts_root).filename().string() + "_" + condition)).string();
+  return (fs::path(prompts_root).parent_path() / (fs::path(prompts_root).filename().string() + "_" + condition))
+      .string();
 }
 
 std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, const std::string& dir) {
@@ -107,8 +111,7 @@ std::vector<std::string> synthetic_vae_overrides(const ExperimentConfig& cfg, co
 
 std::vector<std::string> synthetic_prompt_encoder_overrides(const ExperimentConfig& cfg, const std::string& dir) {
   const ConfigNode* w = cfg.model.prompt_encoder.options.find("weights");
-  if ((w && !w->text().empty()) || cfg.prompt_encoder_pretrain.steps == 0 || cfg.model.text_prompt.enabled())
-    return {};
+  if ((w && !w->text().empty()) || cfg.prompt_encoder_pretrain.steps == 0 || cfg.model.text_prompt.enabled()) return {};
   const PromptEncoderPretrainResult r = pretrain_prompt_encoder(cfg, cfg.prompt_encoder_pretrain, dir);
   if (r.reused) spdlog::info("prompt encoder: the pre-trained stand-in in {}", dir);
   return {"model.prompt_encoder.weights=" + r.weights};
@@ -120,7 +123,8 @@ Stage1Report stage1_report(const std::string& prompts_root, bool colmap) {
   // The frame columns come from the world's ground truth (the sidecars' evaluation_only): the
   // prompt's turn against north (deg), true metres per prompt metre, its centre's offset from the
   // satellite's (m), and the cameras' errors after the best similarity (% of the orbit, deg).
-  md = "| Place | Geometry | Path | turn (deg) | scale | offset (m) | camera centre error (%) | camera turn error (deg) | Note |\n"
+  md = "| Place | Geometry | Path | turn (deg) | scale | offset (m) | camera centre error (%) | camera turn error "
+       "(deg) | Note |\n"
        "|---|---|---|---:|---:|---:|---:|---:|---|\n";
   std::vector<fs::path> sidecars;
   for (const auto& e : fs::directory_iterator(prompts_root))
@@ -132,17 +136,20 @@ Stage1Report stage1_report(const std::string& prompts_root, bool colmap) {
     in >> j;
     const std::string path = j.value("path", "?");
     ++rep.paths[path];
-    const std::string geometry =
-        path == "perspective" ? "none (fallback)" : (colmap ? "COLMAP" : "known cameras as a reconstruction gives them");
+    const std::string geometry = path == "perspective"
+                                     ? "none (fallback)"
+                                     : (colmap ? "COLMAP" : "known cameras as a reconstruction gives them");
     std::string frame;
     if (j.contains("evaluation_only")) {
       const auto& f = j["evaluation_only"]["frame_vs_truth"];
       frame = fmt::format("{:.1f} | {:.3f} | {:.2f} | {:.3f} | {:.3f}", f.value("turn_deg", 0.0), f.value("scale", 1.0),
-                          f.value("offset_m", 0.0), 100 * f.value("center_error_rel", 0.0), f.value("rotation_error_deg", 0.0));
+                          f.value("offset_m", 0.0), 100 * f.value("center_error_rel", 0.0),
+                          f.value("rotation_error_deg", 0.0));
     } else {
       frame = " | | | | ";
     }
-    md += fmt::format("| {} | {} | {} | {} | {} |\n", j.value("place", p.stem().string()), geometry, path, frame, j.value("reason", ""));
+    md += fmt::format("| {} | {} | {} | {} | {} |\n", j.value("place", p.stem().string()), geometry, path, frame,
+                      j.value("reason", ""));
   }
   return rep;
 }

@@ -15,9 +15,9 @@ namespace dul {
 
 struct SyntheticDataOptions {
   std::string synth = "builtin:configs/synth/demo.yaml";  // synth options file
-  bool colmap = false;                                     // stage 1 from COLMAP instead of the known poses
+  bool colmap = false;                                    // stage 1 from COLMAP instead of the known poses
   int colmap_view_size = 384;  // COLMAP reads the views rendered again at this size (0: the world's own)
-  int jobs = 0;                                            // 0: every core
+  int jobs = 0;                // 0: every core
   // Without --colmap, also the two other conditions' prompts (docs/stage1.md): the world's own
   // frame (<prompts_root>_truth: an upper bound) and the reconstruction turned north-up by the
   // flight logs (<prompts_root>_flight_log).
@@ -31,7 +31,7 @@ struct SyntheticDataResult {
   PriorsSummary priors;
   RenderDatasetSummary render;
   std::map<std::string, RenderDatasetSummary> conditions;  // "truth", "flight_log" (other_conditions)
-  int stage1_views = 0;  // views rendered for COLMAP this run
+  int stage1_views = 0;                                    // views rendered for COLMAP this run
   double world_s = 0, priors_s = 0, render_s = 0;
 };
 

@@ -25,7 +25,8 @@ struct TrainOptions : LoopOptions {
     v("clip_grad_norm", clip_grad_norm, "clip the global gradient norm to this (0: off)");
     v("precision", precision, "fp32, or fp16 / bf16 autocast on CUDA (fp16 with dynamic loss scaling)");
     v("on_nan", on_nan, "a NaN or Inf loss: stop (naming the step and the term) or skip the step");
-    v("save_all_parameters", save_all_parameters, "checkpoints hold every tensor of the model, not only the trainable ones");
+    v("save_all_parameters", save_all_parameters,
+      "checkpoints hold every tensor of the model, not only the trainable ones");
     v("backend", backend, "distributed backend: auto, gloo or nccl");
     v("dist_timeout_s", dist_timeout_s, "distributed rendezvous and collective timeout (s)");
     v("log_grad_norms", log_grad_norms,

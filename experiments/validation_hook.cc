@@ -41,8 +41,8 @@ class ValidationHook final : public Hook {
     if (h.is_main()) {
       std::string line;
       for (const auto& row : r.rows)
-        line += fmt::format("{}{}: R@1 {:.2f} AP {:.2f}; ", row.set.empty() || row.set == "val" ? "" : row.set + " m ", row.direction,
-                            row.report.metrics.r1, row.report.metrics.ap);
+        line += fmt::format("{}{}: R@1 {:.2f} AP {:.2f}; ", row.set.empty() || row.set == "val" ? "" : row.set + " m ",
+                            row.direction, row.report.metrics.r1, row.report.metrics.ap);
       spdlog::info("validation after epoch {}: {}", h.state().epoch, line);
     }
   }
@@ -53,7 +53,10 @@ class ValidationHook final : public Hook {
   std::shared_ptr<CrossViewDataset> other_;
 };
 
-const Registration<HookFamily, ValidationOptions> kValidation(kValidationSchema, [](const ValidationOptions& o, BuildContext&) { return std::make_shared<ValidationHook>(o); });
+const Registration<HookFamily, ValidationOptions> kValidation(kValidationSchema,
+                                                              [](const ValidationOptions& o, BuildContext&) {
+                                                                return std::make_shared<ValidationHook>(o);
+                                                              });
 
 }  // namespace
 }  // namespace dul

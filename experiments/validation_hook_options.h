@@ -26,6 +26,7 @@ struct ValidationOptions {
   void validate() const { require(every_epochs >= 1, "every_epochs", "must be >= 1"); }
 };
 
-inline const PluginSchema<ValidationOptions> kValidationSchema("hook", "validation", "retrieval metrics on the evaluation sets every N epochs (both directions)");
+inline const PluginSchema<ValidationOptions> kValidationSchema(
+    "hook", "validation", "retrieval metrics on the evaluation sets every N epochs (both directions)");
 
 }  // namespace dul

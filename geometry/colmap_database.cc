@@ -62,7 +62,8 @@ std::vector<VerifiedPair> read_verified_pairs(const std::string& database_path) 
     const long long pair_id = sqlite3_column_int64(st, 0);
     const long long second = pair_id % kMaxImageId, first = pair_id / kMaxImageId;
     if (!names.count(first) || !names.count(second))
-      throw FormatError(database_path + ": pair " + std::to_string(pair_id) + " names an image the database does not hold");
+      throw FormatError(database_path + ": pair " + std::to_string(pair_id) +
+                        " names an image the database does not hold");
     pairs.push_back({names[first], names[second], sqlite3_column_int(st, 1)});
   });
   return pairs;

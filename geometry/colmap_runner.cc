@@ -11,8 +11,8 @@
 
 #include <unistd.h>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/runtime/log.h"
 #include "core/runtime/stopwatch.h"
 #include "core/runtime/subprocess.h"
@@ -26,7 +26,8 @@ bool colmap_has_cuda(const std::string& exe) {
   static std::mutex mu;
   std::lock_guard<std::mutex> lock(mu);
   if (cache.count(exe)) return cache[exe];
-  const std::string log = (fs::temp_directory_path() / ("dul-colmap-help-" + std::to_string(::getpid()) + ".txt")).string();
+  const std::string log =
+      (fs::temp_directory_path() / ("dul-colmap-help-" + std::to_string(::getpid()) + ".txt")).string();
   bool cuda = false;
   try {
     run_subprocess({exe, "-h"}, {{"QT_QPA_PLATFORM", "offscreen"}}, log, 30);
@@ -49,7 +50,8 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     return res;
   };
   if (find_executable(o.executable).empty()) return done("colmap executable '" + o.executable + "' not found on PATH");
-  if (images.size() < 2) return done("only " + std::to_string(images.size()) + " image(s): nothing to reconstruct from");
+  if (images.size() < 2)
+    return done("only " + std::to_string(images.size()) + " image(s): nothing to reconstruct from");
   const fs::path work(work_dir);
   fs::create_directories(work / "logs");
   const fs::path image_dir = fs::path(images.front()).parent_path();
@@ -67,28 +69,34 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
 
   const bool cuda = colmap_has_cuda(o.executable);
   const std::string gpu = cuda ? "1" : "0";
-  const std::string threads = std::to_string(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+  const std::string threads =
+      std::to_string(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
   const std::map<std::string, std::string> env = {{"QT_QPA_PLATFORM", "offscreen"}};
   auto step = [&](const std::string& name, std::vector<std::string> args) -> std::string {
     args.insert(args.begin(), {o.executable, name});
     const std::string log = (work / "logs" / (name + ".log")).string();
     const SubprocessResult r = run_subprocess(args, env, log, o.timeout_s);
     spdlog::debug("colmap {}: exit {} in {:.1f} s", name, r.exit_code, r.seconds);
-    if (r.timed_out) return "colmap " + name + " timed out after " + std::to_string(static_cast<int>(o.timeout_s)) + " s (log: " + log + ")";
-    if (r.exit_code != 0) return "colmap " + name + " failed with exit code " + std::to_string(r.exit_code) + " (log: " + log + ")";
+    if (r.timed_out)
+      return "colmap " + name + " timed out after " + std::to_string(static_cast<int>(o.timeout_s)) +
+             " s (log: " + log + ")";
+    if (r.exit_code != 0)
+      return "colmap " + name + " failed with exit code " + std::to_string(r.exit_code) + " (log: " + log + ")";
     return "";
   };
   const std::string db = (work / "database.db").string();
-  if (auto e = step("feature_extractor", {"--database_path", db, "--image_path", image_dir.string(), "--image_list_path",
-                                          (work / "image_list.txt").string(), "--ImageReader.camera_model", o.camera_model,
-                                          "--ImageReader.single_camera", o.single_camera ? "1" : "0",
-                                          "--SiftExtraction.use_gpu", gpu, "--SiftExtraction.max_image_size",
-                                          std::to_string(o.max_image_size), "--SiftExtraction.max_num_features",
-                                          std::to_string(o.max_num_features), "--SiftExtraction.num_threads", threads});
+  if (auto e =
+          step("feature_extractor", {"--database_path", db, "--image_path", image_dir.string(), "--image_list_path",
+                                     (work / "image_list.txt").string(), "--ImageReader.camera_model", o.camera_model,
+                                     "--ImageReader.single_camera", o.single_camera ? "1" : "0",
+                                     "--SiftExtraction.use_gpu", gpu, "--SiftExtraction.max_image_size",
+                                     std::to_string(o.max_image_size), "--SiftExtraction.max_num_features",
+                                     std::to_string(o.max_num_features), "--SiftExtraction.num_threads", threads});
       !e.empty())
     return done(e);
   const std::string matcher = o.matcher == Matcher::Exhaustive ? "exhaustive_matcher" : "sequential_matcher";
-  if (auto e = step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
+  if (auto e =
+          step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
       !e.empty())
     return done(e);
   // The views that verified matches join: the mapper can register no more than the largest
@@ -105,9 +113,10 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   if (res.scene_groups.size() > 1) {
     std::string sizes;
     for (const auto& g : res.scene_groups) sizes += (sizes.empty() ? "" : ", ") + std::to_string(g.size());
-    spdlog::warn("colmap: the {} views split into {} groups that share no verified matches (sizes {}): only the largest "
-                 "can be reconstructed; the others show other places or overlap it too little",
-                 images.size(), res.scene_groups.size(), sizes);
+    spdlog::warn(
+        "colmap: the {} views split into {} groups that share no verified matches (sizes {}): only the largest "
+        "can be reconstructed; the others show other places or overlap it too little",
+        images.size(), res.scene_groups.size(), sizes);
   }
   if (static_cast<int>(reachable) < o.min_registered)
     return done("no " + std::to_string(o.min_registered) + " of the " + std::to_string(images.size()) +
@@ -116,7 +125,8 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   // to sparse/0, so the folder ends with the one model used. COLMAP discards a model of fewer
   // than Mapper.min_model_size (10) views and then fails, so a place of 10 views with one
   // unregistered failed at random; our own min_registered decides.
-  const int complete = std::max(o.min_registered, static_cast<int>(std::ceil(o.complete_fraction * static_cast<double>(reachable))));
+  const int complete =
+      std::max(o.min_registered, static_cast<int>(std::ceil(o.complete_fraction * static_cast<double>(reachable))));
   const fs::path attempt_dir = work / "sparse-attempt";
   std::string mapper_error;
   for (int attempt = 0; attempt < o.mapper_attempts && res.registered < complete; ++attempt) {
@@ -124,10 +134,10 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     fs::remove_all(attempt_dir);
     fs::create_directories(attempt_dir);
     ++res.mapper_runs;
-    mapper_error = step("mapper", {"--random_seed", std::to_string(seed), "--database_path", db, "--image_path", image_dir.string(),
-                                   "--output_path", attempt_dir.string(), "--Mapper.num_threads", threads,
-                                   "--Mapper.min_model_size", std::to_string(o.min_registered), "--Mapper.min_num_matches",
-                                   std::to_string(o.min_pair_inliers)});
+    mapper_error = step(
+        "mapper", {"--random_seed", std::to_string(seed), "--database_path", db, "--image_path", image_dir.string(),
+                   "--output_path", attempt_dir.string(), "--Mapper.num_threads", threads, "--Mapper.min_model_size",
+                   std::to_string(o.min_registered), "--Mapper.min_num_matches", std::to_string(o.min_pair_inliers)});
     if (!mapper_error.empty()) {
       spdlog::info("{} (attempt {} of {}, seed {})", mapper_error, attempt + 1, o.mapper_attempts, seed);
       continue;
@@ -145,8 +155,8 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
       }
     }
     if (best < complete)
-      spdlog::info("colmap mapper registered {} of {} views (attempt {} of {}, seed {})", best, images.size(), attempt + 1,
-                   o.mapper_attempts, seed);
+      spdlog::info("colmap mapper registered {} of {} views (attempt {} of {}, seed {})", best, images.size(),
+                   attempt + 1, o.mapper_attempts, seed);
     if (best > res.registered) {
       fs::remove_all(work / "sparse");
       fs::create_directories(work / "sparse");
@@ -171,14 +181,16 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   const bool dense = o.dense == DenseMode::On || (o.dense == DenseMode::Auto && cuda);
   if (dense) {
     const std::string dense_dir = (work / "dense").string();
-    if (auto e = step("image_undistorter", {"--image_path", image_dir.string(), "--input_path", res.model_dir, "--output_path",
-                                            dense_dir, "--output_type", "COLMAP"});
+    if (auto e = step("image_undistorter", {"--image_path", image_dir.string(), "--input_path", res.model_dir,
+                                            "--output_path", dense_dir, "--output_type", "COLMAP"});
         !e.empty())
       spdlog::warn("{}; continuing with the sparse model", e);
-    else if (auto e2 = step("patch_match_stereo", {"--workspace_path", dense_dir, "--PatchMatchStereo.geom_consistency", "true"});
+    else if (auto e2 = step("patch_match_stereo",
+                            {"--workspace_path", dense_dir, "--PatchMatchStereo.geom_consistency", "true"});
              !e2.empty())
       spdlog::warn("{}; continuing with the sparse model", e2);
-    else if (auto e3 = step("stereo_fusion", {"--workspace_path", dense_dir, "--output_path", dense_dir + "/fused.ply"});
+    else if (auto e3 =
+                 step("stereo_fusion", {"--workspace_path", dense_dir, "--output_path", dense_dir + "/fused.ply"});
              !e3.empty())
       spdlog::warn("{}; continuing with the sparse model", e3);
     else

@@ -29,20 +29,20 @@ struct ColmapOptions {
   Matcher matcher = Matcher::Exhaustive;
   DenseMode dense = DenseMode::Auto;  // auto: COLMAP's dense pipeline only when its build has CUDA
   std::string camera_model = "SIMPLE_RADIAL";
-  bool single_camera = true;          // one camera for all views of a place (one UAV)
+  bool single_camera = true;  // one camera for all views of a place (one UAV)
   int max_image_size = 1600;
   int max_num_features = 8192;
-  double timeout_s = 900;             // per step
-  int threads = 0;                    // 0: every core
-  int min_registered = 3;             // fewer registered views: reconstruction failed
-  int min_points = 50;                // fewer sparse points: reconstruction failed
+  double timeout_s = 900;  // per step
+  int threads = 0;         // 0: every core
+  int min_registered = 3;  // fewer registered views: reconstruction failed
+  int min_points = 50;     // fewer sparse points: reconstruction failed
   // COLMAP's mapper is deterministic for one --random_seed, and which seeds end in a model of 2
   // views varies with the matches (COLMAP 3.10's geometric verification is not seeded): an
   // attempt that fails or registers too few views is retried with the next seed, and the best
   // model of all attempts is kept.
   int mapper_attempts = 5;
-  int random_seed = 0;                // the first attempt's --random_seed; attempt k uses seed + k
-  double complete_fraction = 0.8;     // an attempt registering at least this share of the views ends the retries
+  int random_seed = 0;             // the first attempt's --random_seed; attempt k uses seed + k
+  double complete_fraction = 0.8;  // an attempt registering at least this share of the views ends the retries
   // Pairs with fewer verified matches join no views (COLMAP's own Mapper.min_num_matches, which
   // this sets too): views in no pair with the largest such group cannot be registered with it.
   int min_pair_inliers = 15;
@@ -60,10 +60,14 @@ struct ColmapOptions {
     v("threads", threads, "threads for COLMAP (0: every core)");
     v("min_registered", min_registered, "fewer registered views count as a failed reconstruction");
     v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
-    v("mapper_attempts", mapper_attempts, "attempts of the incremental mapper, each with the next random seed; the best model is kept");
+    v("mapper_attempts", mapper_attempts,
+      "attempts of the incremental mapper, each with the next random seed; the best model is kept");
     v("random_seed", random_seed, "COLMAP --random_seed of the first mapper attempt (attempt k: seed + k)");
-    v("complete_fraction", complete_fraction, "an attempt registering this share of the reachable views (the largest group joined by verified matches) is kept without more attempts");
-    v("min_pair_inliers", min_pair_inliers, "verified matches a pair of views needs to join them into one scene (COLMAP's Mapper.min_num_matches)");
+    v("complete_fraction", complete_fraction,
+      "an attempt registering this share of the reachable views (the largest group joined by verified matches) is kept "
+      "without more attempts");
+    v("min_pair_inliers", min_pair_inliers,
+      "verified matches a pair of views needs to join them into one scene (COLMAP's Mapper.min_num_matches)");
   }
   void validate() const {
     require(timeout_s > 0, "timeout_s", "must be > 0");
@@ -74,7 +78,8 @@ struct ColmapOptions {
     require(min_points >= 0, "min_points", "must be >= 0, got {}", min_points);
     require(mapper_attempts >= 1, "mapper_attempts", "must be >= 1, got {}", mapper_attempts);
     require(random_seed >= 0, "random_seed", "must be >= 0, got {}", random_seed);
-    require(complete_fraction > 0 && complete_fraction <= 1, "complete_fraction", "must be in (0, 1], got {}", complete_fraction);
+    require(complete_fraction > 0 && complete_fraction <= 1, "complete_fraction", "must be in (0, 1], got {}",
+            complete_fraction);
     require(min_pair_inliers >= 1, "min_pair_inliers", "must be >= 1, got {}", min_pair_inliers);
   }
 };
@@ -86,8 +91,8 @@ struct ColmapResult {
   colmap::Model model;
   std::string fused_ply;  // dense cloud, when the dense pipeline ran
   int registered = 0;
-  int mapper_runs = 0;    // mapper attempts made
-  int mapper_seed = -1;   // the --random_seed of the kept model
+  int mapper_runs = 0;   // mapper attempts made
+  int mapper_seed = -1;  // the --random_seed of the kept model
   // The views (file names) in groups joined by verified matches, the largest first (empty when
   // the database could not be read). More than one group: the folder mixes places, or some
   // views overlap too little; only the largest group can be reconstructed as one model.

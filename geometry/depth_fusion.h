@@ -25,13 +25,13 @@ inline const EnumTable<PriorSpace>& enum_table(PriorSpace) {
 
 struct DepthFusionOptions {
   PriorSpace prior_space = PriorSpace::InverseDepth;  // relative-depth models predict disparity
-  int stride = 0;                     // back-project every stride-th pixel; 0: about 256 px per side
-  double consistency = 0.05;          // relative depth disagreement tolerated between views
-  int min_consistent = 1;             // other views that must agree (0: no check)
-  int neighbors = 4;                  // views checked against, nearest camera centres first
-  double ransac_threshold = 0.08;     // relative residual of an inlier in the scale-shift fit
+  int stride = 0;                                     // back-project every stride-th pixel; 0: about 256 px per side
+  double consistency = 0.05;                          // relative depth disagreement tolerated between views
+  int min_consistent = 1;                             // other views that must agree (0: no check)
+  int neighbors = 4;                                  // views checked against, nearest camera centres first
+  double ransac_threshold = 0.08;                     // relative residual of an inlier in the scale-shift fit
   int ransac_iterations = 300;
-  int min_sparse_points = 8;          // fewer SfM observations: the view is not fused
+  int min_sparse_points = 8;  // fewer SfM observations: the view is not fused
   template <class V>
   void visit(V& v) {
     v("prior_space", prior_space, "depth: the prior is affine in depth; inverse_depth: affine in disparity");
@@ -68,8 +68,8 @@ ScaleShift fit_scale_shift(const std::vector<double>& prior, const std::vector<d
 struct FusionView {
   colmap::Camera camera;
   colmap::Image pose;
-  cv::Mat image;  // BGR 8-bit, the camera's size
-  cv::Mat prior;  // CV_32F depth prior, any size (resampled to the image); 0 = invalid
+  cv::Mat image;        // BGR 8-bit, the camera's size
+  cv::Mat prior;        // CV_32F depth prior, any size (resampled to the image); 0 = invalid
   bool metric = false;  // prior already holds depth in scene units
 };
 

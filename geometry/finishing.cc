@@ -3,16 +3,16 @@
 #include <filesystem>
 #include <fstream>
 
+#include <torch/script.h>
+#include <torch/torch.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
 #include <opencv2/xphoto/inpainting.hpp>
-#include <torch/script.h>
-#include <torch/torch.h>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/io/image_io.h"
 #include "core/io/tensor_io.h"
 
@@ -48,8 +48,10 @@ cv::Mat inpaint_torchscript(const cv::Mat& bgr, const cv::Mat& holes, const Fini
   cv::copyMakeBorder(rgb, rgb, 0, pad_h, 0, pad_w, cv::BORDER_REFLECT);
   cv::copyMakeBorder(holes > 0, mask, 0, pad_h, 0, pad_w, cv::BORDER_REFLECT);
   const torch::Tensor img =
-      torch::from_blob(rgb.data, {1, rgb.rows, rgb.cols, 3}, torch::kUInt8).permute({0, 3, 1, 2}).to(torch::kFloat) / 255.0;
-  const torch::Tensor m01 = torch::from_blob(mask.data, {1, 1, mask.rows, mask.cols}, torch::kUInt8).gt(0).to(torch::kFloat);
+      torch::from_blob(rgb.data, {1, rgb.rows, rgb.cols, 3}, torch::kUInt8).permute({0, 3, 1, 2}).to(torch::kFloat) /
+      255.0;
+  const torch::Tensor m01 =
+      torch::from_blob(mask.data, {1, 1, mask.rows, mask.cols}, torch::kUInt8).gt(0).to(torch::kFloat);
   torch::NoGradGuard ng;
   torch::Tensor out;
   try {
@@ -126,7 +128,8 @@ ColorStats load_reference_stats(const std::string& path, int max_images) {
       throw FormatError(path + ": not a harmonisation stats file: " + e.what());
     }
   }
-  if (!fs::is_directory(path)) throw FormatError(path + ": harmonisation reference is neither a folder nor a stats file");
+  if (!fs::is_directory(path))
+    throw FormatError(path + ": harmonisation reference is neither a folder nor a stats file");
   std::vector<std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(path)) {
     const std::string ext = e.path().extension().string();
@@ -146,7 +149,8 @@ cv::Mat inpaint_holes(const cv::Mat& bgr, const cv::Mat& holes, const FinishOpti
   if (o.inpaint == InpaintMethod::TorchScript) return inpaint_torchscript(bgr, holes, o);
   cv::Mat out;
   if (o.inpaint == InpaintMethod::Telea || o.inpaint == InpaintMethod::NavierStokes) {
-    cv::inpaint(bgr, holes, out, o.inpaint_radius_px, o.inpaint == InpaintMethod::Telea ? cv::INPAINT_TELEA : cv::INPAINT_NS);
+    cv::inpaint(bgr, holes, out, o.inpaint_radius_px,
+                o.inpaint == InpaintMethod::Telea ? cv::INPAINT_TELEA : cv::INPAINT_NS);
     return out;
   }
   // xphoto's mask is the other way round: non-zero where the image is known.

@@ -30,28 +30,35 @@ inline const EnumTable<InpaintMethod>& enum_table(InpaintMethod) {
 }
 enum class HarmonizeMethod { None, MeanStd, Histogram };
 inline const EnumTable<HarmonizeMethod>& enum_table(HarmonizeMethod) {
-  static const EnumTable<HarmonizeMethod> t = {
-      {"none", HarmonizeMethod::None}, {"mean_std", HarmonizeMethod::MeanStd}, {"histogram", HarmonizeMethod::Histogram}};
+  static const EnumTable<HarmonizeMethod> t = {{"none", HarmonizeMethod::None},
+                                               {"mean_std", HarmonizeMethod::MeanStd},
+                                               {"histogram", HarmonizeMethod::Histogram}};
   return t;
 }
 
 struct FinishOptions {
   InpaintMethod inpaint = InpaintMethod::Telea;
   double inpaint_radius_px = 3;
-  std::string inpaint_model;  // TorchScript file: forward(image [1,3,H,W] in [0,1], mask [1,1,H,W]) -> [1,3,H,W]
+  std::string inpaint_model;     // TorchScript file: forward(image [1,3,H,W] in [0,1], mask [1,1,H,W]) -> [1,3,H,W]
   int inpaint_pad_multiple = 8;  // LaMa's pad_out_to_modulo: its generator downsamples 3 times
   HarmonizeMethod harmonize = HarmonizeMethod::MeanStd;
-  std::string reference;  // folder of satellite images, or a stats JSON written by dul (empty: no harmonisation)
-  double strength = 1.0;  // blend between the original (0) and the harmonised (1) colours
+  std::string reference;       // folder of satellite images, or a stats JSON written by dul (empty: no harmonisation)
+  double strength = 1.0;       // blend between the original (0) and the harmonised (1) colours
   double crop_fraction = 0.2;  // removed in total: the central (1 - f) of each side is kept
   int output_size = 256;
 
   template <class V>
   void visit(V& v) {
-    v("inpaint", inpaint, "hole filling: none, telea, navier_stokes, fsr_fast, fsr_best, shiftmap (OpenCV contrib's xphoto) or torchscript");
+    v("inpaint", inpaint,
+      "hole filling: none, telea, navier_stokes, fsr_fast, fsr_best, shiftmap (OpenCV contrib's xphoto) or "
+      "torchscript");
     v("inpaint_radius_px", inpaint_radius_px, "neighbourhood radius of OpenCV's inpainting (px)");
-    v("inpaint_model", inpaint_model, "TorchScript inpainter (image [1,3,H,W] RGB in [0,1], mask [1,1,H,W] 1 = hole) for inpaint: torchscript; scripts/export_lama.py exports big-lama");
-    v("inpaint_pad_multiple", inpaint_pad_multiple, "torchscript: the image is padded (symmetric) to a multiple of this before the model and cropped after (LaMa: 8)");
+    v("inpaint_model", inpaint_model,
+      "TorchScript inpainter (image [1,3,H,W] RGB in [0,1], mask [1,1,H,W] 1 = hole) for inpaint: torchscript; "
+      "scripts/export_lama.py exports big-lama");
+    v("inpaint_pad_multiple", inpaint_pad_multiple,
+      "torchscript: the image is padded (symmetric) to a multiple of this before the model and cropped after (LaMa: "
+      "8)");
     v("harmonize", harmonize, "colour harmonisation towards the reference: none, mean_std or histogram (Lab)");
     v("reference", reference, "satellite images folder, or a harmonisation stats JSON; empty: no harmonisation");
     v("strength", strength, "blend of the harmonised colours: 0 keeps the original, 1 the harmonised");
@@ -63,8 +70,8 @@ struct FinishOptions {
     require(output_size >= 8, "output_size", "must be >= 8");
     require(strength >= 0 && strength <= 1, "strength", "must lie in [0, 1]");
     require(inpaint_radius_px > 0, "inpaint_radius_px", "must be > 0, got {}", inpaint_radius_px);
-    require(inpaint_pad_multiple >= 1 && inpaint_pad_multiple <= 256, "inpaint_pad_multiple", "must lie in [1, 256], got {}",
-            inpaint_pad_multiple);
+    require(inpaint_pad_multiple >= 1 && inpaint_pad_multiple <= 256, "inpaint_pad_multiple",
+            "must lie in [1, 256], got {}", inpaint_pad_multiple);
     require(inpaint != InpaintMethod::TorchScript || !inpaint_model.empty(), "inpaint_model",
             "inpaint: torchscript needs a model file");
   }

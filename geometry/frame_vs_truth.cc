@@ -29,7 +29,9 @@ Eigen::Vector3d center_of(const colmap::Image& im) {
   return {c[0], c[1], c[2]};
 }
 
-Eigen::Vector3d vec3(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+Eigen::Vector3d vec3(const nlohmann::json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
 
 }  // namespace
 
@@ -55,7 +57,8 @@ FrameVsTruth frame_vs_truth(const nlohmann::json& sidecar, const colmap::Model& 
       tru.push_back(it->second);
     }
   }
-  if (rec.size() < 3) throw Error("frame_vs_truth: " + std::to_string(rec.size()) + " cameras match the truth (need 3)");
+  if (rec.size() < 3)
+    throw Error("frame_vs_truth: " + std::to_string(rec.size()) + " cameras match the truth (need 3)");
   const auto n = static_cast<Eigen::Index>(rec.size());
   Eigen::Matrix3Xd src(3, n), dst(3, n);
   for (Eigen::Index k = 0; k < n; ++k) {

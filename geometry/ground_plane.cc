@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/point_cloud.h>
@@ -11,6 +10,7 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <Eigen/Eigenvalues>
 
 #include "core/error.h"
 #include "core/runtime/rng.h"
@@ -43,8 +43,8 @@ Eigen::Vector3d project_to_plane(const Eigen::Vector3d& a, const Eigen::Vector3d
 
 }  // namespace
 
-GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, const std::vector<Eigen::Vector3d>& cameras,
-                             const Eigen::Vector3d& first_camera_right) {
+GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o,
+                             const std::vector<Eigen::Vector3d>& cameras, const Eigen::Vector3d& first_camera_right) {
   if (cloud.size() < 3) throw Error("ground plane: the cloud has " + std::to_string(cloud.size()) + " points");
   const Eigen::Vector3d c0 = centroid(cloud);
 
@@ -169,8 +169,12 @@ GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o, 
 
   Eigen::Vector3d u;
   switch (o.axes) {
-    case PlaneAxes::WorldX: u = project_to_plane(Eigen::Vector3d(1, 0, 0), n); break;
-    case PlaneAxes::FirstCamera: u = project_to_plane(first_camera_right, n); break;
+    case PlaneAxes::WorldX:
+      u = project_to_plane(Eigen::Vector3d(1, 0, 0), n);
+      break;
+    case PlaneAxes::FirstCamera:
+      u = project_to_plane(first_camera_right, n);
+      break;
     case PlaneAxes::Pca: {
       Eigen::Matrix2d c2 = Eigen::Matrix2d::Zero();
       const Eigen::Vector3d a = project_to_plane(Eigen::Vector3d(1, 0, 0), n).normalized(), b = n.cross(a);

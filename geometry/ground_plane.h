@@ -35,8 +35,8 @@ struct PlaneFitOptions {
   // from the lower part (0: all of them), and the plane it finds is refined by least squares on
   // all of them (bench/raster_bench: 500 k points).
   int sample_points = 20000;
-  double lower_fraction = 0.5;        // fit on this lowest fraction of the points (along a first up guess)
-  double min_inlier_fraction = 0.05;  // of the fitted points; below it the fit "does not hold"
+  double lower_fraction = 0.5;         // fit on this lowest fraction of the points (along a first up guess)
+  double min_inlier_fraction = 0.05;   // of the fitted points; below it the fit "does not hold"
   PlaneAxes axes = PlaneAxes::WorldX;  // in-plane orientation of u (v = n x u)
   PlaneUp up_from = PlaneUp::Cameras;  // which side is up (the first guess and the final sign)
 
@@ -48,13 +48,15 @@ struct PlaneFitOptions {
       "RANSAC runs on this many points drawn from the lower part (0: all); the plane is then refined on all of them");
     v("lower_fraction", lower_fraction, "fit on this lowest fraction of the cloud along a first guess of up");
     v("min_inlier_fraction", min_inlier_fraction, "fewer inliers (as a fraction of the fitted points) fail the fit");
-    v("up_from", up_from, "which side of the plane is up: cameras (they lie above it) or heights (the cloud's mass, as the paper)");
+    v("up_from", up_from,
+      "which side of the plane is up: cameras (they lie above it) or heights (the cloud's mass, as the paper)");
     v("axes", axes, "u axis: world_x (projected world x; north-up for geo-aligned frames), first_camera or pca");
   }
   void validate() const {
     require(distance_threshold_m > 0, "distance_threshold_m", "must be > 0");
     require(max_iterations > 0, "max_iterations", "must be > 0");
-    require(sample_points == 0 || sample_points >= 3, "sample_points", "must be 0 (all) or >= 3, got {}", sample_points);
+    require(sample_points == 0 || sample_points >= 3, "sample_points", "must be 0 (all) or >= 3, got {}",
+            sample_points);
     require(lower_fraction > 0 && lower_fraction <= 1, "lower_fraction", "must lie in (0, 1]");
     require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1, "min_inlier_fraction", "must lie in [0, 1], got {}",
             min_inlier_fraction);

@@ -1,8 +1,8 @@
 #include "geometry/layered_raster.h"
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <unordered_set>
 
@@ -153,7 +153,8 @@ LayerImages rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std:
   const double fr = grid.fine_res(), u0 = grid.u_min(), v1 = grid.v_max();
   const float b = static_cast<float>(o.ground_band_m), band = static_cast<float>(o.roof_band_m);
   const float tau = static_cast<float>(o.tau());
-  const float R = static_cast<float>(o.splat_radius_px), sigma = std::max(0.5f, R / 2), inv2s2 = 1.0f / (2 * sigma * sigma);
+  const float R = static_cast<float>(o.splat_radius_px), sigma = std::max(0.5f, R / 2),
+              inv2s2 = 1.0f / (2 * sigma * sigma);
   const int ri = static_cast<int>(std::ceil(R));
   const Lut kernel(R * R, 1024, [&](float d2) { return std::exp(-d2 * inv2s2); });
   const Lut roof_weight(band, 1024, [&](float dh) { return std::exp(-dh / tau); });
@@ -168,8 +169,10 @@ LayerImages rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std:
     const bool in = x >= -R && y >= -R && x < W + R && y < H + R;
     const bool kind = std::abs(uvh[i][2]) <= b || uvh[i][2] > b;
     row[i] = in && kind ? std::clamp(static_cast<int>(std::floor(y)), 0, H - 1) : -1;
-    if (row[i] >= 0) ++start[static_cast<size_t>(row[i]) + 1];
-    else ++out.dropped_points;
+    if (row[i] >= 0)
+      ++start[static_cast<size_t>(row[i]) + 1];
+    else
+      ++out.dropped_points;
   }
   for (int y = 0; y < H; ++y) start[static_cast<size_t>(y) + 1] += start[static_cast<size_t>(y)];
   std::vector<GridPoint> pts(start[static_cast<size_t>(H)]);
@@ -233,8 +236,10 @@ LayerImages rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std:
       const float h = p.h;
       const bool is_ground = p.ground != 0;
       const float c0 = p.bgr[0], c1 = p.bgr[1], c2 = p.bgr[2];
-      const int x0 = std::max(0, static_cast<int>(std::floor(p.x - R))), x1 = std::min(W - 1, static_cast<int>(std::floor(p.x + R)));
-      const int y0 = std::max(y_lo, static_cast<int>(std::floor(p.y - R))), y1 = std::min(y_hi - 1, static_cast<int>(std::floor(p.y + R)));
+      const int x0 = std::max(0, static_cast<int>(std::floor(p.x - R))),
+                x1 = std::min(W - 1, static_cast<int>(std::floor(p.x + R)));
+      const int y0 = std::max(y_lo, static_cast<int>(std::floor(p.y - R))),
+                y1 = std::min(y_hi - 1, static_cast<int>(std::floor(p.y + R)));
       bool any = false;
       for (int y = y0; y <= y1; ++y) {
         const float dy = y + 0.5f - p.y;

@@ -28,14 +28,14 @@ namespace dul {
 // Defaults: the paper gives none. Lengths are scene metres (reconstructions are scaled to
 // metres first, see geometry/ortho_pipeline.h).
 struct RasterOptions {
-  double roof_band_m = 1.0;       // Delta: a roof's own relief (parapets, gables) stays within it
-  double tau_m = 0.0;             // 0: Delta / 2, as the method suggests
-  double splat_radius_px = 2.0;   // Gaussian disc radius on the supersampled grid
-  int min_hits = 2;               // fewer points on a roof pixel: noise, cleared
-  double ground_band_m = 0.12;    // b: a narrow band around the fitted plane (metres)
-  double points_per_pixel = 4.0;  // rho: ground points wanted per output pixel
-  double min_resolution_m = 0.05;  // r_min: finer than any UAV reconstruction we meet
-  double max_resolution_m = 4.0;   // r_max: coarser would lose building outlines
+  double roof_band_m = 1.0;          // Delta: a roof's own relief (parapets, gables) stays within it
+  double tau_m = 0.0;                // 0: Delta / 2, as the method suggests
+  double splat_radius_px = 2.0;      // Gaussian disc radius on the supersampled grid
+  int min_hits = 2;                  // fewer points on a roof pixel: noise, cleared
+  double ground_band_m = 0.12;       // b: a narrow band around the fitted plane (metres)
+  double points_per_pixel = 4.0;     // rho: ground points wanted per output pixel
+  double min_resolution_m = 0.05;    // r_min: finer than any UAV reconstruction we meet
+  double max_resolution_m = 4.0;     // r_max: coarser would lose building outlines
   int64_t max_pixels = 2048 * 2048;  // P_max: bound on H x W of the output grid
   int supersample = 2;               // s: splat on an s-times finer grid, then Lanczos down
 
@@ -70,7 +70,7 @@ ResolutionEstimate estimate_resolution(const std::vector<Eigen::Vector2f>& uv_gr
 
 struct OrthoGrid {
   double center_u = 0, center_v = 0;
-  double res_m = 1;      // output pixel size
+  double res_m = 1;  // output pixel size
   int width = 0, height = 0;
   int supersample = 1;
   double fine_res() const { return res_m / supersample; }
@@ -83,9 +83,10 @@ struct OrthoGrid {
 OrthoGrid make_grid(double center_u, double center_v, double extent_u, double extent_v, double res_m, int supersample);
 
 struct LayerImages {
-  cv::Mat roof, roof_alpha, ground, ground_weight;  // fine grid, CV_32FC3 / CV_32F (colours BGR 0..255); keep_layers only
-  cv::Mat image;  // output grid, CV_8UC3 BGR (holes coarsely filled)
-  cv::Mat holes;  // output grid, CV_8U, 255 where no layer reached
+  cv::Mat roof, roof_alpha, ground,
+      ground_weight;  // fine grid, CV_32FC3 / CV_32F (colours BGR 0..255); keep_layers only
+  cv::Mat image;      // output grid, CV_8UC3 BGR (holes coarsely filled)
+  cv::Mat holes;      // output grid, CV_8U, 255 where no layer reached
   int64_t roof_points = 0, ground_points = 0, dropped_points = 0;
   double hole_fraction = 0;
 };

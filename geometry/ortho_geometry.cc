@@ -32,7 +32,6 @@ void add_cameras(const colmap::Model& m, OrthoGeometry& g) {
   }
 }
 
-
 cv::Mat read_depth(const std::string& path, double scale_m) {
   const cv::Mat png = read_image(path, cv::IMREAD_UNCHANGED);
   if (png.channels() != 1) throw FormatError(path + ": a depth map must have one channel");
@@ -79,13 +78,15 @@ std::vector<FusionView> fusion_views(const RenderInput& in, const colmap::Model&
 PointCloud sparse_cloud(const colmap::Model& m) {
   PointCloud c;
   for (const auto& [id, p] : m.points)
-    c.add(static_cast<float>(p.xyz[0]), static_cast<float>(p.xyz[1]), static_cast<float>(p.xyz[2]), p.rgb[0], p.rgb[1], p.rgb[2]);
+    c.add(static_cast<float>(p.xyz[0]), static_cast<float>(p.xyz[1]), static_cast<float>(p.xyz[2]), p.rgb[0], p.rgb[1],
+          p.rgb[2]);
   return c;
 }
 
 // No dense stereo and no depth priors: interpolate each view's sparse depths, and let the
 // multi-view consistency check keep what several views agree on.
-PointCloud densified_cloud(const RenderInput& in, const colmap::Model& model, const OrthoOptions& o, FusionReport* rep) {
+PointCloud densified_cloud(const RenderInput& in, const colmap::Model& model, const OrthoOptions& o,
+                           FusionReport* rep) {
   std::vector<FusionView> dense;
   std::map<std::string, size_t> index;
   for (size_t k = 0; k < in.images.size(); ++k) index[fs::path(in.images[k]).filename().string()] = k;
@@ -115,18 +116,21 @@ nlohmann::json fusion_json(const FusionReport& r) {
   j["kept"] = r.kept;
   auto& fits = j["fits"];
   fits = nlohmann::json::array();
-  for (const auto& f : r.fits) fits.push_back({{"scale", f.scale}, {"shift", f.shift}, {"inliers", f.inliers}, {"samples", f.samples}, {"ok", f.ok}});
+  for (const auto& f : r.fits)
+    fits.push_back(
+        {{"scale", f.scale}, {"shift", f.shift}, {"inliers", f.inliers}, {"samples", f.samples}, {"ok", f.ok}});
   return j;
 }
 
 // The depth maps fused over `model`'s cameras. Relative priors say in their sidecar whether they
 // hold depth or inverse depth; metric ones are depth.
-PointCloud fused_cloud(const RenderInput& in, const std::vector<FusionView>& views, const colmap::Model& model, const OrthoOptions& o,
-                       bool metric, nlohmann::json& info) {
+PointCloud fused_cloud(const RenderInput& in, const std::vector<FusionView>& views, const colmap::Model& model,
+                       const OrthoOptions& o, bool metric, nlohmann::json& info) {
   FusionReport rep;
   DepthFusionOptions fo = o.fusion;
   if (!metric && !in.depth_maps.empty() && !in.depth_maps[0].empty())
-    fo.prior_space = sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
+    fo.prior_space =
+        sidecar_says_depth(in.depth_maps[0], fo.prior_space) ? PriorSpace::Depth : PriorSpace::InverseDepth;
   PointCloud cloud = fuse_depths(views, model, fo, &rep);
   info = fusion_json(rep);
   return cloud;
@@ -134,8 +138,8 @@ PointCloud fused_cloud(const RenderInput& in, const std::vector<FusionView>& vie
 
 }  // namespace
 
-OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohmann::json& timings, nlohmann::json& fusion_info,
-                             std::string& failure) {
+OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohmann::json& timings,
+                             nlohmann::json& fusion_info, std::string& failure) {
   OrthoGeometry g;
   if (!in.cloud_path.empty()) {
     g.cloud = read_ply(in.cloud_path);
@@ -173,7 +177,9 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     const ColmapResult cr = run_colmap(in.images, work + "/colmap", o.colmap);
     timings["colmap"] = cr.seconds;
     g.source = "colmap";
-    g.colmap_info = {{"views", in.images.size()}, {"registered", cr.registered}, {"mapper_runs", cr.mapper_runs},
+    g.colmap_info = {{"views", in.images.size()},
+                     {"registered", cr.registered},
+                     {"mapper_runs", cr.mapper_runs},
                      {"mapper_seed", cr.mapper_seed}};
     if (!cr.scene_groups.empty()) g.colmap_info["scene_groups"] = cr.scene_groups;
     if (!cr.ok) {

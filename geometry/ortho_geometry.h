@@ -21,13 +21,13 @@ struct OrthoGeometry {
   std::string source;
   colmap::Model known;  // known poses (poses_dir): usable by the fallback
   bool has_known = false;
-  colmap::Model poses;  // the cameras of the cloud's frame, for the result
+  colmap::Model poses;         // the cameras of the cloud's frame, for the result
   nlohmann::json colmap_info;  // registered views and mapper attempts, when COLMAP ran
 };
 
 // `failure` set: the reconstruction failed (the caller takes the fallback). Timings of COLMAP go
 // into `timings`, the depth fusion's report into `fusion_info`.
-OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohmann::json& timings, nlohmann::json& fusion_info,
-                             std::string& failure);
+OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohmann::json& timings,
+                             nlohmann::json& fusion_info, std::string& failure);
 
 }  // namespace dul

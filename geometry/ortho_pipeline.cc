@@ -13,8 +13,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/bounded_read.h"
 #include "core/error.h"
+#include "core/io/bounded_read.h"
 #include "core/io/image_io.h"
 #include "core/runtime/log.h"
 #include "core/runtime/stopwatch.h"
@@ -97,7 +97,9 @@ nlohmann::json turn_to_flight_log(GroundPlane& plane, const RenderInput& in, con
   const Eigen::Vector3d v = std::sin(delta) * plane.u + std::cos(delta) * plane.v;
   plane.u = u;
   plane.v = v;
-  return {{"source", "flight log"}, {"logged_views", n}, {"turn_deg", delta * 180 / M_PI},
+  return {{"source", "flight log"},
+          {"logged_views", n},
+          {"turn_deg", delta * 180 / M_PI},
           {"agreement", std::hypot(sx, sy) / n}};
 }
 
@@ -139,8 +141,9 @@ RenderResult perspective_impl(const RenderInput& in, const FallbackOptions& fb, 
   s["path"] = "perspective";
   s["reason"] = reason;
   s["view"] = in.images[k];
-  s["view_meta"] = {{"pitch_deg", metas[k].pitch_deg}, {"altitude_m", metas[k].altitude_m}, {"fov_deg", metas[k].fov_deg},
-                    {"yaw_deg", metas[k].yaw_deg},     {"has_yaw", metas[k].has_yaw},       {"source", metas[k].source}};
+  s["view_meta"] = {{"pitch_deg", metas[k].pitch_deg}, {"altitude_m", metas[k].altitude_m},
+                    {"fov_deg", metas[k].fov_deg},     {"yaw_deg", metas[k].yaw_deg},
+                    {"has_yaw", metas[k].has_yaw},     {"source", metas[k].source}};
   s["resolution_m"] = o.gsd_m;
   s["size"] = {o.image.rows, o.image.cols};
   s["hole_fraction"] = static_cast<double>(cv::countNonZero(o.holes)) / (o.holes.rows * o.holes.cols);
@@ -187,7 +190,8 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   if (!failure.empty()) return fallback(failure);
   timings["geometry"] = seconds_since(t0);
   if (g.cloud.size() < static_cast<size_t>(o.min_cloud_points))
-    return fallback("the cloud has " + std::to_string(g.cloud.size()) + " points (need " + std::to_string(o.min_cloud_points) + ")");
+    return fallback("the cloud has " + std::to_string(g.cloud.size()) + " points (need " +
+                    std::to_string(o.min_cloud_points) + ")");
 
   // 2. Ground plane and scale. A non-metric cloud is first brought near metres (cameras about
   // `assumed_altitude_m` from the scene) so that the RANSAC threshold means what it says; the
@@ -311,7 +315,8 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   const LayerImages layers = rasterize_layers(uvh, g.cloud.rgb, grid, raster, in.debug);
   timings["raster"] = seconds_since(t0);
   if (layers.hole_fraction > o.max_hole_fraction)
-    return fallback("the orthophoto would be " + std::to_string(static_cast<int>(100 * layers.hole_fraction)) + "% holes");
+    return fallback("the orthophoto would be " + std::to_string(static_cast<int>(100 * layers.hole_fraction)) +
+                    "% holes");
 
   // 5. Finishing: the ground as the views see it where the cloud left holes, then inpainting.
   t0 = SteadyClock::now();
@@ -326,9 +331,11 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
   if (o.ground_fill && !g.poses.images.empty()) {
     raw = layers.image.clone();
     holes = layers.holes.clone();
-    const GroundFillReport gf =
-        fill_holes_from_ground_plane(raw, holes, grid, plane, pre, post, g.poses, in.images, o.ground_fill_min_elevation_deg);
-    s["ground_fill"] = {{"filled_pixels", gf.filled}, {"holes_left", gf.holes_left}, {"views", gf.views},
+    const GroundFillReport gf = fill_holes_from_ground_plane(raw, holes, grid, plane, pre, post, g.poses, in.images,
+                                                             o.ground_fill_min_elevation_deg);
+    s["ground_fill"] = {{"filled_pixels", gf.filled},
+                        {"holes_left", gf.holes_left},
+                        {"views", gf.views},
                         {"cloud_hole_fraction_cropped", cloud_holes_cropped}};
     timings["ground_fill"] = seconds_since(t0);
   }
@@ -352,11 +359,15 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
       const OrthoGrid gi = make_grid(iu, iv, side, side, res_est.r, raster.supersample);
       LayerImages li = rasterize_layers(uvh, g.cloud.rgb, gi, raster, false);
       if (o.ground_fill && !g.poses.images.empty())
-        fill_holes_from_ground_plane(li.image, li.holes, gi, plane, pre, post, g.poses, in.images, o.ground_fill_min_elevation_deg);
+        fill_holes_from_ground_plane(li.image, li.holes, gi, plane, pre, post, g.poses, in.images,
+                                     o.ground_fill_min_elevation_deg);
       nlohmann::json si;
       res.per_image[g.names[i]] = finish(li.image, li.holes, o.finish, si);
-      framings.push_back({{"image", g.names[i]}, {"center_uv_m", {iu, iv}}, {"extent_m", side},
-                          {"hole_fraction", static_cast<double>(cv::countNonZero(li.holes)) / std::max(1, li.holes.rows * li.holes.cols)}});
+      framings.push_back({{"image", g.names[i]},
+                          {"center_uv_m", {iu, iv}},
+                          {"extent_m", side},
+                          {"hole_fraction", static_cast<double>(cv::countNonZero(li.holes)) /
+                                                std::max(1, li.holes.rows * li.holes.cols)}});
     }
     s["per_image"] = framings;
     timings["per_image"] = seconds_since(t0);
@@ -399,7 +410,10 @@ RenderResult render_ortho(const RenderInput& in, const OrthoOptions& o) {
                      {"clipped_pixels", res_est.clipped_pixels}};
   s["size"] = {grid.height, grid.width};
   s["supersample"] = grid.supersample;
-  s["points"] = {{"cloud", g.cloud.size()}, {"roof", layers.roof_points}, {"ground", layers.ground_points}, {"dropped", layers.dropped_points}};
+  s["points"] = {{"cloud", g.cloud.size()},
+                 {"roof", layers.roof_points},
+                 {"ground", layers.ground_points},
+                 {"dropped", layers.dropped_points}};
   // Holes before inpainting: what the cloud left, less what the ground fill gave.
   s["hole_fraction"] = static_cast<double>(cv::countNonZero(holes)) / std::max(1, holes.rows * holes.cols);
   s["hole_fraction_cropped"] = cropped_share(holes);

@@ -16,11 +16,11 @@
 namespace dul {
 
 struct FallbackOptions {
-  double pitch_deg = 45;        // below the horizon, when unknown
-  double altitude_m = 150;      // above the ground, when unknown
-  double fov_deg = 60;          // horizontal field of view, when the camera is unknown
-  double extent_factor = 1.0;   // ground side = factor x the width seen at the image centre
-  int size_px = 512;            // orthorectified size before finishing
+  double pitch_deg = 45;       // below the horizon, when unknown
+  double altitude_m = 150;     // above the ground, when unknown
+  double fov_deg = 60;         // horizontal field of view, when the camera is unknown
+  double extent_factor = 1.0;  // ground side = factor x the width seen at the image centre
+  int size_px = 512;           // orthorectified size before finishing
   template <class V>
   void visit(V& v) {
     v("pitch_deg", pitch_deg, "camera pitch below the horizon when no pose or metadata gives it (deg)");

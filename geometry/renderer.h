@@ -27,15 +27,15 @@ struct RenderInput {
   // dense reconstruction's depth maps), not metres: fused as they are, then scaled to metres by
   // the assumed altitude as a COLMAP model is.
   bool depth_in_model_units = false;
-  bool debug = false;                   // write layer images and the cloud into work_dir
+  bool debug = false;  // write layer images and the cloud into work_dir
 };
 
 struct RenderResult {
-  cv::Mat image;          // BGR, output_size x output_size
+  cv::Mat image;  // BGR, output_size x output_size
   nlohmann::json sidecar;
   std::map<std::string, cv::Mat> debug;
-  PointCloud cloud;       // the cloud that was rendered (empty on the fallback path)
-  colmap::Model poses;    // the cameras, in the cloud's frame (when known)
+  PointCloud cloud;     // the cloud that was rendered (empty on the fallback path)
+  colmap::Model poses;  // the cameras, in the cloud's frame (when known)
   // render.per_image: one prompt per UAV image, by the image's file name (docs/stage1.md,
   // "One prompt per image"); empty otherwise.
   std::map<std::string, cv::Mat> per_image;

@@ -1,7 +1,7 @@
 // The renderer plugins: ortho_layered (the full stage-1 pipeline, with the fallback) and
 // perspective (the fallback alone, e.g. for the perspective-only ablation).
-#include "geometry/ortho_pipeline.h"
 #include "core/registry/build_context.h"
+#include "geometry/ortho_pipeline.h"
 #include "geometry/renderers_options.h"
 
 namespace dul {
@@ -27,8 +27,13 @@ class Perspective final : public Renderer {
   PerspectiveOptions o_;
 };
 
-const Registration<RendererFamily, OrthoOptions> kOrtho(kOrthoSchema, [](const OrthoOptions& o, BuildContext&) { return std::make_shared<OrthoLayered>(o); });
-const Registration<RendererFamily, PerspectiveOptions> kPerspective(kPerspectiveSchema, [](const PerspectiveOptions& o, BuildContext&) { return std::make_shared<Perspective>(o); });
+const Registration<RendererFamily, OrthoOptions> kOrtho(kOrthoSchema, [](const OrthoOptions& o, BuildContext&) {
+  return std::make_shared<OrthoLayered>(o);
+});
+const Registration<RendererFamily, PerspectiveOptions> kPerspective(kPerspectiveSchema,
+                                                                    [](const PerspectiveOptions& o, BuildContext&) {
+                                                                      return std::make_shared<Perspective>(o);
+                                                                    });
 
 }  // namespace
 }  // namespace dul

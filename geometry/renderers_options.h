@@ -11,7 +11,10 @@
 
 namespace dul {
 
-inline const PluginSchema<OrthoOptions> kOrthoSchema("renderer", "ortho_layered", "reconstruction, ground plane, layered rasterisation and finishing (falls back to perspective)");
-inline const PluginSchema<PerspectiveOptions> kPerspectiveSchema("renderer", "perspective", "orthorectification of the most nadir view through its ground-plane homography");
+inline const PluginSchema<OrthoOptions> kOrthoSchema(
+    "renderer", "ortho_layered",
+    "reconstruction, ground plane, layered rasterisation and finishing (falls back to perspective)");
+inline const PluginSchema<PerspectiveOptions> kPerspectiveSchema(
+    "renderer", "perspective", "orthorectification of the most nadir view through its ground-plane homography");
 
 }  // namespace dul

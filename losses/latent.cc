@@ -12,9 +12,9 @@
 // The default is infonce: on the synthetic ablations (experiments/ablation_synthetic.yaml and
 // ablation_fidelity.yaml, the tiny model) it retrieved best (docs/losses.md, docs/paper-fidelity.md).
 #include <cmath>
+#include <limits>
 #include "core/registry/build_context.h"
 #include "losses/latent_options.h"
-#include <limits>
 
 #include <torch/torch.h>
 
@@ -65,7 +65,8 @@ class LatentLoss final : public Loss {
   // 1 / T: the constant, or the learned logit_scale (clamped back into range when an update
   // left it outside).
   torch::Tensor scale(c10::Device device, c10::ScalarType dtype) {
-    if (!logit_scale_.defined()) return torch::full({}, 1.0 / o_.temperature, torch::TensorOptions().device(device).dtype(dtype));
+    if (!logit_scale_.defined())
+      return torch::full({}, 1.0 / o_.temperature, torch::TensorOptions().device(device).dtype(dtype));
     const double lo = std::log(1.0 / o_.max_temperature), hi = std::log(1.0 / o_.min_temperature);
     const double v = logit_scale_.item<double>();
     if (v < lo || v > hi) {
@@ -79,12 +80,13 @@ class LatentLoss final : public Loss {
   torch::Tensor logit_scale_;
 };
 
-const Registration<LossFamily, LatentLossOptions> kLatent(kLatentSchema, [](const LatentLossOptions& o, BuildContext& ctx) {
-      auto l = std::make_shared<LatentLoss>(o);
-      l->weight = o.weight;
-      l->to(torch::Device(ctx.device));
-      return l;
-    });
+const Registration<LossFamily, LatentLossOptions> kLatent(kLatentSchema,
+                                                          [](const LatentLossOptions& o, BuildContext& ctx) {
+                                                            auto l = std::make_shared<LatentLoss>(o);
+                                                            l->weight = o.weight;
+                                                            l->to(torch::Device(ctx.device));
+                                                            return l;
+                                                          });
 
 }  // namespace
 }  // namespace dul

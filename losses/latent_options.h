@@ -13,7 +13,10 @@ namespace dul {
 
 enum class LatentKind { L1, Mse, Cosine, InfoNce };
 inline const EnumTable<LatentKind>& enum_table(LatentKind) {
-  static const EnumTable<LatentKind> t = {{"l1", LatentKind::L1}, {"mse", LatentKind::Mse}, {"cosine", LatentKind::Cosine}, {"infonce", LatentKind::InfoNce}};
+  static const EnumTable<LatentKind> t = {{"l1", LatentKind::L1},
+                                          {"mse", LatentKind::Mse},
+                                          {"cosine", LatentKind::Cosine},
+                                          {"infonce", LatentKind::InfoNce}};
   return t;
 }
 
@@ -36,17 +39,21 @@ struct LatentLossOptions : LossCommon {
     v("min_temperature", min_temperature, "infonce: lower clamp of a learned T");
     v("max_temperature", max_temperature, "infonce: upper clamp of a learned T");
     v("symmetric", symmetric, "infonce: average the pred->target and target->pred directions");
-    v("mask_same_label", mask_same_label, "infonce: do not use other samples of the same place (equal labels) as negatives");
+    v("mask_same_label", mask_same_label,
+      "infonce: do not use other samples of the same place (equal labels) as negatives");
   }
   void validate() const {
     LossCommon::validate();
     require(min_temperature > 0 && min_temperature <= max_temperature, "min_temperature",
             "needs 0 < min_temperature <= max_temperature, got {} and {}", min_temperature, max_temperature);
     require(temperature >= min_temperature && temperature <= max_temperature, "temperature",
-            "must lie in [min_temperature, max_temperature] = [{}, {}], got {}", min_temperature, max_temperature, temperature);
+            "must lie in [min_temperature, max_temperature] = [{}, {}], got {}", min_temperature, max_temperature,
+            temperature);
   }
 };
 
-inline const PluginSchema<LatentLossOptions> kLatentSchema("loss", "latent", "alignment of the predicted and the satellite latent: l1, mse, cosine or symmetric in-batch InfoNCE");
+inline const PluginSchema<LatentLossOptions> kLatentSchema(
+    "loss", "latent",
+    "alignment of the predicted and the satellite latent: l1, mse, cosine or symmetric in-batch InfoNCE");
 
 }  // namespace dul

@@ -28,8 +28,8 @@ void check_pair(const torch::Tensor& pred, const torch::Tensor& target, const ch
 void check_image_pair(const LossInputs& in, const char* term, int64_t channels) {
   check_pair(in.pred_image, in.target_image, term, "pred_image", "target_image", 4, 4);
   if (channels > 0 && in.pred_image.size(1) != channels)
-    throw Error(std::string("loss '") + term + "': images must have " + std::to_string(channels) +
-                " channels, got " + shape_string(in.pred_image.sizes()));
+    throw Error(std::string("loss '") + term + "': images must have " + std::to_string(channels) + " channels, got " +
+                shape_string(in.pred_image.sizes()));
 }
 
 void check_latent_pair(const LossInputs& in, const char* term) {

@@ -19,8 +19,8 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/prior_kinds.h"
 #include "core/io/tensor_io.h"
+#include "core/prior_kinds.h"
 #include "losses/loss.h"
 
 namespace dul {
@@ -47,20 +47,23 @@ class MaskLoss final : public Loss {
 
   // The binary mask `name` ([B, 1, H, W], float) from priors [B, 3, H, W].
   torch::Tensor mask(const std::string& name, const torch::Tensor& priors) const {
-    if (name == "edge") return dilate((priors.narrow(1, kPriorEdge, 1) > o_.edge_threshold).to(priors.dtype()), o_.edge_dilation);
+    if (name == "edge")
+      return dilate((priors.narrow(1, kPriorEdge, 1) > o_.edge_threshold).to(priors.dtype()), o_.edge_dilation);
     if (name == "semantic") {
       const auto s = priors.narrow(1, kPriorSemantic, 1);
-      auto dx = ((s.narrow(3, 1, s.size(3) - 1) - s.narrow(3, 0, s.size(3) - 1)).abs() > o_.semantic_tolerance).to(s.dtype());
-      auto dy = ((s.narrow(2, 1, s.size(2) - 1) - s.narrow(2, 0, s.size(2) - 1)).abs() > o_.semantic_tolerance).to(s.dtype());
+      auto dx =
+          ((s.narrow(3, 1, s.size(3) - 1) - s.narrow(3, 0, s.size(3) - 1)).abs() > o_.semantic_tolerance).to(s.dtype());
+      auto dy =
+          ((s.narrow(2, 1, s.size(2) - 1) - s.narrow(2, 0, s.size(2) - 1)).abs() > o_.semantic_tolerance).to(s.dtype());
       return dilate(mark_pairs(dx, dy), o_.semantic_dilation);
     }
     // depth: 0 is "no depth" in the prior files, so pairs touching it are no discontinuity.
     const auto d = priors.narrow(1, kPriorDepth, 1);
     const auto valid = (d > 0).to(d.dtype());
-    auto gx = (d.narrow(3, 1, d.size(3) - 1) - d.narrow(3, 0, d.size(3) - 1)) *
-              valid.narrow(3, 1, d.size(3) - 1) * valid.narrow(3, 0, d.size(3) - 1);
-    auto gy = (d.narrow(2, 1, d.size(2) - 1) - d.narrow(2, 0, d.size(2) - 1)) *
-              valid.narrow(2, 1, d.size(2) - 1) * valid.narrow(2, 0, d.size(2) - 1);
+    auto gx = (d.narrow(3, 1, d.size(3) - 1) - d.narrow(3, 0, d.size(3) - 1)) * valid.narrow(3, 1, d.size(3) - 1) *
+              valid.narrow(3, 0, d.size(3) - 1);
+    auto gy = (d.narrow(2, 1, d.size(2) - 1) - d.narrow(2, 0, d.size(2) - 1)) * valid.narrow(2, 1, d.size(2) - 1) *
+              valid.narrow(2, 0, d.size(2) - 1);
     gx = torch::constant_pad_nd(gx, {0, 1, 0, 0});
     gy = torch::constant_pad_nd(gy, {0, 0, 0, 1});
     auto m = ((gx * gx + gy * gy).sqrt() > o_.depth_threshold).to(d.dtype());
@@ -73,7 +76,8 @@ class MaskLoss final : public Loss {
     if (in.priors.dim() != 4 || in.priors.size(1) != 3 || in.priors.size(0) != in.pred_image.size(0))
       throw Error("loss 'mask': priors must be [B, 3, H, W] with B = " + std::to_string(in.pred_image.size(0)) +
                   ", got " + shape_string(in.priors.sizes()));
-    const int64_t B = in.pred_image.size(0), C = in.pred_image.size(1), H = in.pred_image.size(2), W = in.pred_image.size(3);
+    const int64_t B = in.pred_image.size(0), C = in.pred_image.size(1), H = in.pred_image.size(2),
+                  W = in.pred_image.size(3);
     const auto err = (in.pred_image - in.target_image).abs();
     torch::Tensor total = torch::zeros({}, err.options());
     for (const auto& [name, lambda] : o_.masks) {
@@ -106,10 +110,10 @@ class MaskLoss final : public Loss {
 };
 
 const Registration<LossFamily, MaskLossOptions> kMask(kMaskSchema, [](const MaskLossOptions& o, BuildContext&) {
-      auto l = std::make_shared<MaskLoss>(o);
-      l->weight = o.weight;
-      return l;
-    });
+  auto l = std::make_shared<MaskLoss>(o);
+  l->weight = o.weight;
+  return l;
+});
 
 }  // namespace
 }  // namespace dul

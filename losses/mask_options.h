@@ -25,9 +25,11 @@ struct MaskLossOptions : LossCommon {
     v("masks", masks, "the masks used and their weights lambda_m: any of edge, semantic, depth");
     v("edge_threshold", edge_threshold, "edge mask: edge channel values above this are edges");
     v("edge_dilation", edge_dilation, "edge mask: dilation radius (px) of the edge band");
-    v("semantic_tolerance", semantic_tolerance, "semantic mask: neighbours whose values differ by more than this are a boundary");
+    v("semantic_tolerance", semantic_tolerance,
+      "semantic mask: neighbours whose values differ by more than this are a boundary");
     v("semantic_dilation", semantic_dilation, "semantic mask: dilation radius (px) of the boundaries");
-    v("depth_threshold", depth_threshold, "depth mask: gradient magnitude (depth units of [0, 1] per px) above which a discontinuity is marked");
+    v("depth_threshold", depth_threshold,
+      "depth mask: gradient magnitude (depth units of [0, 1] per px) above which a discontinuity is marked");
     v("depth_dilation", depth_dilation, "depth mask: dilation radius (px) of the discontinuities");
   }
   void validate() const {
@@ -47,6 +49,8 @@ struct MaskLossOptions : LossCommon {
   }
 };
 
-inline const PluginSchema<MaskLossOptions> kMaskSchema("loss", "mask", "L1 inside edge-band, semantic-boundary and depth-discontinuity masks from the priors, normalised by mask area");
+inline const PluginSchema<MaskLossOptions> kMaskSchema(
+    "loss", "mask",
+    "L1 inside edge-band, semantic-boundary and depth-discontinuity masks from the priors, normalised by mask area");
 
 }  // namespace dul

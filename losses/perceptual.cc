@@ -11,9 +11,9 @@
 #include <torch/torch.h>
 
 #include "core/error.h"
-#include "core/runtime/log.h"
 #include "core/io/safetensors.h"
 #include "core/io/tensor_io.h"
+#include "core/runtime/log.h"
 
 namespace dul {
 namespace {
@@ -67,8 +67,9 @@ PerceptualLoss::PerceptualLoss(const PerceptualOptions& o) : o_(o) {
   for (auto& p : parameters()) p.set_requires_grad(false);
   eval();
   if (o_.weights.empty()) {
-    spdlog::warn("perceptual: no `weights` given, so VGG-16 has random weights; the loss is then not a "
-                 "perceptual metric (convert torchvision's vgg16 ImageNet weights to safetensors, see docs/losses.md)");
+    spdlog::warn(
+        "perceptual: no `weights` given, so VGG-16 has random weights; the loss is then not a "
+        "perceptual metric (convert torchvision's vgg16 ImageNet weights to safetensors, see docs/losses.md)");
   } else {
     load_weights(o_.weights);
   }
@@ -81,8 +82,7 @@ void PerceptualLoss::load_weights(const std::string& path) {
     const std::string key = strip_prefixes(t.name);
     if (key.compare(0, 9, "features.") != 0) continue;
     auto [it, fresh] = by_name.emplace(key, &t);
-    if (!fresh)
-      throw FormatError(path + ": tensors '" + it->second->name + "' and '" + t.name + "' both name " + key);
+    if (!fresh) throw FormatError(path + ": tensors '" + it->second->name + "' and '" + t.name + "' both name " + key);
   }
   torch::NoGradGuard no_grad;
   for (auto& kv : features_->named_parameters()) {
@@ -97,7 +97,8 @@ void PerceptualLoss::load_weights(const std::string& path) {
                         shape_string(kv.value().sizes()) + " for VGG-16's " + key);
     const auto t = read_tensor(file, info);
     if (!t.is_floating_point())
-      throw FormatError(path + ": tensor '" + info.name + "' has dtype " + dtype_name(info.dtype) + ", expected a float type");
+      throw FormatError(path + ": tensor '" + info.name + "' has dtype " + dtype_name(info.dtype) +
+                        ", expected a float type");
     kv.value().copy_(t.to(kv.value().scalar_type()));
   }
 }
@@ -142,12 +143,13 @@ torch::Tensor PerceptualLoss::forward(const LossInputs& in, LogValues& log) {
 
 namespace {
 
-const Registration<LossFamily, PerceptualOptions> kPerceptual(kPerceptualSchema, [](const PerceptualOptions& o, BuildContext& ctx) {
-      auto l = std::make_shared<PerceptualLoss>(o);
-      l->weight = o.weight;
-      l->to(torch::Device(ctx.device));
-      return l;
-    });
+const Registration<LossFamily, PerceptualOptions> kPerceptual(kPerceptualSchema,
+                                                              [](const PerceptualOptions& o, BuildContext& ctx) {
+                                                                auto l = std::make_shared<PerceptualLoss>(o);
+                                                                l->weight = o.weight;
+                                                                l->to(torch::Device(ctx.device));
+                                                                return l;
+                                                              });
 
 }  // namespace
 }  // namespace dul

@@ -42,10 +42,13 @@ struct PerceptualOptions : LossCommon {
   template <class V>
   void visit(V& v) {
     LossCommon::visit(v);
-    v("weights", weights, "safetensors file with torchvision's VGG-16 features.N.weight / features.N.bias (a leading 'module.' or 'vgg.' is stripped); empty: random weights, with a warning");
+    v("weights", weights,
+      "safetensors file with torchvision's VGG-16 features.N.weight / features.N.bias (a leading 'module.' or 'vgg.' "
+      "is stripped); empty: random weights, with a warning");
     v("layers", layers, "feature taps by name: convX_Y, reluX_Y (X 1-5) or poolX");
     v("layer_weights", layer_weights, "one weight per layer ([]: 1 each)");
-    v("imagenet_normalize", imagenet_normalize, "map [-1, 1] inputs to ImageNet statistics: ((x + 1) / 2 - mean) / std");
+    v("imagenet_normalize", imagenet_normalize,
+      "map [-1, 1] inputs to ImageNet statistics: ((x + 1) / 2 - mean) / std");
   }
   void validate() const;
 };
@@ -60,6 +63,8 @@ inline void PerceptualOptions::validate() const {
   for (double w : layer_weights) require(w >= 0, "layer_weights", "weights must be >= 0, got {}", w);
 }
 
-inline const PluginSchema<PerceptualOptions> kPerceptualSchema("loss", "perceptual", "L1 between frozen VGG-16 feature maps (torchvision names; ImageNet-normalised [-1, 1] inputs)");
+inline const PluginSchema<PerceptualOptions> kPerceptualSchema(
+    "loss", "perceptual",
+    "L1 between frozen VGG-16 feature maps (torchvision names; ImageNet-normalised [-1, 1] inputs)");
 
 }  // namespace dul

@@ -36,7 +36,8 @@ const WaveletFilters& wavelet_filters(Wavelet w) {
 torch::Tensor circular_pad2d(const torch::Tensor& x, int64_t top, int64_t bottom, int64_t left, int64_t right) {
   const int64_t hd = x.dim() - 2, wd = x.dim() - 1;
   auto index = [&](int64_t n, int64_t before, int64_t after) {
-    return torch::remainder(torch::arange(-before, n + after, torch::TensorOptions().dtype(torch::kLong).device(x.device())), n);
+    return torch::remainder(
+        torch::arange(-before, n + after, torch::TensorOptions().dtype(torch::kLong).device(x.device())), n);
   };
   torch::Tensor y = x;
   if (top || bottom) y = y.index_select(hd, index(x.size(hd), top, bottom));
@@ -87,8 +88,8 @@ torch::Tensor iswt2(const SwtCoeffs& c, Wavelet w) {
   for (int j = static_cast<int>(c.details.size()) - 1; j >= 0; --j) {
     const auto& d = c.details[static_cast<size_t>(j)];
     const int64_t dil = int64_t{1} << j, pad = (K - 1) * dil;
-    auto bands = torch::cat({a, d.lh.reshape({B * C, 1, H, W}), d.hl.reshape({B * C, 1, H, W}),
-                             d.hh.reshape({B * C, 1, H, W})}, 1);
+    auto bands = torch::cat(
+        {a, d.lh.reshape({B * C, 1, H, W}), d.hl.reshape({B * C, 1, H, W}), d.hh.reshape({B * C, 1, H, W})}, 1);
     a = torch::nn::functional::conv2d(circular_pad2d(bands, pad, 0, pad, 0), adjoint,
                                       torch::nn::functional::Conv2dFuncOptions().dilation(dil)) *
         0.25;
@@ -138,11 +139,11 @@ class SwtLoss final : public Loss {
 };
 
 const Registration<LossFamily, SwtLossOptions> kSwt(kSwtSchema, [](const SwtLossOptions& o, BuildContext& ctx) {
-      auto l = std::make_shared<SwtLoss>(o);
-      l->weight = o.weight;
-      l->to(torch::Device(ctx.device));
-      return l;
-    });
+  auto l = std::make_shared<SwtLoss>(o);
+  l->weight = o.weight;
+  l->to(torch::Device(ctx.device));
+  return l;
+});
 
 }  // namespace
 }  // namespace dul

@@ -28,9 +28,13 @@ struct SwtLossOptions : LossCommon {
     LossCommon::visit(v);
     v("wavelet", wavelet, "the wavelet: haar or db2 (orthonormal filters, periodic boundaries)");
     v("levels", levels, "number of decomposition levels L (level j uses filters dilated by 2^(j-1))");
-    v("level_weights", level_weights, "per-level weights, finest first ([]: 1 for every level); the initial values when learnable");
-    v("learnable", learnable, "learn the level weights: w_j = softplus(r_j), r_j initialised so that w_j = level_weights[j]");
-    v("mean_one", mean_one, "learnable only: rescale the learned weights to mean 1, so training can move emphasis between levels but cannot shrink the term to zero");
+    v("level_weights", level_weights,
+      "per-level weights, finest first ([]: 1 for every level); the initial values when learnable");
+    v("learnable", learnable,
+      "learn the level weights: w_j = softplus(r_j), r_j initialised so that w_j = level_weights[j]");
+    v("mean_one", mean_one,
+      "learnable only: rescale the learned weights to mean 1, so training can move emphasis between levels but cannot "
+      "shrink the term to zero");
   }
   void validate() const {
     LossCommon::validate();
@@ -44,6 +48,7 @@ struct SwtLossOptions : LossCommon {
   }
 };
 
-inline const PluginSchema<SwtLossOptions> kSwtSchema("loss", "swt", "L1 between stationary wavelet (haar, db2) detail bands per level, preset or learned level weights");
+inline const PluginSchema<SwtLossOptions> kSwtSchema(
+    "loss", "swt", "L1 between stationary wavelet (haar, db2) detail bands per level, preset or learned level weights");
 
 }  // namespace dul

@@ -11,9 +11,9 @@
 // those the trainer adds as weight x value (the paper's Eq. 19 weighs exactly perceptual, wavelet
 // and mask; the paper has no latent term, and configs/paper.yaml adds one at a fixed weight).
 #include <algorithm>
+#include <map>
 #include "core/registry/build_context.h"
 #include "losses/uncertainty_options.h"
-#include <map>
 
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
@@ -36,7 +36,8 @@ class UncertaintyLoss final : public Loss {
       if (std::find(names.begin(), names.end(), t) == names.end()) {
         std::string enabled;
         for (const auto& n : names) enabled += (enabled.empty() ? "" : ", ") + n;
-        throw ConfigError("losses.uncertainty.terms: '" + t + "' is not an enabled loss term (enabled: " + enabled + ")");
+        throw ConfigError("losses.uncertainty.terms: '" + t + "' is not an enabled loss term (enabled: " + enabled +
+                          ")");
       }
     for (const auto& n : names)
       if (weighs(n)) s(n, device_);
@@ -79,8 +80,10 @@ class UncertaintyLoss final : public Loss {
     if (name.empty() || name.find('.') != std::string::npos)
       throw Error("loss 'uncertainty': term name '" + name + "' cannot name a parameter (empty or with '.')");
     if (declared_)
-      spdlog::warn("uncertainty: term '{}' was not declared; s_{} is created now and an optimizer built earlier "
-                   "does not train it", name, name);
+      spdlog::warn(
+          "uncertainty: term '{}' was not declared; s_{} is created now and an optimizer built earlier "
+          "does not train it",
+          name, name);
     auto p = register_parameter("s_" + name, torch::full({}, o_.init_s, torch::TensorOptions().device(device)));
     return s_.emplace(name, p).first->second;
   }
@@ -91,11 +94,12 @@ class UncertaintyLoss final : public Loss {
   std::map<std::string, torch::Tensor> s_;
 };
 
-const Registration<LossFamily, UncertaintyOptions> kUncertainty(kUncertaintySchema, [](const UncertaintyOptions& o, BuildContext& ctx) {
-      auto l = std::make_shared<UncertaintyLoss>(o, torch::Device(ctx.device));
-      l->weight = o.weight;
-      return l;
-    });
+const Registration<LossFamily, UncertaintyOptions> kUncertainty(kUncertaintySchema, [](const UncertaintyOptions& o,
+                                                                                       BuildContext& ctx) {
+  auto l = std::make_shared<UncertaintyLoss>(o, torch::Device(ctx.device));
+  l->weight = o.weight;
+  return l;
+});
 
 }  // namespace
 }  // namespace dul

@@ -3,8 +3,8 @@
 #include <set>
 #include <vector>
 
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "modules/roles.h"
 #include "modules/weights.h"
 

@@ -95,7 +95,8 @@ TORCH_MODULE(MidBlock);
 // CrossAttnDownBlock2D (with attentions) or DownBlock2D (without).
 class ControlNetImpl::DownBlockImpl : public torch::nn::Module {
  public:
-  DownBlockImpl(int64_t in, int64_t out, int64_t temb, int64_t layers, bool cross, bool down, const ControlNetConfig& c) {
+  DownBlockImpl(int64_t in, int64_t out, int64_t temb, int64_t layers, bool cross, bool down,
+                const ControlNetConfig& c) {
     if (cross) {
       for (int64_t l = 0; l < layers; ++l) {
         attns.push_back(Transformer2D(out, c.heads, c.cross_attention_dim, c.groups, c.query_positions));
@@ -115,7 +116,8 @@ class ControlNetImpl::DownBlockImpl : public torch::nn::Module {
     }
   }
   // Appends each resnet/attention output and the downsampler's to `states`.
-  torch::Tensor forward(torch::Tensor x, const torch::Tensor& temb, const torch::Tensor& ctx, std::vector<torch::Tensor>& states) {
+  torch::Tensor forward(torch::Tensor x, const torch::Tensor& temb, const torch::Tensor& ctx,
+                        std::vector<torch::Tensor>& states) {
     for (size_t l = 0; l < res.size(); ++l) {
       x = res[l](x, temb);
       if (!attns.empty()) x = attns[l](x, ctx);
@@ -146,8 +148,8 @@ ControlNetImpl::ControlNetImpl(ControlNetConfig c) : c_(std::move(c)) {
                                     CondEmbedding(c_.conditioning_channels, c_.cond_embedding, c_.block_out[0]).ptr());
   int64_t prev = c_.block_out[0];
   for (size_t i = 0; i < c_.block_out.size(); ++i) {
-    blocks_.push_back(std::make_shared<DownBlockImpl>(prev, c_.block_out[i], temb, c_.layers_per_block, c_.cross_attention[i],
-                                                      i + 1 < c_.block_out.size(), c_));
+    blocks_.push_back(std::make_shared<DownBlockImpl>(prev, c_.block_out[i], temb, c_.layers_per_block,
+                                                      c_.cross_attention[i], i + 1 < c_.block_out.size(), c_));
     down_blocks->push_back(blocks_.back());
     prev = c_.block_out[i];
   }
@@ -158,7 +160,8 @@ ControlNetImpl::ControlNetImpl(ControlNetConfig c) : c_(std::move(c)) {
   }
   register_module("controlnet_down_blocks", controlnet_down_blocks);
   controlnet_mid_block = register_module("controlnet_mid_block", zero_conv(prev, prev));
-  mid_block_ = register_module("mid_block", MidBlock(prev, temb, c_.heads, c_.cross_attention_dim, c_.groups, c_.query_positions).ptr());
+  mid_block_ = register_module(
+      "mid_block", MidBlock(prev, temb, c_.heads, c_.cross_attention_dim, c_.groups, c_.query_positions).ptr());
 }
 
 std::vector<int64_t> ControlNetImpl::feature_channels() const {
@@ -188,7 +191,8 @@ ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::
     if (c_.features == ControlNetFeatures::Residuals) out.mid_feature = out.mid_residual = controlnet_mid_block(h);
     return out;
   }
-  for (size_t i = 0; i < out.down_features.size(); ++i) out.down_residuals.push_back(zero_convs_[i](out.down_features[i]));
+  for (size_t i = 0; i < out.down_features.size(); ++i)
+    out.down_residuals.push_back(zero_convs_[i](out.down_features[i]));
   out.mid_residual = controlnet_mid_block(h);
   if (c_.features == ControlNetFeatures::Residuals) {
     out.down_features = out.down_residuals;
@@ -199,7 +203,9 @@ ControlNetOutput ControlNetImpl::forward(const torch::Tensor& z_t, const torch::
 
 namespace {
 
-const Registration<ModuleFamily, ControlNetOptions> kControlNet(kControlNetSchema, [](const ControlNetOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, ControlNetOptions> kControlNet(
+    kControlNetSchema,
+    [](const ControlNetOptions& o, BuildContext& ctx) {
       ControlNetConfig c = ControlNetConfig::preset(o.preset);
       if (o.cross_attention_dim > 0) c.cross_attention_dim = o.cross_attention_dim;
       c.query_positions = o.query_positions;
@@ -241,7 +247,8 @@ const Registration<ModuleFamily, ControlNetOptions> kControlNet(kControlNetSchem
       ctx.provide(std::move(shape));
       ctx.provide(ControlNetModule{std::static_pointer_cast<torch::nn::Module>(m)});
       return m;
-    }, Wiring::providing_only<ControlNetShape, ControlNetModule>());
+    },
+    Wiring::providing_only<ControlNetShape, ControlNetModule>());
 
 }  // namespace
 }  // namespace dul

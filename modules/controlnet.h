@@ -13,8 +13,8 @@
 #include <torch/nn/modules/conv.h>
 #include <torch/nn/modules/linear.h>
 
-#include "modules/module_family.h"
 #include "modules/controlnet_options.h"
+#include "modules/module_family.h"
 #include "modules/roles.h"
 #include "modules/unet_blocks.h"
 

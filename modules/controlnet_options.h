@@ -16,8 +16,9 @@ namespace dul {
 // priors would never reach the network and g_theta would get no gradient.
 enum class CondEmbeddingTraining { Auto, Train, Freeze };
 inline const EnumTable<CondEmbeddingTraining>& enum_table(CondEmbeddingTraining) {
-  static const EnumTable<CondEmbeddingTraining> t = {
-      {"auto", CondEmbeddingTraining::Auto}, {"train", CondEmbeddingTraining::Train}, {"freeze", CondEmbeddingTraining::Freeze}};
+  static const EnumTable<CondEmbeddingTraining> t = {{"auto", CondEmbeddingTraining::Auto},
+                                                     {"train", CondEmbeddingTraining::Train},
+                                                     {"freeze", CondEmbeddingTraining::Freeze}};
   return t;
 }
 // What Eq. 11's features {f^(k)}, f^(mid) are: the blocks' hidden states before the zero convs
@@ -27,7 +28,8 @@ inline const EnumTable<CondEmbeddingTraining>& enum_table(CondEmbeddingTraining)
 // ControlNet checkpoint they are its trained outputs.
 enum class ControlNetFeatures { Hidden, Residuals };
 inline const EnumTable<ControlNetFeatures>& enum_table(ControlNetFeatures) {
-  static const EnumTable<ControlNetFeatures> t = {{"hidden", ControlNetFeatures::Hidden}, {"residuals", ControlNetFeatures::Residuals}};
+  static const EnumTable<ControlNetFeatures> t = {{"hidden", ControlNetFeatures::Hidden},
+                                                  {"residuals", ControlNetFeatures::Residuals}};
   return t;
 }
 
@@ -70,9 +72,9 @@ inline int64_t ControlNetConfig::num_down_residuals() const {
 
 struct ControlNetOptions : ComponentCommon {
   CondEmbeddingTraining cond_embedding = CondEmbeddingTraining::Auto;
-  std::string init_from_unet;  // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block
+  std::string init_from_unet;       // an SD 1.5 UNet checkpoint: copies conv_in, time_embedding, down_blocks, mid_block
   int64_t cross_attention_dim = 0;  // 0: the preset's
-  std::vector<int64_t> block_out;    // empty: the preset's
+  std::vector<int64_t> block_out;   // empty: the preset's
   bool query_positions = false;
   ControlNetFeatures features = ControlNetFeatures::Hidden;
   template <class V>
@@ -80,8 +82,10 @@ struct ControlNetOptions : ComponentCommon {
     ComponentCommon::visit(v);
     v("features", features,
       "what the heads read (Eq. 11): hidden (the blocks' outputs before the zero convs) or residuals (the zero convs' "
-      "outputs, as diffusers' ControlNetModel returns them; from a UNet they start at zero and need the zero convs trained)");
-    v("init_from_unet", init_from_unet, "a UNet2DConditionModel safetensors file to initialise from (as diffusers' from_unet)");
+      "outputs, as diffusers' ControlNetModel returns them; from a UNet they start at zero and need the zero convs "
+      "trained)");
+    v("init_from_unet", init_from_unet,
+      "a UNet2DConditionModel safetensors file to initialise from (as diffusers' from_unet)");
     v("cross_attention_dim", cross_attention_dim, "width of the prompt tokens; 0 uses the preset's (768 for sd15)");
     v("block_out", block_out,
       "channels per down block; empty uses the preset's. Every block but the last has cross-attention, as in SD 1.5; "
@@ -96,8 +100,10 @@ struct ControlNetOptions : ComponentCommon {
   void validate() const {
     const int64_t groups = ControlNetConfig::preset(preset).groups;
     for (int64_t b : block_out)
-      require(b > 0 && b % groups == 0, "block_out", "entries must be positive multiples of {} (the group norm's groups), got {}", groups, b);
-    require(cross_attention_dim >= 0, "cross_attention_dim", "must be >= 0 (0: the preset's), got {}", cross_attention_dim);
+      require(b > 0 && b % groups == 0, "block_out",
+              "entries must be positive multiples of {} (the group norm's groups), got {}", groups, b);
+    require(cross_attention_dim >= 0, "cross_attention_dim", "must be >= 0 (0: the preset's), got {}",
+            cross_attention_dim);
     // LoRA adapts the attention only: frozen zero convs that no checkpoint filled in give zeros forever.
     require(features != ControlNetFeatures::Residuals || trainable || !weights.empty(), "features",
             "residuals of a frozen ControlNet need its checkpoint in `weights` (from a UNet its zero convs stay zero); "
@@ -105,6 +111,7 @@ struct ControlNetOptions : ComponentCommon {
   }
 };
 
-inline const PluginSchema<ControlNetOptions> kControlNetSchema("module", "controlnet", "diffusers' ControlNetModel (SD 1.5 names and shapes), frozen by default");
+inline const PluginSchema<ControlNetOptions> kControlNetSchema(
+    "module", "controlnet", "diffusers' ControlNetModel (SD 1.5 names and shapes), frozen by default");
 
 }  // namespace dul

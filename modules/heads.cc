@@ -23,7 +23,8 @@ ProjectorImpl::ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t to
   } else if (kind == ProjectorKind::Spatial) {
     kv_proj = register_module("kv_proj", torch::nn::Linear(feature_dim, dim));
   } else {
-    if (dim % heads != 0) throw Error("projector: dim " + std::to_string(dim) + " is not divisible by heads " + std::to_string(heads));
+    if (dim % heads != 0)
+      throw Error("projector: dim " + std::to_string(dim) + " is not divisible by heads " + std::to_string(heads));
     queries = register_parameter("queries", torch::randn({tokens, dim}) * 0.02);
     kv_proj = register_module("kv_proj", torch::nn::Linear(feature_dim, dim));
     for (int64_t l = 0; l < layers; ++l) {
@@ -49,12 +50,14 @@ torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
     // the norm, so that they stay as sharp as those of the ControlNet's queries
     // (controlnet.query_positions), which then find their own cell by the codes' dot product.
     torch::Tensor cells = norm(kv_proj(f.spatial.flatten(2).transpose(1, 2)));
-    if (positional_) cells = cells + position_codes(f.spatial.size(2), f.spatial.size(3), dim_, cells.options()).unsqueeze(0);
+    if (positional_)
+      cells = cells + position_codes(f.spatial.size(2), f.spatial.size(3), dim_, cells.options()).unsqueeze(0);
     return torch::cat({cells, norm(kv_proj(f.global)).unsqueeze(1)}, 1);
   }
   // query: the feature map as keys and values, [B, h*w, C] plus the global token.
   torch::Tensor kv = f.spatial.flatten(2).transpose(1, 2);
-  if (positional_) kv = kv + position_codes(f.spatial.size(2), f.spatial.size(3), kv.size(2), kv.options()).unsqueeze(0);
+  if (positional_)
+    kv = kv + position_codes(f.spatial.size(2), f.spatial.size(3), kv.size(2), kv.options()).unsqueeze(0);
   kv = kv_proj(torch::cat({kv, f.global.unsqueeze(1)}, 1));
   torch::Tensor q = queries.unsqueeze(0).expand({B, tokens_, dim_});
   for (size_t l = 0; l < cross_.size(); ++l) {
@@ -64,7 +67,8 @@ torch::Tensor ProjectorImpl::forward(const PromptFeatures& f) {
   return norm(q);
 }
 
-CondEncoderImpl::CondEncoderImpl(int64_t width, int64_t layers, bool presence_planes) : presence_planes_(presence_planes) {
+CondEncoderImpl::CondEncoderImpl(int64_t width, int64_t layers, bool presence_planes)
+    : presence_planes_(presence_planes) {
   int64_t prev = presence_planes ? 6 : 3;  // three priors (and their three mask planes)
   for (int64_t l = 0; l < layers; ++l) {
     layers_.push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, width, 3).padding(1)));
@@ -98,7 +102,8 @@ LatentHeadImpl::LatentHeadImpl(int64_t in, int64_t width, int64_t upsamples, int
 torch::Tensor LatentHeadImpl::forward(const torch::Tensor& mid) {
   torch::Tensor h = in_proj(mid);
   for (size_t s = 0; s < convs_.size(); ++s) {
-    h = F::interpolate(h, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
+    h = F::interpolate(h,
+                       F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
     h = F::silu(norms_[s](convs_[s](h)));
   }
   return out(h);
@@ -113,26 +118,39 @@ std::shared_ptr<M> finish(std::shared_ptr<M> m, const ComponentCommon& o) {
   return m;
 }
 
-const Registration<ModuleFamily, ProjectorOptions> kProjector(kProjectorSchema, [](const ProjectorOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, ProjectorOptions> kProjector(
+    kProjectorSchema,
+    [](const ProjectorOptions& o, BuildContext& ctx) {
       const int64_t dim = o.dim > 0 ? o.dim : ctx.need<ControlNetShape>().cross_attention_dim;
       const int64_t feat = ctx.need<PromptFeatureWidth>().dim;
       if (dim % o.heads != 0)
-        throw ConfigError(fmt::format("projector.heads: {} heads do not divide the token width {} (projector.dim, or the "
-                                      "ControlNet's cross_attention_dim when it is 0)", o.heads, dim));
-      return finish(std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, o.heads, o.positional), o);
-    }, Wiring::needing<ControlNetShape, PromptFeatureWidth>());
+        throw ConfigError(
+            fmt::format("projector.heads: {} heads do not divide the token width {} (projector.dim, or the "
+                        "ControlNet's cross_attention_dim when it is 0)",
+                        o.heads, dim));
+      return finish(
+          std::make_shared<ProjectorImpl>(o.kind, feat, o.tokens, dim, o.hidden, o.layers, o.heads, o.positional), o);
+    },
+    Wiring::needing<ControlNetShape, PromptFeatureWidth>());
 
-const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(kCondEncoderSchema, [](const CondEncoderOptions& o, BuildContext&) { return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers, o.presence_planes), o); });
+const Registration<ModuleFamily, CondEncoderOptions> kCondEncoder(kCondEncoderSchema, [](const CondEncoderOptions& o,
+                                                                                         BuildContext&) {
+  return finish(std::make_shared<CondEncoderImpl>(o.width, o.layers, o.presence_planes), o);
+});
 
-const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(kLatentHeadSchema, [](const LatentHeadOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, LatentHeadOptions> kLatentHead(
+    kLatentHeadSchema,
+    [](const LatentHeadOptions& o, BuildContext& ctx) {
       const bool sd15 = o.preset == Preset::Sd15;
       const int64_t width = o.width > 0 ? o.width : (sd15 ? 256 : 32);
       const ControlNetShape& cn = ctx.need<ControlNetShape>();
       int64_t ups = 0;
       while ((int64_t(1) << ups) < cn.downscale) ++ups;
       return finish(std::make_shared<LatentHeadImpl>(cn.mid_channels, width, ups, ctx.need<VaeShape>().latent_channels,
-                                                     width >= 32 ? 8 : 1), o);
-    }, Wiring::needing<ControlNetShape, VaeShape>());
+                                                     width >= 32 ? 8 : 1),
+                    o);
+    },
+    Wiring::needing<ControlNetShape, VaeShape>());
 
 }  // namespace
 }  // namespace dul

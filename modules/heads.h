@@ -14,20 +14,19 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/modules/normalization.h>
 
+#include "modules/heads_options.h"
 #include "modules/module_family.h"
 #include "modules/prompt_encoder.h"
 #include "modules/roles.h"
 #include "modules/unet_blocks.h"
-#include "modules/heads_options.h"
 
 namespace dul {
 
-
 class ProjectorImpl : public ProjectorRole {
  public:
-  ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden, int64_t layers, int64_t heads,
-                bool positional = true);
-  torch::Tensor forward(const PromptFeatures& f) override;  // -> [B, tokens, dim]
+  ProjectorImpl(ProjectorKind kind, int64_t feature_dim, int64_t tokens, int64_t dim, int64_t hidden, int64_t layers,
+                int64_t heads, bool positional = true);
+  torch::Tensor forward(const PromptFeatures& f) override;                                   // -> [B, tokens, dim]
   int64_t tokens() const override { return kind_ == ProjectorKind::Spatial ? 0 : tokens_; }  // 0: spatial, h * w + 1
   int64_t dim() const override { return dim_; }
 

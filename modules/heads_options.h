@@ -13,14 +13,15 @@ namespace dul {
 
 enum class ProjectorKind { Mlp, Query, Spatial };
 inline const EnumTable<ProjectorKind>& enum_table(ProjectorKind) {
-  static const EnumTable<ProjectorKind> t = {{"mlp", ProjectorKind::Mlp}, {"query", ProjectorKind::Query}, {"spatial", ProjectorKind::Spatial}};
+  static const EnumTable<ProjectorKind> t = {
+      {"mlp", ProjectorKind::Mlp}, {"query", ProjectorKind::Query}, {"spatial", ProjectorKind::Spatial}};
   return t;
 }
 
 struct ProjectorOptions : ComponentCommon {
   ProjectorKind kind = ProjectorKind::Query;
   int64_t tokens = 77;
-  int64_t dim = 0;     // 0: the ControlNet's cross-attention width
+  int64_t dim = 0;  // 0: the ControlNet's cross-attention width
   int64_t hidden = 256;
   int64_t layers = 2;
   int64_t heads = 8;
@@ -61,7 +62,8 @@ struct CondEncoderOptions : ComponentCommon {
     ComponentCommon::visit(v);
     v("width", width, "channels of the hidden convs");
     v("layers", layers, "hidden 3x3 convs");
-    v("presence_planes", presence_planes, "also feed each prior's presence flag as a plane (6 input channels; false: the paper's 3, Eq. 9)");
+    v("presence_planes", presence_planes,
+      "also feed each prior's presence flag as a plane (6 input channels; false: the paper's 3, Eq. 9)");
   }
   void validate() const {
     require(width >= 1, "width", "must be >= 1, got {}", width);
@@ -80,8 +82,11 @@ struct LatentHeadOptions : ComponentCommon {
   void validate() const { require(width >= 0, "width", "must be >= 0 (0: the preset's), got {}", width); }
 };
 
-inline const PluginSchema<ProjectorOptions> kProjectorSchema("module", "projector", "P_psi: prompt feature -> N x D tokens in place of the text embedding");
-inline const PluginSchema<CondEncoderOptions> kCondEncoderSchema("module", "cond_encoder", "g_theta: priors and their mask -> the ControlNet's 3-channel condition");
-inline const PluginSchema<LatentHeadOptions> kLatentHeadSchema("module", "latent_head", "R_omega: the ControlNet's mid-block feature -> a latent in the VAE space");
+inline const PluginSchema<ProjectorOptions> kProjectorSchema(
+    "module", "projector", "P_psi: prompt feature -> N x D tokens in place of the text embedding");
+inline const PluginSchema<CondEncoderOptions> kCondEncoderSchema(
+    "module", "cond_encoder", "g_theta: priors and their mask -> the ControlNet's 3-channel condition");
+inline const PluginSchema<LatentHeadOptions> kLatentHeadSchema(
+    "module", "latent_head", "R_omega: the ControlNet's mid-block feature -> a latent in the VAE space");
 
 }  // namespace dul

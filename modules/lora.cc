@@ -42,7 +42,8 @@ LoraAdapterImpl::LoraAdapterImpl(std::shared_ptr<torch::nn::Module> target, cons
 std::vector<torch::Tensor> LoraAdapterImpl::adapter_parameters() const {
   std::vector<torch::Tensor> out;
   for (const auto& p : target_->named_parameters())
-    if (p.key().find(".lora_A.") != std::string::npos || p.key().find(".lora_B.") != std::string::npos) out.push_back(p.value());
+    if (p.key().find(".lora_A.") != std::string::npos || p.key().find(".lora_B.") != std::string::npos)
+      out.push_back(p.value());
   return out;
 }
 
@@ -68,8 +69,10 @@ void LoraAdapterImpl::load_adapter(const std::string& path) {
   for (const auto& info : f.tensors()) {
     std::string k = info.name;
     if (k.rfind(kPeftPrefix, 0) == 0) k = k.substr(std::strlen(kPeftPrefix));
-    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
-             {".lora.down.", ".lora_A."}, {".lora.up.", ".lora_B."}, {".lora_down.", ".lora_A."}, {".lora_up.", ".lora_B."}}) {
+    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{{".lora.down.", ".lora_A."},
+                                                                                   {".lora.up.", ".lora_B."},
+                                                                                   {".lora_down.", ".lora_A."},
+                                                                                   {".lora_up.", ".lora_B."}}) {
       const auto pos = k.find(from);
       if (pos != std::string::npos) k.replace(pos, from.size(), to);
     }
@@ -77,13 +80,14 @@ void LoraAdapterImpl::load_adapter(const std::string& path) {
     if (it == mine.end()) throw FormatError(path + ": adapter tensor '" + info.name + "' matches no adapted layer");
     torch::Tensor t = read_tensor(f, info);
     if (t.sizes() != it->second.sizes())
-      throw FormatError(path + ": adapter tensor '" + info.name + "' has shape " + shape_string(t.sizes()) + ", the layer needs " +
-                        shape_string(it->second.sizes()) + " (another rank?)");
+      throw FormatError(path + ": adapter tensor '" + info.name + "' has shape " + shape_string(t.sizes()) +
+                        ", the layer needs " + shape_string(it->second.sizes()) + " (another rank?)");
     it->second.copy_(t.to(it->second.dtype()));
     ++loaded;
   }
   if (loaded != mine.size())
-    throw FormatError(path + ": holds " + std::to_string(loaded) + " of the " + std::to_string(mine.size()) + " adapter tensors");
+    throw FormatError(path + ": holds " + std::to_string(loaded) + " of the " + std::to_string(mine.size()) +
+                      " adapter tensors");
 }
 
 void LoraAdapterImpl::merge() {
@@ -96,13 +100,16 @@ void LoraAdapterImpl::unmerge() {
 
 namespace {
 
-const Registration<ModuleFamily, LoraOptions> kLora(kLoraSchema, [](const LoraOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, LoraOptions> kLora(
+    kLoraSchema,
+    [](const LoraOptions& o, BuildContext& ctx) {
       auto target = ctx.need<ControlNetModule>().module;
       auto m = std::make_shared<LoraAdapterImpl>(target, o.targets, LoraSpec{o.rank, o.alpha, o.dropout});
       if (!o.weights.empty()) m->load_adapter(o.weights);
       spdlog::debug("lora: {} layers adapted", m->adapted().size());
       return m;
-    }, Wiring::needing<ControlNetModule>());
+    },
+    Wiring::needing<ControlNetModule>());
 
 }  // namespace
 }  // namespace dul

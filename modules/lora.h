@@ -20,13 +20,15 @@ namespace dul {
 class LoraAdapterImpl : public LoraRole {
  public:
   // Enables adapters on every LoRA-capable layer of `target` whose name ends with one of `targets`.
-  LoraAdapterImpl(std::shared_ptr<torch::nn::Module> target, const std::vector<std::string>& targets, const LoraSpec& spec);
+  LoraAdapterImpl(std::shared_ptr<torch::nn::Module> target, const std::vector<std::string>& targets,
+                  const LoraSpec& spec);
   const std::vector<std::string>& adapted() const { return names_; }
   const LoraSpec& spec() const override { return spec_; }
   std::vector<torch::Tensor> adapter_parameters() const override;
   NamedTensors adapter_state() const override;  // peft names
   void save_adapter(const std::string& path) const override;
-  void load_adapter(const std::string& path) override;  // peft names, or without the prefix, or lora.down/up / lora_down/up
+  void load_adapter(
+      const std::string& path) override;  // peft names, or without the prefix, or lora.down/up / lora_down/up
   void merge() override;
   void unmerge() override;
 

@@ -27,11 +27,13 @@ struct Holder : torch::nn::Module {
 // the weight has at least 1 M values (sd15's sizes), and only where oneDNN is on (it is turned
 // off where its backward fails the check of core/runtime/torch_compat.h). Smaller layers, the tiny
 // preset's among them, keep LibTorch's choice and so their numbers, bit for bit.
-torch::Tensor conv2d(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, int64_t stride, int64_t padding) {
+torch::Tensor conv2d(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b, int64_t stride,
+                     int64_t padding) {
   const bool one_large = x.dim() == 4 && x.size(0) == 1 && w.numel() >= (int64_t{1} << 20) && x.device().is_cpu() &&
                          x.scalar_type() == torch::kFloat && w.scalar_type() == torch::kFloat;
   if (one_large && at::hasMKLDNN() && at::globalContext().userEnabledMkldnn())
-    return at::mkldnn_convolution(x.contiguous(), w, b.defined() ? c10::optional<at::Tensor>(b) : c10::optional<at::Tensor>(),
+    return at::mkldnn_convolution(x.contiguous(), w,
+                                  b.defined() ? c10::optional<at::Tensor>(b) : c10::optional<at::Tensor>(),
                                   {padding, padding}, {stride, stride}, {1, 1}, 1);
   return F::conv2d(x, w, F::Conv2dFuncOptions().bias(b).stride(stride).padding(padding));
 }
@@ -51,7 +53,8 @@ torch::Tensor LoraLinearImpl::forward(const torch::Tensor& x) {
   torch::Tensor y = F::linear(x, weight, bias);
   add_flops(2 * y.numel() * weight.size(1));
   if (lora_A_.defined() && !merged_) {
-    torch::Tensor h = dropout_ > 0 && is_training() ? F::dropout(x, F::DropoutFuncOptions().p(dropout_).training(true)) : x;
+    torch::Tensor h =
+        dropout_ > 0 && is_training() ? F::dropout(x, F::DropoutFuncOptions().p(dropout_).training(true)) : x;
     y = y + F::linear(F::linear(h, lora_A_), lora_B_) * scale_;
   }
   return y;
@@ -100,7 +103,8 @@ torch::Tensor LoraConv2dImpl::forward(const torch::Tensor& x) {
   torch::Tensor y = conv2d(x, weight, bias, stride_, padding_);
   add_flops(2 * y.numel() * weight.size(1) * weight.size(2) * weight.size(3));
   if (lora_A_.defined() && !merged_) {
-    torch::Tensor h = dropout_ > 0 && is_training() ? F::dropout(x, F::DropoutFuncOptions().p(dropout_).training(true)) : x;
+    torch::Tensor h =
+        dropout_ > 0 && is_training() ? F::dropout(x, F::DropoutFuncOptions().p(dropout_).training(true)) : x;
     h = F::conv2d(h, lora_A_, F::Conv2dFuncOptions().stride(stride_).padding(padding_));
     y = y + F::conv2d(h, lora_B_) * scale_;
   }
@@ -122,8 +126,8 @@ void LoraConv2dImpl::enable_lora(const LoraSpec& s) {
 
 torch::Tensor LoraConv2dImpl::delta() const {
   // B (out x r x 1 x 1) composed with A (r x in x k x k) is one k x k kernel.
-  const auto B = lora_B_.flatten(1);                 // [out, r]
-  const auto A = lora_A_.flatten(1);                 // [r, in*k*k]
+  const auto B = lora_B_.flatten(1);  // [out, r]
+  const auto A = lora_A_.flatten(1);  // [r, in*k*k]
   return torch::mm(B, A).view(weight.sizes()) * scale_;
 }
 

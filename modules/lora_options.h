@@ -32,6 +32,7 @@ struct LoraOptions {
   }
 };
 
-inline const PluginSchema<LoraOptions> kLoraSchema("module", "lora", "LoRA adapters on the ControlNet's attention projections (peft-style names; merge for export)");
+inline const PluginSchema<LoraOptions> kLoraSchema(
+    "module", "lora", "LoRA adapters on the ControlNet's attention projections (peft-style names; merge for export)");
 
 }  // namespace dul

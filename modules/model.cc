@@ -8,8 +8,8 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/error.h"
+#include "core/registry/build_context.h"
 
 namespace dul {
 
@@ -18,7 +18,8 @@ namespace {
 // The model's preset for a component that sets none itself, where its plugin takes one.
 ComponentConfig with_preset(const ComponentConfig& c, Preset p) {
   ComponentConfig out = c;
-  if (out.enabled() && !out.options.find("preset") && takes_preset(c.type)) out.options.set("preset", Field<Preset>::write(p));
+  if (out.enabled() && !out.options.find("preset") && takes_preset(c.type))
+    out.options.set("preset", Field<Preset>::write(p));
   return out;
 }
 
@@ -41,7 +42,9 @@ struct Slot {
 // provides what: a ControlNet plugin that needed the VAE's shape would move after it.
 std::vector<Slot*> build_order(std::vector<Slot>& slots) {
   const auto& registry = Registry<ModuleFamily>::instance();
-  auto wiring = [&](const Slot& s) -> const Wiring& { return registry.get(s.config->type, s.config->options.loc().str()).wiring; };
+  auto wiring = [&](const Slot& s) -> const Wiring& {
+    return registry.get(s.config->type, s.config->options.loc().str()).wiring;
+  };
   std::vector<Slot*> order, left;
   for (Slot& s : slots) left.push_back(&s);
   while (!left.empty()) {
@@ -73,42 +76,53 @@ std::vector<Slot*> build_order(std::vector<Slot>& slots) {
 DiffusionUavLocImpl::DiffusionUavLocImpl(const ModelConfig& cfg, BuildContext& ctx) : cfg_(cfg) {
   const Preset p = cfg.preset;
   std::vector<Slot> slots;
-  slots.push_back({"vae", &cfg.vae, [&] { vae = register_module("vae", build_role<VaeRole>(cfg.vae, p, ctx, "vae")); }});
+  slots.push_back(
+      {"vae", &cfg.vae, [&] { vae = register_module("vae", build_role<VaeRole>(cfg.vae, p, ctx, "vae")); }});
   slots.push_back({"controlnet", &cfg.controlnet, [&] {
-                     controlnet = register_module("controlnet", build_role<ControlNetRole>(cfg.controlnet, p, ctx, "controlnet"));
+                     controlnet = register_module("controlnet",
+                                                  build_role<ControlNetRole>(cfg.controlnet, p, ctx, "controlnet"));
                    }});
-  if (cfg.lora.enabled()) slots.push_back({"lora", &cfg.lora, [&] { lora = build_role<LoraRole>(cfg.lora, p, ctx, "lora"); }});
+  if (cfg.lora.enabled())
+    slots.push_back({"lora", &cfg.lora, [&] { lora = build_role<LoraRole>(cfg.lora, p, ctx, "lora"); }});
   if (cfg.text_prompt.enabled()) {
     slots.push_back({"text_prompt", &cfg.text_prompt, [&] {
-                       text_prompt = register_module("text_prompt", build_role<TextPromptRole>(cfg.text_prompt, p, ctx, "text_prompt"));
+                       text_prompt = register_module(
+                           "text_prompt", build_role<TextPromptRole>(cfg.text_prompt, p, ctx, "text_prompt"));
                      }});
   } else {
     slots.push_back({"prompt_encoder", &cfg.prompt_encoder, [&] {
-                       prompt_encoder = register_module(
-                           "prompt_encoder", build_role<PromptEncoderRole>(cfg.prompt_encoder, p, ctx, "prompt_encoder"));
+                       prompt_encoder =
+                           register_module("prompt_encoder",
+                                           build_role<PromptEncoderRole>(cfg.prompt_encoder, p, ctx, "prompt_encoder"));
                      }});
     slots.push_back({"projector", &cfg.projector, [&] {
-                       projector = register_module("projector", build_role<ProjectorRole>(cfg.projector, p, ctx, "projector"));
+                       projector =
+                           register_module("projector", build_role<ProjectorRole>(cfg.projector, p, ctx, "projector"));
                      }});
     if (cfg.prompt_cache_mb > 0) prompt_cache_ = std::make_shared<PromptFeatureCache>(cfg.prompt_cache_mb << 20);
   }
   slots.push_back({"cond_encoder", &cfg.cond_encoder, [&] {
-                     cond_encoder = register_module("cond_encoder", build_role<CondEncoderRole>(cfg.cond_encoder, p, ctx, "cond_encoder"));
+                     cond_encoder = register_module(
+                         "cond_encoder", build_role<CondEncoderRole>(cfg.cond_encoder, p, ctx, "cond_encoder"));
                    }});
   slots.push_back({"latent_head", &cfg.latent_head, [&] {
-                     latent_head = register_module("latent_head", build_role<LatentHeadRole>(cfg.latent_head, p, ctx, "latent_head"));
+                     latent_head = register_module("latent_head",
+                                                   build_role<LatentHeadRole>(cfg.latent_head, p, ctx, "latent_head"));
                    }});
   if (cfg.pixel_decoder.enabled())
     slots.push_back({"pixel_decoder", &cfg.pixel_decoder, [&] {
-                       pixel_decoder =
-                           register_module("pixel_decoder", build_role<PixelDecoderRole>(cfg.pixel_decoder, p, ctx, "pixel_decoder"));
+                       pixel_decoder = register_module(
+                           "pixel_decoder", build_role<PixelDecoderRole>(cfg.pixel_decoder, p, ctx, "pixel_decoder"));
                      }});
-  slots.push_back({"noise", &cfg.noise, [&] { noise = register_module("noise", build_role<NoiseScheduleRole>(cfg.noise, p, ctx, "noise")); }});
+  slots.push_back({"noise", &cfg.noise, [&] {
+                     noise = register_module("noise", build_role<NoiseScheduleRole>(cfg.noise, p, ctx, "noise"));
+                   }});
   for (Slot* s : build_order(slots)) s->build();
   const int64_t token_dim = text_prompt ? text_prompt->dim() : projector->dim();
   if (token_dim != controlnet->config().cross_attention_dim)
-    throw ConfigError(std::string("model: ") + (text_prompt ? "text_prompt" : "projector") + ".dim (" + std::to_string(token_dim) +
-                      ") differs from the ControlNet's cross_attention_dim (" + std::to_string(controlnet->config().cross_attention_dim) + ")");
+    throw ConfigError(std::string("model: ") + (text_prompt ? "text_prompt" : "projector") + ".dim (" +
+                      std::to_string(token_dim) + ") differs from the ControlNet's cross_attention_dim (" +
+                      std::to_string(controlnet->config().cross_attention_dim) + ")");
 }
 
 torch::Tensor DiffusionUavLocImpl::tokens(const torch::Tensor& prompt) {
@@ -126,8 +140,9 @@ void DiffusionUavLocImpl::clear_prompt_cache() {
   if (prompt_cache_) prompt_cache_->clear();
 }
 
-TrainOutputs DiffusionUavLocImpl::forward_train(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
-                                                const torch::Tensor& prior_mask, const torch::Tensor& satellite,
+TrainOutputs DiffusionUavLocImpl::forward_train(const torch::Tensor& uav, const torch::Tensor& prompt,
+                                                const torch::Tensor& priors, const torch::Tensor& prior_mask,
+                                                const torch::Tensor& satellite,
                                                 const std::vector<uint64_t>& sample_seeds) {
   TrainOutputs out;
   const int64_t B = uav.size(0);
@@ -163,8 +178,9 @@ TrainOutputs DiffusionUavLocImpl::forward_train(const torch::Tensor& uav, const 
   return out;
 }
 
-torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
-                                                  const torch::Tensor& prior_mask, int64_t t) {
+torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, const torch::Tensor& prompt,
+                                                  const torch::Tensor& priors, const torch::Tensor& prior_mask,
+                                                  int64_t t) {
   const int64_t step = t >= 0 ? t : noise->options().t_star;
   const torch::Tensor z0 = vae->encode(uav).mean * vae->config().scaling_factor;
   torch::Tensor eps;
@@ -173,21 +189,27 @@ torch::Tensor DiffusionUavLocImpl::predict_latent(const torch::Tensor& uav, cons
   } else {
     // One noise tensor for every query, the same across runs and batch sizes.
     auto gen = at::detail::createCPUGenerator(static_cast<uint64_t>(cfg_.noise_seed));
-    eps = at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU)).to(z0.device()).unsqueeze(0).expand_as(z0);
+    eps = at::randn(z0.sizes().slice(1), gen, z0.options().device(torch::kCPU))
+              .to(z0.device())
+              .unsqueeze(0)
+              .expand_as(z0);
   }
-  const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
-  const ControlNetOutput f = controlnet->forward(noise->add_noise(z0, eps, tt), tt, tokens(prompt), cond_encoder->forward(priors, prior_mask),
-                                                 ControlNetPass::MidOnly);
+  const torch::Tensor tt =
+      torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
+  const ControlNetOutput f = controlnet->forward(noise->add_noise(z0, eps, tt), tt, tokens(prompt),
+                                                 cond_encoder->forward(priors, prior_mask), ControlNetPass::MidOnly);
   return latent_head->forward(f.mid_feature);
 }
 
-torch::Tensor DiffusionUavLocImpl::uav_response(const torch::Tensor& uav, const torch::Tensor& prompt, const torch::Tensor& priors,
-                                                const torch::Tensor& prior_mask, int64_t t) {
+torch::Tensor DiffusionUavLocImpl::uav_response(const torch::Tensor& uav, const torch::Tensor& prompt,
+                                                const torch::Tensor& priors, const torch::Tensor& prior_mask,
+                                                int64_t t) {
   const int64_t step = t >= 0 ? t : noise->options().t_star;
   const torch::Tensor z0 = vae->encode(uav).mean * vae->config().scaling_factor;
-  const torch::Tensor tt = torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
-  const ControlNetOutput f =
-      controlnet->forward(noise->add_noise(z0, torch::zeros_like(z0), tt), tt, tokens(prompt), cond_encoder->forward(priors, prior_mask));
+  const torch::Tensor tt =
+      torch::full({uav.size(0)}, step, torch::TensorOptions().dtype(torch::kLong).device(uav.device()));
+  const ControlNetOutput f = controlnet->forward(noise->add_noise(z0, torch::zeros_like(z0), tt), tt, tokens(prompt),
+                                                 cond_encoder->forward(priors, prior_mask));
   return f.down_features.front().abs().mean(1);
 }
 

@@ -20,15 +20,15 @@
 #include "core/optim/optimizer.h"
 #include "modules/controlnet.h"
 #include "modules/heads.h"
-#include "modules/text_prompt.h"
 #include "modules/lora.h"
+#include "modules/model_options.h"
 #include "modules/noise_schedule.h"
 #include "modules/pixel_decoder.h"
 #include "modules/prompt_encoder.h"
 #include "modules/prompt_feature_cache.h"
 #include "modules/roles.h"
+#include "modules/text_prompt.h"
 #include "modules/vae.h"
-#include "modules/model_options.h"
 
 namespace dul {
 
@@ -76,7 +76,8 @@ class DiffusionUavLocImpl : public torch::nn::Module {
   std::shared_ptr<LoraRole> lora;  // lives inside the ControlNet (not a child of the model)
   std::shared_ptr<PromptEncoderRole> prompt_encoder;
   std::shared_ptr<ProjectorRole> projector;
-  std::shared_ptr<TextPromptRole> text_prompt;  // set: the text-prompt ablation; prompt_encoder and projector are absent
+  std::shared_ptr<TextPromptRole>
+      text_prompt;  // set: the text-prompt ablation; prompt_encoder and projector are absent
   std::shared_ptr<CondEncoderRole> cond_encoder;
   std::shared_ptr<LatentHeadRole> latent_head;
   std::shared_ptr<PixelDecoderRole> pixel_decoder;  // absent: none

@@ -32,7 +32,7 @@ struct ModelConfig {
   ComponentConfig noise{"module", "noise_schedule"};
   bool sample_posterior = false;  // z0 from the UAV image's posterior: a sample, or its mean
   InferenceNoise inference_noise = InferenceNoise::Seeded;
-  int64_t noise_seed = 0;         // the fixed noise of the query descriptors
+  int64_t noise_seed = 0;                  // the fixed noise of the query descriptors
   std::map<std::string, double> lr_scale;  // per component: multiplies the optimizer's lr
   // The frozen prompt encoder's features per prompt (modules/prompt_feature_cache.h). Off by
   // default: on the demo's tiny ResNet-18 it measured slower (docs/performance.md).
@@ -46,7 +46,8 @@ struct ModelConfig {
     v("lora", lora, "LoRA adapters on the ControlNet (none: no adapters)");
     v("prompt_encoder", prompt_encoder, "ResNet-18 of the visual prompt");
     v("projector", projector, "prompt feature -> tokens");
-    v("text_prompt", text_prompt, "text-prompt ablation: CLIP tokens from the dataset replace prompt_encoder + projector (none: off)");
+    v("text_prompt", text_prompt,
+      "text-prompt ablation: CLIP tokens from the dataset replace prompt_encoder + projector (none: off)");
     v("cond_encoder", cond_encoder, "g_theta: priors -> ControlNet condition");
     v("latent_head", latent_head, "R_omega: mid feature -> latent");
     v("pixel_decoder", pixel_decoder, "D_img: training-only image decoder (none: off)");

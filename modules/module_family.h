@@ -19,7 +19,6 @@ struct ModuleFamily {
   static constexpr const char* name = "module";
 };
 
-
 // Whether the module plugin `type` has a `preset` key (the model passes its preset on to those).
 bool takes_preset(const std::string& type);
 

@@ -17,7 +17,8 @@ NoiseScheduleImpl::NoiseScheduleImpl(NoiseScheduleOptions o) : o_(o) {
   alphas_cumprod_ = register_buffer("alphas_cumprod", torch::cumprod(1 - b, 0));
 }
 
-torch::Tensor NoiseScheduleImpl::add_noise(const torch::Tensor& x0, const torch::Tensor& noise, const torch::Tensor& t) const {
+torch::Tensor NoiseScheduleImpl::add_noise(const torch::Tensor& x0, const torch::Tensor& noise,
+                                           const torch::Tensor& t) const {
   torch::Tensor a = alphas_cumprod_.to(x0.device()).index_select(0, t.to(x0.device()).view({-1})).to(x0.dtype());
   while (a.dim() < x0.dim()) a = a.unsqueeze(-1);
   return a.sqrt() * x0 + (1 - a).sqrt() * noise;
@@ -28,7 +29,10 @@ torch::Tensor NoiseScheduleImpl::sample_t(int64_t batch, torch::Generator& gen) 
 }
 
 namespace {
-const Registration<ModuleFamily, NoiseScheduleOptions> kNoise(kNoiseSchema, [](const NoiseScheduleOptions& o, BuildContext&) { return std::make_shared<NoiseScheduleImpl>(o); });
+const Registration<ModuleFamily, NoiseScheduleOptions> kNoise(kNoiseSchema,
+                                                              [](const NoiseScheduleOptions& o, BuildContext&) {
+                                                                return std::make_shared<NoiseScheduleImpl>(o);
+                                                              });
 }  // namespace
 
 }  // namespace dul

@@ -7,11 +7,10 @@
 #include <torch/types.h>
 
 #include "modules/module_family.h"
-#include "modules/roles.h"
 #include "modules/noise_schedule_options.h"
+#include "modules/roles.h"
 
 namespace dul {
-
 
 class NoiseScheduleImpl : public NoiseScheduleRole {
  public:

@@ -13,7 +13,8 @@ namespace dul {
 
 enum class BetaSchedule { ScaledLinear, Linear };
 inline const EnumTable<BetaSchedule>& enum_table(BetaSchedule) {
-  static const EnumTable<BetaSchedule> t = {{"scaled_linear", BetaSchedule::ScaledLinear}, {"linear", BetaSchedule::Linear}};
+  static const EnumTable<BetaSchedule> t = {{"scaled_linear", BetaSchedule::ScaledLinear},
+                                            {"linear", BetaSchedule::Linear}};
   return t;
 }
 
@@ -39,10 +40,14 @@ struct NoiseScheduleOptions {
 inline void NoiseScheduleOptions::validate() const {
   require(num_train_timesteps >= 2, "num_train_timesteps", "must be >= 2");
   require(beta_start > 0 && beta_end > beta_start && beta_end < 1, "beta_end", "needs 0 < beta_start < beta_end < 1");
-  require(t_min >= 0 && t_max >= t_min && t_max < num_train_timesteps, "t_max", "needs 0 <= t_min <= t_max < num_train_timesteps");
-  require(t_star >= 0 && t_star < num_train_timesteps, "t_star", "must lie in [0, num_train_timesteps), got {}", t_star);
+  require(t_min >= 0 && t_max >= t_min && t_max < num_train_timesteps, "t_max",
+          "needs 0 <= t_min <= t_max < num_train_timesteps");
+  require(t_star >= 0 && t_star < num_train_timesteps, "t_star", "must lie in [0, num_train_timesteps), got {}",
+          t_star);
 }
 
-inline const PluginSchema<NoiseScheduleOptions> kNoiseSchema("module", "noise_schedule", "DDPM schedule (scaled_linear 0.00085..0.012 over 1000 steps), add_noise, training and inference t");
+inline const PluginSchema<NoiseScheduleOptions> kNoiseSchema(
+    "module", "noise_schedule",
+    "DDPM schedule (scaled_linear 0.00085..0.012 over 1000 steps), add_noise, training and inference t");
 
 }  // namespace dul

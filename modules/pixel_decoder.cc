@@ -15,7 +15,8 @@ namespace F = torch::nn::functional;
 
 namespace {
 torch::Tensor up2(const torch::Tensor& x) {
-  return F::interpolate(x, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
+  return F::interpolate(x,
+                        F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
 }
 int64_t groups_for(int64_t c, int64_t g) {
   while (g > 1 && c % g != 0) --g;
@@ -70,7 +71,8 @@ PixelDecoderImpl::PixelDecoderImpl(PixelDecoderConfig c) : c_(std::move(c)) {
     throw Error("pixel_decoder: needs the ControlNet's feature channels and levels");
   const int64_t levels = c_.feature_levels.back() + 1;
   skip_index_.assign(static_cast<size_t>(levels), -1);
-  for (size_t i = 0; i < c_.feature_levels.size(); ++i) skip_index_[static_cast<size_t>(c_.feature_levels[i])] = static_cast<int64_t>(i);
+  for (size_t i = 0; i < c_.feature_levels.size(); ++i)
+    skip_index_[static_cast<size_t>(c_.feature_levels[i])] = static_cast<int64_t>(i);
   const int64_t w = c_.width;
   in_proj = register_module("in_proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(c_.mid_channels, w, 1)));
   for (int64_t l = levels - 1; l >= 0; --l) {
@@ -93,7 +95,8 @@ PixelDecoderImpl::PixelDecoderImpl(PixelDecoderConfig c) : c_(std::move(c)) {
     prev = next;
   }
   register_module("image_stages", image_stages);
-  out_norm = register_module("out_norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups_for(prev, c_.groups), prev)));
+  out_norm =
+      register_module("out_norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(groups_for(prev, c_.groups), prev)));
   out = register_module("out", torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, 3, 3).padding(1)));
 }
 
@@ -104,7 +107,8 @@ torch::Tensor PixelDecoderImpl::forward(const torch::Tensor& mid, const std::vec
     const int64_t level = levels - 1 - k;
     if (k > 0) h = up2(h);
     const torch::Tensor& skip = features.at(static_cast<size_t>(skip_index_[static_cast<size_t>(level)]));
-    h = cbam_[static_cast<size_t>(k)](next_[static_cast<size_t>(k)](res_[static_cast<size_t>(k)](torch::cat({h, skip}, 1))));
+    h = cbam_[static_cast<size_t>(k)](
+        next_[static_cast<size_t>(k)](res_[static_cast<size_t>(k)](torch::cat({h, skip}, 1))));
   }
   for (auto& r : image_res_) h = r(up2(h));
   return torch::tanh(out(F::silu(out_norm(h))));
@@ -112,7 +116,9 @@ torch::Tensor PixelDecoderImpl::forward(const torch::Tensor& mid, const std::vec
 
 namespace {
 
-const Registration<ModuleFamily, PixelDecoderOptions> kPixelDecoder(kPixelDecoderSchema, [](const PixelDecoderOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, PixelDecoderOptions> kPixelDecoder(
+    kPixelDecoderSchema,
+    [](const PixelDecoderOptions& o, BuildContext& ctx) {
       PixelDecoderConfig c;
       const ControlNetShape& cn = ctx.need<ControlNetShape>();
       c.feature_channels = cn.feature_channels;
@@ -126,7 +132,8 @@ const Registration<ModuleFamily, PixelDecoderOptions> kPixelDecoder(kPixelDecode
       if (!o.weights.empty()) load_weights(*m, o.weights);
       set_trainable(*m, o.trainable);
       return m;
-    }, Wiring::needing<ControlNetShape, VaeShape>());
+    },
+    Wiring::needing<ControlNetShape, VaeShape>());
 
 }  // namespace
 }  // namespace dul

@@ -22,6 +22,8 @@ struct PixelDecoderOptions : ComponentCommon {
   }
 };
 
-inline const PluginSchema<PixelDecoderOptions> kPixelDecoderSchema("module", "pixel_decoder", "D_img: U-Net upsampling with ControlNet skips, ConvNeXt, residual and CBAM blocks, tanh (training only)");
+inline const PluginSchema<PixelDecoderOptions> kPixelDecoderSchema(
+    "module", "pixel_decoder",
+    "D_img: U-Net upsampling with ControlNet skips, ConvNeXt, residual and CBAM blocks, tanh (training only)");
 
 }  // namespace dul

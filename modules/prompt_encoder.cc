@@ -19,13 +19,15 @@ namespace {
 class BasicBlockImpl : public torch::nn::Module {
  public:
   BasicBlockImpl(int64_t in, int64_t out, int64_t stride) {
-    conv1 = register_module("conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
+    conv1 = register_module(
+        "conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
     bn1 = register_module("bn1", torch::nn::BatchNorm2d(out));
     conv2 = register_module("conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(out, out, 3).padding(1).bias(false)));
     bn2 = register_module("bn2", torch::nn::BatchNorm2d(out));
     if (stride != 1 || in != out) {
-      downsample = torch::nn::Sequential(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 1).stride(stride).bias(false)),
-                                         torch::nn::BatchNorm2d(out));
+      downsample =
+          torch::nn::Sequential(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 1).stride(stride).bias(false)),
+                                torch::nn::BatchNorm2d(out));
       register_module("downsample", downsample);
     }
   }
@@ -45,7 +47,8 @@ TORCH_MODULE(BasicBlock);
 }  // namespace
 
 ResNet18Impl::ResNet18Impl(std::vector<int64_t> widths, int64_t classes) : widths_(std::move(widths)) {
-  conv1 = register_module("conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(3, widths_[0], 7).stride(2).padding(3).bias(false)));
+  conv1 = register_module(
+      "conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(3, widths_[0], 7).stride(2).padding(3).bias(false)));
   bn1 = register_module("bn1", torch::nn::BatchNorm2d(widths_[0]));
   int64_t prev = widths_[0];
   for (size_t i = 0; i < 4; ++i) {
@@ -82,17 +85,20 @@ torch::Tensor ResNet18Impl::logits(const torch::Tensor& image) { return fc(stem_
 
 namespace {
 
-const Registration<ModuleFamily, PromptEncoderOptions> kPromptEncoder(kPromptEncoderSchema, [](const PromptEncoderOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, PromptEncoderOptions> kPromptEncoder(
+    kPromptEncoderSchema,
+    [](const PromptEncoderOptions& o, BuildContext& ctx) {
       const bool sd15 = o.preset == Preset::Sd15;
-      auto m = std::make_shared<ResNet18Impl>(sd15 ? std::vector<int64_t>{64, 128, 256, 512} : std::vector<int64_t>{8, 16, 32, 64},
-                                              sd15 ? 1000 : 16);
+      auto m = std::make_shared<ResNet18Impl>(
+          sd15 ? std::vector<int64_t>{64, 128, 256, 512} : std::vector<int64_t>{8, 16, 32, 64}, sd15 ? 1000 : 16);
       if (!o.weights.empty()) load_weights(*m, o.weights);
       set_trainable(*m, o.trainable);
       m->frozen = !o.trainable;
       m->train(false);
       ctx.provide(PromptFeatureWidth{m->feature_dim()});
       return m;
-    }, Wiring::providing_only<PromptFeatureWidth>());
+    },
+    Wiring::providing_only<PromptFeatureWidth>());
 
 }  // namespace
 }  // namespace dul

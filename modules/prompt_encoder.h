@@ -22,7 +22,7 @@ class ResNet18Impl : public PromptEncoderRole {
   // widths: channels of layer1..4 (64, 128, 256, 512 for torchvision's ResNet-18).
   ResNet18Impl(std::vector<int64_t> widths, int64_t classes);
   PromptFeatures forward(const torch::Tensor& image) override;  // image [B, 3, H, W] in [-1, 1]
-  torch::Tensor logits(const torch::Tensor& image);    // the classifier, for parity checks
+  torch::Tensor logits(const torch::Tensor& image);             // the classifier, for parity checks
   int64_t feature_dim() const override { return widths_.back(); }
   void train(bool on = true) override;
 

@@ -19,6 +19,7 @@ struct PromptEncoderOptions : ComponentCommon {
   }
 };
 
-inline const PluginSchema<PromptEncoderOptions> kPromptEncoderSchema("module", "prompt_encoder", "ResNet-18 of the visual prompt (torchvision names), frozen by default");
+inline const PluginSchema<PromptEncoderOptions> kPromptEncoderSchema(
+    "module", "prompt_encoder", "ResNet-18 of the visual prompt (torchvision names), frozen by default");
 
 }  // namespace dul

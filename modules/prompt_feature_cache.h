@@ -23,7 +23,8 @@ class PromptFeatureCache {
 
   // The features of `prompt` [B, 3, H, W]: the cached rows, and `encode` run on each row not
   // cached yet. New rows are kept while the budget allows.
-  PromptFeatures features(const torch::Tensor& prompt, const std::function<PromptFeatures(const torch::Tensor&)>& encode);
+  PromptFeatures features(const torch::Tensor& prompt,
+                          const std::function<PromptFeatures(const torch::Tensor&)>& encode);
 
   void clear();
   int64_t hits() const { return hits_; }

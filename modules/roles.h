@@ -45,15 +45,15 @@ struct PromptFeatures {
 struct ControlNetOutput {
   std::vector<torch::Tensor> down_residuals;  // after the zero convs (what the UNet would add)
   torch::Tensor mid_residual;
-  std::vector<torch::Tensor> down_features;   // the same points before the zero convs
-  torch::Tensor mid_feature;                  // the mid block's output
+  std::vector<torch::Tensor> down_features;  // the same points before the zero convs
+  torch::Tensor mid_feature;                 // the mid block's output
 };
 
 class VaeRole : public torch::nn::Module {
  public:
   virtual Posterior encode(const torch::Tensor& image) = 0;       // image in [-1, 1]
   virtual torch::Tensor decode(const torch::Tensor& latent) = 0;  // unscaled latent -> image
-  virtual const VaeConfig& config() const = 0;  // latent channels, downscale, scaling factor
+  virtual const VaeConfig& config() const = 0;                    // latent channels, downscale, scaling factor
 };
 
 // What a ControlNet pass must produce: everything (training, where the pixel decoder reads the
@@ -119,7 +119,8 @@ class PixelDecoderRole : public torch::nn::Module {
 
 class NoiseScheduleRole : public torch::nn::Module {
  public:
-  virtual torch::Tensor add_noise(const torch::Tensor& x0, const torch::Tensor& noise, const torch::Tensor& t) const = 0;
+  virtual torch::Tensor add_noise(const torch::Tensor& x0, const torch::Tensor& noise,
+                                  const torch::Tensor& t) const = 0;
   virtual torch::Tensor sample_t(int64_t batch, torch::Generator& gen) const = 0;  // int64 [batch]
   virtual const NoiseScheduleOptions& options() const = 0;
 };

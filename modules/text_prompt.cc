@@ -23,19 +23,23 @@ TextPromptImpl::TextPromptImpl(int64_t tokens, int64_t dim, bool with_adapter) :
 torch::Tensor TextPromptImpl::forward(const torch::Tensor& t) {
   if (t.dim() != 3 || t.size(1) != tokens_ || t.size(2) != dim_)
     throw Error("text_prompt: expected tokens of shape [B, " + std::to_string(tokens_) + ", " + std::to_string(dim_) +
-                "], got " + c10::str(t.sizes()) + " (is data.text_prompts set, and are the tokens CLIP's last hidden state?)");
+                "], got " + c10::str(t.sizes()) +
+                " (is data.text_prompts set, and are the tokens CLIP's last hidden state?)");
   return adapter ? adapter(t) : t;
 }
 
 namespace {
 
-const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(kTextPromptSchema, [](const TextPromptOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, TextPromptOptions> kTextPrompt(
+    kTextPromptSchema,
+    [](const TextPromptOptions& o, BuildContext& ctx) {
       const int64_t dim = o.dim > 0 ? o.dim : ctx.need<ControlNetShape>().cross_attention_dim;
       auto m = std::make_shared<TextPromptImpl>(o.tokens, dim, o.adapter);
       if (!o.weights.empty()) load_weights(*m, o.weights);
       set_trainable(*m, o.trainable);
       return m;
-    }, Wiring::needing<ControlNetShape>());
+    },
+    Wiring::needing<ControlNetShape>());
 
 }  // namespace
 }  // namespace dul

@@ -29,6 +29,8 @@ struct TextPromptOptions : ComponentCommon {
   }
 };
 
-inline const PluginSchema<TextPromptOptions> kTextPromptSchema("module", "text_prompt", "CLIP text tokens (read by the dataset from data.text_prompts) in place of the visual prompt");
+inline const PluginSchema<TextPromptOptions> kTextPromptSchema(
+    "module", "text_prompt",
+    "CLIP text tokens (read by the dataset from data.text_prompts) in place of the visual prompt");
 
 }  // namespace dul

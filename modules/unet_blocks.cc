@@ -39,13 +39,15 @@ torch::Tensor DownsampleImpl::forward(const torch::Tensor& x) {
 UpsampleImpl::UpsampleImpl(int64_t c) { conv = register_module("conv", LoraConv2d(c, c, 3, 1, 1)); }
 
 torch::Tensor UpsampleImpl::forward(const torch::Tensor& x) {
-  return conv(F::interpolate(x, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest)));
+  return conv(
+      F::interpolate(x, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest)));
 }
 
 AttentionImpl::AttentionImpl(const AttentionOptions& o) : o_(o) {
   const int64_t inner = o.heads * o.dim_head, kv = o.cross_dim > 0 ? o.cross_dim : o.query_dim;
   if (o.norm_groups > 0)
-    group_norm = register_module("group_norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(o.norm_groups, o.query_dim).eps(o.eps)));
+    group_norm = register_module(
+        "group_norm", torch::nn::GroupNorm(torch::nn::GroupNormOptions(o.norm_groups, o.query_dim).eps(o.eps)));
   to_q = register_module("to_q", LoraLinear(o.query_dim, inner, o.bias));
   to_k = register_module("to_k", LoraLinear(kv, inner, o.bias));
   to_v = register_module("to_v", LoraLinear(kv, inner, o.bias));
@@ -102,7 +104,8 @@ TransformerBlockImpl::TransformerBlockImpl(int64_t dim, int64_t heads, int64_t d
   ff = register_module("ff", FeedForward(dim));
 }
 
-torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& context, const torch::Tensor& query_codes) {
+torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& context,
+                                            const torch::Tensor& query_codes) {
   torch::Tensor h = attn1(norm1(x)) + x;
   h = attn2(query_codes.defined() ? norm2(h) + query_codes : norm2(h), context) + h;
   return ff(norm3(h)) + h;
@@ -131,11 +134,13 @@ torch::Tensor position_codes(int64_t h, int64_t w, int64_t c, const torch::Tenso
   // Coordinates are fractions of the grid ((i + 0.5) / n), so a query of the 8x8 level and a
   // token of the 2x2 prompt feature map at the same place in the image get similar codes.
   const int64_t half = c / 2, quarter = std::max<int64_t>(1, half / 2);
-  const torch::Tensor freq = torch::exp(torch::arange(quarter, opts) * (std::log(16.0) / static_cast<double>(quarter)));  // 1 .. 16
+  const torch::Tensor freq =
+      torch::exp(torch::arange(quarter, opts) * (std::log(16.0) / static_cast<double>(quarter)));  // 1 .. 16
   auto axis = [&](int64_t n) {
     const torch::Tensor u = (torch::arange(n, opts) + 0.5) / static_cast<double>(n);
     const torch::Tensor a = u.unsqueeze(1) * freq.unsqueeze(0) * 3.14159265;
-    return torch::cat({torch::sin(a), torch::cos(a)}, 1).narrow(1, 0, std::min<int64_t>(half, 2 * quarter));  // [n, <= half]
+    return torch::cat({torch::sin(a), torch::cos(a)}, 1)
+        .narrow(1, 0, std::min<int64_t>(half, 2 * quarter));  // [n, <= half]
   };
   const torch::Tensor ry = axis(h), rx = axis(w);
   torch::Tensor pe = torch::zeros({h, w, c}, opts);
@@ -146,7 +151,8 @@ torch::Tensor position_codes(int64_t h, int64_t w, int64_t c, const torch::Tenso
 
 torch::Tensor timestep_embedding(const torch::Tensor& t, int64_t dim) {
   const int64_t half = dim / 2;
-  torch::Tensor exponent = -std::log(10000.0) * torch::arange(0, half, t.options().dtype(torch::kFloat)) / static_cast<double>(half);
+  torch::Tensor exponent =
+      -std::log(10000.0) * torch::arange(0, half, t.options().dtype(torch::kFloat)) / static_cast<double>(half);
   torch::Tensor emb = t.to(torch::kFloat).unsqueeze(1) * torch::exp(exponent).unsqueeze(0);
   return torch::cat({torch::cos(emb), torch::sin(emb)}, 1);
 }

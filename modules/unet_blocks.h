@@ -53,12 +53,12 @@ TORCH_MODULE(Upsample);
 
 struct AttentionOptions {
   int64_t query_dim = 0;
-  int64_t cross_dim = 0;      // 0: self-attention
+  int64_t cross_dim = 0;  // 0: self-attention
   int64_t heads = 1, dim_head = 0;
-  bool bias = false;          // of to_q / to_k / to_v (to_out.0 always has one)
-  int64_t norm_groups = 0;    // > 0: a group_norm on spatial inputs (the VAE's mid attention)
+  bool bias = false;        // of to_q / to_k / to_v (to_out.0 always has one)
+  int64_t norm_groups = 0;  // > 0: a group_norm on spatial inputs (the VAE's mid attention)
   double eps = 1e-6;
-  bool residual = false;      // add the input back (the VAE's mid attention)
+  bool residual = false;  // add the input back (the VAE's mid attention)
 };
 
 // diffusers' Attention: [B, N, C] tokens (or [B, C, H, W] maps, flattened and restored).

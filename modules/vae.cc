@@ -107,14 +107,17 @@ class VaeImpl::EncoderImpl : public torch::nn::Module {
     conv_in = register_module("conv_in", torch::nn::Conv2d(torch::nn::Conv2dOptions(3, c.block_out[0], 3).padding(1)));
     int64_t prev = c.block_out[0];
     for (size_t i = 0; i < c.block_out.size(); ++i) {
-      blocks.push_back(DownEncoderBlock(prev, c.block_out[i], c.layers_per_block, c.groups, i + 1 < c.block_out.size()));
+      blocks.push_back(
+          DownEncoderBlock(prev, c.block_out[i], c.layers_per_block, c.groups, i + 1 < c.block_out.size()));
       down_blocks->push_back(blocks.back());
       prev = c.block_out[i];
     }
     register_module("down_blocks", down_blocks);
     mid_block = register_module("mid_block", VaeMidBlock(prev, c.groups));
-    conv_norm_out = register_module("conv_norm_out", torch::nn::GroupNorm(torch::nn::GroupNormOptions(c.groups, prev).eps(1e-6)));
-    conv_out = register_module("conv_out", torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, 2 * c.latent_channels, 3).padding(1)));
+    conv_norm_out =
+        register_module("conv_norm_out", torch::nn::GroupNorm(torch::nn::GroupNormOptions(c.groups, prev).eps(1e-6)));
+    conv_out = register_module("conv_out",
+                               torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, 2 * c.latent_channels, 3).padding(1)));
   }
   torch::Tensor forward(torch::Tensor x) {
     x = conv_in(x);
@@ -135,7 +138,8 @@ class VaeImpl::DecoderImpl : public torch::nn::Module {
  public:
   explicit DecoderImpl(const VaeConfig& c) {
     const int64_t top = c.block_out.back();
-    conv_in = register_module("conv_in", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.latent_channels, top, 3).padding(1)));
+    conv_in =
+        register_module("conv_in", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.latent_channels, top, 3).padding(1)));
     // diffusers registers up_blocks before mid_block (the state_dict order follows).
     register_module("up_blocks", up_blocks);
     std::vector<int64_t> rev(c.block_out.rbegin(), c.block_out.rend());
@@ -146,7 +150,8 @@ class VaeImpl::DecoderImpl : public torch::nn::Module {
       prev = rev[i];
     }
     mid_block = register_module("mid_block", VaeMidBlock(top, c.groups));
-    conv_norm_out = register_module("conv_norm_out", torch::nn::GroupNorm(torch::nn::GroupNormOptions(c.groups, prev).eps(1e-6)));
+    conv_norm_out =
+        register_module("conv_norm_out", torch::nn::GroupNorm(torch::nn::GroupNormOptions(c.groups, prev).eps(1e-6)));
     conv_out = register_module("conv_out", torch::nn::Conv2d(torch::nn::Conv2dOptions(prev, 3, 3).padding(1)));
   }
   torch::Tensor forward(torch::Tensor z) {
@@ -195,7 +200,9 @@ namespace {
 const std::vector<std::pair<std::string, std::string>> kLegacyVaeNames = {
     {".query.", ".to_q."}, {".key.", ".to_k."}, {".value.", ".to_v."}, {".proj_attn.", ".to_out.0."}};
 
-const Registration<ModuleFamily, VaeOptions> kVae(kVaeSchema, [](const VaeOptions& o, BuildContext& ctx) {
+const Registration<ModuleFamily, VaeOptions> kVae(
+    kVaeSchema,
+    [](const VaeOptions& o, BuildContext& ctx) {
       VaeConfig c = VaeConfig::preset(o.preset);
       if (!o.block_out.empty()) c.block_out = o.block_out;
       if (o.scaling_factor > 0) c.scaling_factor = o.scaling_factor;
@@ -204,7 +211,8 @@ const Registration<ModuleFamily, VaeOptions> kVae(kVaeSchema, [](const VaeOption
       set_trainable(*m, o.trainable);
       ctx.provide(VaeShape{c.latent_channels, c.downscale()});
       return m;
-    }, Wiring::providing_only<VaeShape>());
+    },
+    Wiring::providing_only<VaeShape>());
 
 }  // namespace
 }  // namespace dul

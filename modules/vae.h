@@ -29,8 +29,8 @@ struct VaeConfig {
 class VaeImpl : public VaeRole {
  public:
   explicit VaeImpl(VaeConfig c);
-  Posterior encode(const torch::Tensor& image) override;        // image in [-1, 1]
-  torch::Tensor decode(const torch::Tensor& latent) override;   // unscaled latent -> image
+  Posterior encode(const torch::Tensor& image) override;       // image in [-1, 1]
+  torch::Tensor decode(const torch::Tensor& latent) override;  // unscaled latent -> image
   const VaeConfig& config() const override { return c_; }
 
  private:

@@ -22,9 +22,12 @@ struct VaeOptions : ComponentCommon {
       "latent scale for the diffusion path and the descriptors; 0 uses SD 1.5's 0.18215 (a VAE trained here, as the "
       "demo's, brings its own: 1 / std of its latents)");
   }
-  void validate() const { require(scaling_factor >= 0, "scaling_factor", "must be >= 0 (0: the preset's), got {}", scaling_factor); }
+  void validate() const {
+    require(scaling_factor >= 0, "scaling_factor", "must be >= 0 (0: the preset's), got {}", scaling_factor);
+  }
 };
 
-inline const PluginSchema<VaeOptions> kVaeSchema("module", "vae", "Stable Diffusion's AutoencoderKL (diffusers names; legacy attention names accepted)");
+inline const PluginSchema<VaeOptions> kVaeSchema(
+    "module", "vae", "Stable Diffusion's AutoencoderKL (diffusers names; legacy attention names accepted)");
 
 }  // namespace dul

@@ -28,7 +28,9 @@ std::string rename(std::string key, const LoadOptions& o) {
   return key;
 }
 
-bool is_lora(const std::string& name) { return name.find(".lora_A.") != std::string::npos || name.find(".lora_B.") != std::string::npos; }
+bool is_lora(const std::string& name) {
+  return name.find(".lora_A.") != std::string::npos || name.find(".lora_B.") != std::string::npos;
+}
 
 struct Plan {
   LoadReport report;
@@ -74,10 +76,12 @@ Plan plan(const torch::nn::Module& m, const SafetensorsFile& f, const LoadOption
     const TensorInfo& info = *it->second;
     std::vector<int64_t> shape = info.shape;
     // A linear layer's weight stored as a 1x1 conv (LDM) loads squeezed.
-    if (target.dim() == 2 && shape.size() > 2 && std::all_of(shape.begin() + 2, shape.end(), [](int64_t d) { return d == 1; }))
+    if (target.dim() == 2 && shape.size() > 2 &&
+        std::all_of(shape.begin() + 2, shape.end(), [](int64_t d) { return d == 1; }))
       shape.resize(2);
     if (shape != target.sizes().vec()) {
-      p.report.mismatched.push_back(name + " (file " + shape_string(info.shape) + ", model " + shape_string(target.sizes()) + ")");
+      p.report.mismatched.push_back(name + " (file " + shape_string(info.shape) + ", model " +
+                                    shape_string(target.sizes()) + ")");
       continue;
     }
     p.copies.emplace_back(target, &info);
@@ -125,7 +129,8 @@ LoadReport load_weights(torch::nn::Module& m, const std::string& path, const Loa
     target.copy_(src.to(target.dtype()));
   }
   if (!p.report.unexpected.empty())
-    spdlog::info("{}: {} tensors not used by the model (e.g. {})", path, p.report.unexpected.size(), p.report.unexpected.front());
+    spdlog::info("{}: {} tensors not used by the model (e.g. {})", path, p.report.unexpected.size(),
+                 p.report.unexpected.front());
   return p.report;
 }
 

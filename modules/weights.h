@@ -21,7 +21,7 @@ struct LoadOptions {
   bool strict = true;  // missing or mis-shaped keys are errors (unexpected ones are reported)
   std::string prefix;  // only the file's keys under this prefix, with it removed ("" : auto)
   std::vector<std::pair<std::string, std::string>> renames;  // substring replacements for legacy names
-  bool skip_missing_lora = true;  // LoRA adapters are not part of base checkpoints
+  bool skip_missing_lora = true;                             // LoRA adapters are not part of base checkpoints
 };
 
 struct LoadReport {

@@ -34,9 +34,9 @@ class Canny final : public PriorSource {
 };
 
 const Registration<PriorFamily, CannyOptions> kCanny(kCannySchema, [](const CannyOptions& o, BuildContext& ctx) {
-      prior_kind(ctx, "canny", {kPriorEdge});
-      return std::make_shared<Canny>(o);
-    });
+  prior_kind(ctx, "canny", {kPriorEdge});
+  return std::make_shared<Canny>(o);
+});
 
 }  // namespace
 }  // namespace dul

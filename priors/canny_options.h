@@ -33,6 +33,7 @@ struct CannyOptions {
   }
 };
 
-inline const PluginSchema<CannyOptions> kCannySchema("prior", "canny", "OpenCV Canny edges, thresholds fixed or from the median intensity");
+inline const PluginSchema<CannyOptions> kCannySchema(
+    "prior", "canny", "OpenCV Canny edges, thresholds fixed or from the median intensity");
 
 }  // namespace dul

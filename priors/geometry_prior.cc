@@ -3,11 +3,11 @@
 // (key: the place, or <altitude>_<place>); this source projects the cloud into the view with a
 // z-buffer. Views the reconstruction did not register get no map (masked downstream).
 #include <filesystem>
-#include "core/registry/build_context.h"
-#include "priors/geometry_prior_options.h"
 #include <list>
 #include <map>
 #include <mutex>
+#include "core/registry/build_context.h"
+#include "priors/geometry_prior_options.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -47,7 +47,8 @@ class GeometryPrior final : public PriorSource {
       const double yc = R[3] * p[0] + R[4] * p[1] + R[5] * p[2] + pose->t[1];
       const double zc = R[6] * p[0] + R[7] * p[1] + R[8] * p[2] + pose->t[2];
       if (zc <= 0) continue;
-      const int u = static_cast<int>((cam.fx() * xc / zc + cam.cx()) * sx), v = static_cast<int>((cam.fy() * yc / zc + cam.cy()) * sy);
+      const int u = static_cast<int>((cam.fx() * xc / zc + cam.cx()) * sx),
+                v = static_cast<int>((cam.fy() * yc / zc + cam.cy()) * sy);
       if (u < 0 || v < 0 || u >= z.cols || v >= z.rows) continue;
       float& d = z.at<float>(v, u);
       if (d == 0 || zc < d) d = static_cast<float>(zc);
@@ -57,7 +58,8 @@ class GeometryPrior final : public PriorSource {
       cv::Mat big = z.clone();
       big.setTo(1e30f, z == 0);
       cv::Mat eroded;
-      cv::erode(big, eroded, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * o_.fill_px + 1, 2 * o_.fill_px + 1)));
+      cv::erode(big, eroded,
+                cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * o_.fill_px + 1, 2 * o_.fill_px + 1)));
       eroded.copyTo(z, z == 0);
       z.setTo(0, z > 1e29f);
     }
@@ -95,10 +97,11 @@ class GeometryPrior final : public PriorSource {
   std::list<std::string> order_;
 };
 
-const Registration<PriorFamily, GeometryPriorOptions> kGeometry(kGeometrySchema, [](const GeometryPriorOptions& o, BuildContext& ctx) {
-      prior_kind(ctx, "geometry", {kPriorDepth});
-      return std::make_shared<GeometryPrior>(o);
-    });
+const Registration<PriorFamily, GeometryPriorOptions> kGeometry(kGeometrySchema,
+                                                                [](const GeometryPriorOptions& o, BuildContext& ctx) {
+                                                                  prior_kind(ctx, "geometry", {kPriorDepth});
+                                                                  return std::make_shared<GeometryPrior>(o);
+                                                                });
 
 }  // namespace
 }  // namespace dul

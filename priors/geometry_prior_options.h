@@ -22,6 +22,7 @@ struct GeometryPriorOptions {
   void validate() const { require(!work_root.empty(), "work_root", "must name render-dataset's work folder"); }
 };
 
-inline const PluginSchema<GeometryPriorOptions> kGeometrySchema("prior", "geometry", "depth projected from the stage-1 reconstruction (dul render-dataset --keep-geometry)");
+inline const PluginSchema<GeometryPriorOptions> kGeometrySchema(
+    "prior", "geometry", "depth projected from the stage-1 reconstruction (dul render-dataset --keep-geometry)");
 
 }  // namespace dul

@@ -4,10 +4,10 @@
 // and is far weaker than Depth-Anything-v2 (use the torchscript source when you have it); it
 // gives the model the view's near-far layout, and lets the pipeline run with no model at all.
 #include <cmath>
-#include "core/registry/build_context.h"
-#include "priors/ground_plane_depth_options.h"
 #include <filesystem>
 #include <fstream>
+#include "core/registry/build_context.h"
+#include "priors/ground_plane_depth_options.h"
 
 #include <nlohmann/json.hpp>
 
@@ -39,7 +39,7 @@ class GroundPlaneDepth final : public PriorSource {
     cv::Mat inv(in.bgr.size(), CV_32F, cv::Scalar(0));
     for (int r = 0; r < inv.rows; ++r) {
       const double y = (r + 0.5 - 0.5 * inv.rows) / focal;
-      const double s = std::sin(th) + y * std::cos(th);  // inverse depth x camera height
+      const double s = std::sin(th) + y * std::cos(th);       // inverse depth x camera height
       if (s > 1e-6) inv.row(r).setTo(static_cast<float>(s));  // rows above the horizon stay invalid
     }
     PriorMap m;
@@ -54,10 +54,12 @@ class GroundPlaneDepth final : public PriorSource {
   GroundPlaneDepthOptions o_;
 };
 
-const Registration<PriorFamily, GroundPlaneDepthOptions> kGroundPlane(kGroundPlaneSchema, [](const GroundPlaneDepthOptions& o, BuildContext& ctx) {
-      prior_kind(ctx, "ground_plane", {kPriorDepth});
-      return std::make_shared<GroundPlaneDepth>(o);
-    });
+const Registration<PriorFamily, GroundPlaneDepthOptions> kGroundPlane(kGroundPlaneSchema,
+                                                                      [](const GroundPlaneDepthOptions& o,
+                                                                         BuildContext& ctx) {
+                                                                        prior_kind(ctx, "ground_plane", {kPriorDepth});
+                                                                        return std::make_shared<GroundPlaneDepth>(o);
+                                                                      });
 
 }  // namespace
 }  // namespace dul

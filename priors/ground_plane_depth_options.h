@@ -25,6 +25,7 @@ struct GroundPlaneDepthOptions {
   }
 };
 
-inline const PluginSchema<GroundPlaneDepthOptions> kGroundPlaneSchema("prior", "ground_plane", "depth of a flat ground under the view's pitch (no model file; weak)");
+inline const PluginSchema<GroundPlaneDepthOptions> kGroundPlaneSchema(
+    "prior", "ground_plane", "depth of a flat ground under the view's pitch (no model file; weak)");
 
 }  // namespace dul

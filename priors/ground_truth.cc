@@ -51,8 +51,8 @@ class GroundTruth final : public PriorSource {
 };
 
 const Registration<PriorFamily, NoOptions> kGroundTruth(kGroundTruthSchema, [](const NoOptions&, BuildContext& ctx) {
-      return std::make_shared<GroundTruth>(prior_kind(ctx, "ground_truth", {kPriorSemantic, kPriorDepth}));
-    });
+  return std::make_shared<GroundTruth>(prior_kind(ctx, "ground_truth", {kPriorSemantic, kPriorDepth}));
+});
 
 }  // namespace
 }  // namespace dul

@@ -10,6 +10,7 @@
 
 namespace dul {
 
-inline const PluginSchema<NoOptions> kGroundTruthSchema("prior", "ground_truth", "the synthetic world's own labels and depth");
+inline const PluginSchema<NoOptions> kGroundTruthSchema("prior", "ground_truth",
+                                                        "the synthetic world's own labels and depth");
 
 }  // namespace dul

@@ -24,7 +24,8 @@ class Import final : public PriorSource {
   Import(ImportOptions o, int kind) : o_(std::move(o)), kind_(kind) {}
   std::optional<PriorMap> compute(const PriorInput& in) override {
     const fs::path rel(in.rel);
-    const std::string suffix = o_.suffix.empty() ? std::string(".") + kPriorNames[static_cast<size_t>(kind_)] : o_.suffix;
+    const std::string suffix =
+        o_.suffix.empty() ? std::string(".") + kPriorNames[static_cast<size_t>(kind_)] : o_.suffix;
     const fs::path base = fs::path(o_.root) / rel.parent_path() / (rel.stem().string() + suffix);
     cv::Mat raw;
     std::string file;
@@ -42,8 +43,9 @@ class Import final : public PriorSource {
       return std::nullopt;  // missing: masked downstream
     }
     if (raw.rows != in.bgr.rows || raw.cols != in.bgr.cols)
-      throw FormatError(file + ": prior is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) + " but its image " +
-                        in.image + " is " + std::to_string(in.bgr.cols) + "x" + std::to_string(in.bgr.rows));
+      throw FormatError(file + ": prior is " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+                        " but its image " + in.image + " is " + std::to_string(in.bgr.cols) + "x" +
+                        std::to_string(in.bgr.rows));
     PriorMap m;
     m.meta["source"] = "import " + file;
     cv::Mat f;
@@ -67,8 +69,8 @@ class Import final : public PriorSource {
 };
 
 const Registration<PriorFamily, ImportOptions> kImport(kImportSchema, [](const ImportOptions& o, BuildContext& ctx) {
-      return std::make_shared<Import>(o, prior_kind(ctx, "import", {kPriorEdge, kPriorSemantic, kPriorDepth}));
-    });
+  return std::make_shared<Import>(o, prior_kind(ctx, "import", {kPriorEdge, kPriorSemantic, kPriorDepth}));
+});
 
 }  // namespace
 }  // namespace dul

@@ -29,6 +29,7 @@ struct ImportOptions {
   }
 };
 
-inline const PluginSchema<ImportOptions> kImportSchema("prior", "import", "maps computed elsewhere (PNG or NPY), from a folder mirroring the image tree");
+inline const PluginSchema<ImportOptions> kImportSchema(
+    "prior", "import", "maps computed elsewhere (PNG or NPY), from a folder mirroring the image tree");
 
 }  // namespace dul

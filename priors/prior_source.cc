@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "core/registry/build_context.h"
 #include "core/prior_kinds.h"
+#include "core/registry/build_context.h"
 
 namespace dul {
 

@@ -3,9 +3,9 @@
 // map. It finds colour-coherent regions, not objects, and is markedly weaker than SAM's masks;
 // use the torchscript source with an exported SAM when one is available.
 #include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/segmentation.hpp>
 #include "core/registry/build_context.h"
 #include "priors/segment_classical_options.h"
-#include <opencv2/ximgproc/segmentation.hpp>
 
 #include "priors/prior_source.h"
 
@@ -18,7 +18,8 @@ class SegmentClassical final : public PriorSource {
   std::optional<PriorMap> compute(const PriorInput& in) override {
     cv::Mat small = in.bgr;
     const int side = std::max(in.bgr.cols, in.bgr.rows);
-    if (side > o_.max_side) cv::resize(in.bgr, small, cv::Size(), o_.max_side / double(side), o_.max_side / double(side), cv::INTER_AREA);
+    if (side > o_.max_side)
+      cv::resize(in.bgr, small, cv::Size(), o_.max_side / double(side), o_.max_side / double(side), cv::INTER_AREA);
     const int min_size = std::max(4, static_cast<int>(o_.min_size_fraction * small.rows * small.cols));
     auto seg = cv::ximgproc::segmentation::createGraphSegmentation(o_.sigma, static_cast<float>(o_.k), min_size);
     cv::Mat labels;
@@ -41,10 +42,11 @@ class SegmentClassical final : public PriorSource {
   SegmentOptions o_;
 };
 
-const Registration<PriorFamily, SegmentOptions> kSegment(kSegmentSchema, [](const SegmentOptions& o, BuildContext& ctx) {
-      prior_kind(ctx, "segment_classical", {kPriorSemantic});
-      return std::make_shared<SegmentClassical>(o);
-    });
+const Registration<PriorFamily, SegmentOptions> kSegment(kSegmentSchema,
+                                                         [](const SegmentOptions& o, BuildContext& ctx) {
+                                                           prior_kind(ctx, "segment_classical", {kPriorSemantic});
+                                                           return std::make_shared<SegmentClassical>(o);
+                                                         });
 
 }  // namespace
 }  // namespace dul

@@ -12,10 +12,10 @@
 namespace dul {
 
 struct SegmentOptions {
-  double sigma = 0.8;         // Gaussian smoothing of the graph method
-  double k = 300;             // larger k: larger regions
+  double sigma = 0.8;                // Gaussian smoothing of the graph method
+  double k = 300;                    // larger k: larger regions
   double min_size_fraction = 0.002;  // regions smaller than this fraction of the image merge
-  int max_side = 512;         // segment a downscaled copy, then upscale the ids (nearest)
+  int max_side = 512;                // segment a downscaled copy, then upscale the ids (nearest)
   template <class V>
   void visit(V& v) {
     v("sigma", sigma, "smoothing of the graph-based segmentation");
@@ -29,6 +29,7 @@ struct SegmentOptions {
   }
 };
 
-inline const PluginSchema<SegmentOptions> kSegmentSchema("prior", "segment_classical", "regions by graph-based segmentation (OpenCV only; weaker than SAM)");
+inline const PluginSchema<SegmentOptions> kSegmentSchema(
+    "prior", "segment_classical", "regions by graph-based segmentation (OpenCV only; weaker than SAM)");
 
 }  // namespace dul

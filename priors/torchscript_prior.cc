@@ -7,9 +7,9 @@
 #include "core/registry/build_context.h"
 #include "priors/torchscript_prior_options.h"
 
-#include <opencv2/imgproc.hpp>
 #include <torch/script.h>
 #include <torch/torch.h>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "core/runtime/runtime.h"
@@ -32,7 +32,9 @@ class TorchScriptPrior final : public PriorSource {
 
   std::optional<PriorMap> compute(const PriorInput& in) override {
     int h = o_.input_size[0], w = o_.input_size[1];
-    auto round_to = [&](int x) { return std::max(o_.size_multiple, (x + o_.size_multiple / 2) / o_.size_multiple * o_.size_multiple); };
+    auto round_to = [&](int x) {
+      return std::max(o_.size_multiple, (x + o_.size_multiple / 2) / o_.size_multiple * o_.size_multiple);
+    };
     if (h <= 0 || w <= 0) {
       h = round_to(in.bgr.rows);
       w = round_to(in.bgr.cols);
@@ -40,7 +42,8 @@ class TorchScriptPrior final : public PriorSource {
     cv::Mat rgb;
     cv::cvtColor(in.bgr, rgb, cv::COLOR_BGR2RGB);
     if (rgb.rows != h || rgb.cols != w) cv::resize(rgb, rgb, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
-    torch::Tensor x = torch::from_blob(rgb.data, {1, h, w, 3}, torch::kUInt8).permute({0, 3, 1, 2}).to(torch::kFloat) / 255.0;
+    torch::Tensor x =
+        torch::from_blob(rgb.data, {1, h, w, 3}, torch::kUInt8).permute({0, 3, 1, 2}).to(torch::kFloat) / 255.0;
     x = (x - torch::tensor({o_.mean[0], o_.mean[1], o_.mean[2]}).view({1, 3, 1, 1}).to(torch::kFloat)) /
         torch::tensor({o_.std[0], o_.std[1], o_.std[2]}).view({1, 3, 1, 1}).to(torch::kFloat);
     torch::Tensor y;
@@ -58,12 +61,11 @@ class TorchScriptPrior final : public PriorSource {
     if (kind_ == kPriorDepth) {
       while (y.dim() > 2) y = y.squeeze(0);
       if (y.dim() != 2) throw FormatError(o_.model + ": a depth model must return [H, W], [1, H, W] or [1, 1, H, W]");
-      torch::Tensor up = torch::nn::functional::interpolate(
-                             y.view({1, 1, y.size(0), y.size(1)}),
-                             torch::nn::functional::InterpolateFuncOptions()
-                                 .size(std::vector<int64_t>{in.bgr.rows, in.bgr.cols})
-                                 .mode(torch::kBilinear)
-                                 .align_corners(false))
+      torch::Tensor up = torch::nn::functional::interpolate(y.view({1, 1, y.size(0), y.size(1)}),
+                                                            torch::nn::functional::InterpolateFuncOptions()
+                                                                .size(std::vector<int64_t>{in.bgr.rows, in.bgr.cols})
+                                                                .mode(torch::kBilinear)
+                                                                .align_corners(false))
                              .view({in.bgr.rows, in.bgr.cols})
                              .contiguous();
       cv::Mat values(in.bgr.rows, in.bgr.cols, CV_32F, up.data_ptr<float>());
@@ -73,12 +75,12 @@ class TorchScriptPrior final : public PriorSource {
     // Semantic: class logits -> argmax, or instance mask logits -> id map.
     if (y.dim() == 4) y = y.squeeze(0);
     if (y.dim() != 3) throw FormatError(o_.model + ": a mask model must return [C, H, W] or [1, C, H, W]");
-    torch::Tensor up = torch::nn::functional::interpolate(
-                           y.unsqueeze(0), torch::nn::functional::InterpolateFuncOptions()
-                                               .size(std::vector<int64_t>{in.bgr.rows, in.bgr.cols})
-                                               .mode(torch::kBilinear)
-                                               .align_corners(false))
-                           .squeeze(0);
+    torch::Tensor up =
+        torch::nn::functional::interpolate(y.unsqueeze(0), torch::nn::functional::InterpolateFuncOptions()
+                                                               .size(std::vector<int64_t>{in.bgr.rows, in.bgr.cols})
+                                                               .mode(torch::kBilinear)
+                                                               .align_corners(false))
+            .squeeze(0);
     torch::Tensor ids;
     if (o_.semantic_output == SemanticOutput::Argmax) {
       ids = up.argmax(0) + 1;
@@ -108,9 +110,10 @@ class TorchScriptPrior final : public PriorSource {
   std::mutex mu_;
 };
 
-const Registration<PriorFamily, TorchScriptOptions> kTorchScript(kTorchScriptSchema, [](const TorchScriptOptions& o, BuildContext& ctx) {
-      return std::make_shared<TorchScriptPrior>(o, prior_kind(ctx, "torchscript", {kPriorSemantic, kPriorDepth}));
-    });
+const Registration<PriorFamily, TorchScriptOptions> kTorchScript(kTorchScriptSchema, [](const TorchScriptOptions& o,
+                                                                                        BuildContext& ctx) {
+  return std::make_shared<TorchScriptPrior>(o, prior_kind(ctx, "torchscript", {kPriorSemantic, kPriorDepth}));
+});
 
 }  // namespace
 }  // namespace dul

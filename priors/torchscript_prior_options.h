@@ -14,17 +14,18 @@ namespace dul {
 
 enum class SemanticOutput { Argmax, Instances };
 inline const EnumTable<SemanticOutput>& enum_table(SemanticOutput) {
-  static const EnumTable<SemanticOutput> t = {{"argmax", SemanticOutput::Argmax}, {"instances", SemanticOutput::Instances}};
+  static const EnumTable<SemanticOutput> t = {{"argmax", SemanticOutput::Argmax},
+                                              {"instances", SemanticOutput::Instances}};
   return t;
 }
 
 struct TorchScriptOptions {
-  std::string model;                      // exported TorchScript file
-  std::array<int, 2> input_size{0, 0};    // H, W; 0, 0: the image's size rounded to size_multiple
-  int size_multiple = 14;                 // ViT patch size of Depth-Anything-v2
+  std::string model;                                // exported TorchScript file
+  std::array<int, 2> input_size{0, 0};              // H, W; 0, 0: the image's size rounded to size_multiple
+  int size_multiple = 14;                           // ViT patch size of Depth-Anything-v2
   std::array<double, 3> mean{0.485, 0.456, 0.406};  // ImageNet
   std::array<double, 3> std{0.229, 0.224, 0.225};
-  std::string space = "inverse_depth";    // what a depth model predicts (Depth-Anything: relative disparity)
+  std::string space = "inverse_depth";  // what a depth model predicts (Depth-Anything: relative disparity)
   DepthNorm normalization = DepthNorm::MinMax;
   SemanticOutput semantic_output = SemanticOutput::Argmax;
   std::string device = "auto";
@@ -47,6 +48,7 @@ struct TorchScriptOptions {
   }
 };
 
-inline const PluginSchema<TorchScriptOptions> kTorchScriptSchema("prior", "torchscript", "a TorchScript model (e.g. Depth-Anything-v2, SAM) run by LibTorch on CPU or CUDA");
+inline const PluginSchema<TorchScriptOptions> kTorchScriptSchema(
+    "prior", "torchscript", "a TorchScript model (e.g. Depth-Anything-v2, SAM) run by LibTorch on CPU or CUDA");
 
 }  // namespace dul

@@ -21,7 +21,9 @@ torch::Tensor RawPixelDescriber::describe(const torch::Tensor& image) const {
   return centred_ ? d - d.mean(1, true) : d;
 }
 
-torch::Tensor RawPixelDescriber::drone(const DroneBatch& b) { return describe(in_ == BaselineInput::Prompt ? b.prompt : b.image); }
+torch::Tensor RawPixelDescriber::drone(const DroneBatch& b) {
+  return describe(in_ == BaselineInput::Prompt ? b.prompt : b.image);
+}
 torch::Tensor RawPixelDescriber::satellite(const SatelliteBatch& b) { return describe(b.image); }
 
 VaeLatentDescriber::VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_side, BaselineInput in)
@@ -32,13 +34,18 @@ VaeLatentDescriber::VaeLatentDescriber(DiffusionUavLoc model, int64_t satellite_
 torch::Tensor VaeLatentDescriber::encode(const torch::Tensor& image) {
   torch::Tensor x = image.to(device_);
   if (x.size(2) != side_ || x.size(3) != side_)
-    x = F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{side_, side_}).mode(torch::kBilinear).align_corners(false));
+    x = F::interpolate(x, F::InterpolateFuncOptions()
+                              .size(std::vector<int64_t>{side_, side_})
+                              .mode(torch::kBilinear)
+                              .align_corners(false));
   return model_->satellite_latent(x).flatten(1);
 }
 
 torch::Tensor VaeLatentDescriber::satellite(const SatelliteBatch& b) { return encode(b.image); }
 
-torch::Tensor VaeLatentDescriber::drone(const DroneBatch& b) { return encode(in_ == BaselineInput::Prompt ? b.prompt : b.image); }
+torch::Tensor VaeLatentDescriber::drone(const DroneBatch& b) {
+  return encode(in_ == BaselineInput::Prompt ? b.prompt : b.image);
+}
 
 PromptEncoderProbeDescriber::PromptEncoderProbeDescriber(DiffusionUavLoc model, torch::nn::Conv2d probe, int64_t up,
                                                          int64_t satellite_side)

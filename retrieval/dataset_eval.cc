@@ -16,7 +16,8 @@ namespace dul {
 namespace {
 
 template <class Item>
-std::vector<size_t> rows_of(const std::vector<Item>& items, std::map<std::string, size_t>& index, std::vector<Item>& distinct) {
+std::vector<size_t> rows_of(const std::vector<Item>& items, std::map<std::string, size_t>& index,
+                            std::vector<Item>& distinct) {
   std::vector<size_t> rows;
   for (const auto& it : items) {
     auto [pos, added] = index.emplace(it.image, distinct.size());
@@ -43,7 +44,9 @@ std::string identity(const DroneItem& it) {
 }
 std::string identity(const SatelliteItem& it) { return file_content_key(it.image) + "|" + std::to_string(it.label); }
 // A prompt-only describer's (Describer::drone_reads_prompt_only): the prompt and the place.
-std::string prompt_identity(const DroneItem& it) { return it.prompt + "|" + it.text_key + "|" + std::to_string(it.label); }
+std::string prompt_identity(const DroneItem& it) {
+  return it.prompt + "|" + it.text_key + "|" + std::to_string(it.label);
+}
 std::string prompt_identity(const SatelliteItem& it) { return identity(it); }
 
 // Describes each distinct content once and gives every item its row: a layout may list one
@@ -54,7 +57,8 @@ DescriptorSet describe_once(const std::vector<Item>& items, Describe describe, b
   std::vector<Item> distinct;
   std::vector<int64_t> row;
   for (const Item& it : items) {
-    const auto [pos, added] = first.emplace(prompt_only ? prompt_identity(it) : identity(it), static_cast<int64_t>(distinct.size()));
+    const auto [pos, added] =
+        first.emplace(prompt_only ? prompt_identity(it) : identity(it), static_cast<int64_t>(distinct.size()));
     if (added) distinct.push_back(it);
     row.push_back(pos->second);
   }
@@ -70,11 +74,12 @@ DescriptorSet describe_once(const std::vector<Item>& items, Describe describe, b
   return out;
 }
 
-EvalReport score(const DescriptorSet& qs, const std::vector<size_t>& qr, const DescriptorSet& gs, const std::vector<size_t>& gr,
-                 const DatasetEvalOptions& o) {
+EvalReport score(const DescriptorSet& qs, const std::vector<size_t>& qr, const DescriptorSet& gs,
+                 const std::vector<size_t>& gr, const DatasetEvalOptions& o) {
   const DescriptorSet q = pick_rows(qs, qr), g = pick_rows(gs, gr);
   if (q.variants > 1 || g.variants > 1)
-    return evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels, o.protocol, o.scoring.scoring);
+    return evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels, o.protocol,
+                           o.scoring.scoring);
   return evaluate(q.descriptors, q.labels, g.descriptors, g.labels, o.protocol, o.scoring);
 }
 
@@ -107,15 +112,18 @@ DatasetEvalResult evaluate_model(DiffusionUavLoc& model, CrossViewDataset& data,
   return evaluate_model(model, data, data.eval_sets(), o);
 }
 
-std::vector<SetDescriptors> extract_sets(DiffusionUavLoc& model, CrossViewDataset& data, const std::vector<EvalSet>& eval_sets,
-                                         const DatasetEvalOptions& o, const std::vector<SetDescriptors>* reuse) {
+std::vector<SetDescriptors> extract_sets(DiffusionUavLoc& model, CrossViewDataset& data,
+                                         const std::vector<EvalSet>& eval_sets, const DatasetEvalOptions& o,
+                                         const std::vector<SetDescriptors>* reuse) {
   ModelDescriber d(model, o.descriptors);
   return extract_sets(d, data, eval_sets, o, reuse);
 }
 
-std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset& data, const std::vector<EvalSet>& eval_sets,
-                                         const DatasetEvalOptions& o, const std::vector<SetDescriptors>* reuse) {
-  const SampleReader reader(data.options().transform, BadSamplePolicy::Error, nullptr, describer.needs_prompt(), data.text_prompts());
+std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset& data,
+                                         const std::vector<EvalSet>& eval_sets, const DatasetEvalOptions& o,
+                                         const std::vector<SetDescriptors>* reuse) {
+  const SampleReader reader(data.options().transform, BadSamplePolicy::Error, nullptr, describer.needs_prompt(),
+                            data.text_prompts());
   std::vector<SetDescriptors> sets;
   for (size_t k = 0; k < eval_sets.size(); ++k) {
     const EvalSet& es = eval_sets[k];
@@ -129,9 +137,12 @@ std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset&
     s.query_satellite = rows_of(es.query_satellite, si, sats);
     s.gallery_satellite = rows_of(es.gallery_satellite, si, sats);
     const std::string tag = es.name.empty() ? "" : es.name + ": ";
-    s.drone = describe_once(drones, [&](const std::vector<DroneItem>& d) {
-      return drone_descriptors(describer, reader, d, o.descriptors, tag + "drone descriptors");
-    }, describer.drone_reads_prompt_only());
+    s.drone = describe_once(
+        drones,
+        [&](const std::vector<DroneItem>& d) {
+          return drone_descriptors(describer, reader, d, o.descriptors, tag + "drone descriptors");
+        },
+        describer.drone_reads_prompt_only());
     s.satellite = reuse ? reuse->at(k).satellite : describe_once(sats, [&](const std::vector<SatelliteItem>& d) {
       return satellite_descriptors(describer, reader, d, o.descriptors, tag + "satellite descriptors");
     });
@@ -171,8 +182,11 @@ nlohmann::json DatasetEvalResult::json() const {
   for (const auto& row : rows) {
     if (row.set != rows.front().set) continue;
     const std::string d = row.direction == "drone->satellite" ? "drone_to_satellite" : "satellite_to_drone";
-    j[d] = {{"R@1", row.report.metrics.r1}, {"R@5", row.report.metrics.r5}, {"R@10", row.report.metrics.r10},
-            {"R@top1", row.report.metrics.r_top1}, {"AP", row.report.metrics.ap}};
+    j[d] = {{"R@1", row.report.metrics.r1},
+            {"R@5", row.report.metrics.r5},
+            {"R@10", row.report.metrics.r10},
+            {"R@top1", row.report.metrics.r_top1},
+            {"AP", row.report.metrics.ap}};
   }
   return j;
 }
@@ -183,7 +197,8 @@ std::string markdown_table(const std::vector<std::pair<std::string, const Datase
   const bool sets_named = !methods.front().second->rows.empty() && !methods.front().second->rows.front().set.empty();
   std::string s = fmt::format("Protocol: {}\n\n", protocol_name(methods.front().second->protocol));
   s += sets_named ? "| Method | Set |" : "| Method |";
-  s += " D->S R@1 | D->S AP | S->D R@1 | S->D AP | D->S R@5 | D->S R@10 | D->S R@top1 | S->D R@5 | S->D R@10 | S->D R@top1 |\n";
+  s += " D->S R@1 | D->S AP | S->D R@1 | S->D AP | D->S R@5 | D->S R@10 | D->S R@top1 | S->D R@5 | S->D R@10 | S->D "
+       "R@top1 |\n";
   s += sets_named ? "|---|---|" : "|---|";
   s += "---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& [method, r] : methods) {
@@ -199,8 +214,8 @@ std::string markdown_table(const std::vector<std::pair<std::string, const Datase
       if (!d || !a) continue;
       const bool altitude = !set.empty() && std::all_of(set.begin(), set.end(), ::isdigit);
       s += sets_named ? fmt::format("| {} | {}{} |", method, set, altitude ? " m" : "") : fmt::format("| {} |", method);
-      s += fmt::format(" {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", d->r1, d->ap,
-                       a->r1, a->ap, d->r5, d->r10, d->r_top1, a->r5, a->r10, a->r_top1);
+      s += fmt::format(" {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n",
+                       d->r1, d->ap, a->r1, a->ap, d->r5, d->r10, d->r_top1, a->r5, a->r10, a->r_top1);
     }
   }
   return s;

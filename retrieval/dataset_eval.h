@@ -11,8 +11,8 @@
 
 #include "datasets/cross_view_dataset.h"
 #include "retrieval/descriptors.h"
-#include "retrieval/evaluator.h"
 #include "retrieval/eval_options.h"
+#include "retrieval/evaluator.h"
 
 namespace dul {
 
@@ -44,10 +44,12 @@ struct DatasetEvalResult {
 
 // Descriptors of every distinct image of `sets`; the satellites' are taken from `reuse` when
 // given (they do not depend on t*: select-t computes them once).
-std::vector<SetDescriptors> extract_sets(DiffusionUavLoc& model, CrossViewDataset& data, const std::vector<EvalSet>& sets,
-                                         const DatasetEvalOptions& o, const std::vector<SetDescriptors>* reuse = nullptr);
+std::vector<SetDescriptors> extract_sets(DiffusionUavLoc& model, CrossViewDataset& data,
+                                         const std::vector<EvalSet>& sets, const DatasetEvalOptions& o,
+                                         const std::vector<SetDescriptors>* reuse = nullptr);
 std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset& data, const std::vector<EvalSet>& sets,
-                                         const DatasetEvalOptions& o, const std::vector<SetDescriptors>* reuse = nullptr);
+                                         const DatasetEvalOptions& o,
+                                         const std::vector<SetDescriptors>* reuse = nullptr);
 
 // The rows of `s` as a set of their own (a query or gallery list for descriptor files).
 DescriptorSet pick_rows(const DescriptorSet& s, const std::vector<size_t>& rows);

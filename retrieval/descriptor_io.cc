@@ -9,9 +9,9 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "core/io/bounded_read.h"
 #include "core/error.h"
 #include "core/formats/npy.h"
+#include "core/io/bounded_read.h"
 #include "core/io/mapped_file.h"
 #include "retrieval/scoring.h"
 
@@ -44,8 +44,10 @@ torch::Tensor load_descriptors(const std::string& path) {
   if (!in) throw FormatError(path + ": cannot open descriptor file");
   const NpyHeader h = read_npy_header(in, path);
   if (h.shape.size() != 2)
-    throw FormatError(fmt::format("{}: descriptors must be a 2-D array [N, D], got shape {}", path, shape_str(h.shape)));
-  if (h.shape[0] < 1 || h.shape[1] < 1) throw FormatError(fmt::format("{}: empty descriptor array of shape {}", path, shape_str(h.shape)));
+    throw FormatError(
+        fmt::format("{}: descriptors must be a 2-D array [N, D], got shape {}", path, shape_str(h.shape)));
+  if (h.shape[0] < 1 || h.shape[1] < 1)
+    throw FormatError(fmt::format("{}: empty descriptor array of shape {}", path, shape_str(h.shape)));
   torch::ScalarType type;
   if (h.descr == "<f4" || h.descr == "=f4")
     type = torch::kFloat;
@@ -62,7 +64,9 @@ torch::Tensor load_descriptors(const std::string& path) {
   uint8_t* data = map->mutable_data() + h.data_offset;
   torch::Tensor t;
   if (reinterpret_cast<uintptr_t>(data) % static_cast<uintptr_t>(h.item_size) == 0) {
-    t = torch::from_blob(data, {h.shape[0], h.shape[1]}, [keep = map](void*) mutable { keep.reset(); }, torch::TensorOptions().dtype(type));
+    t = torch::from_blob(
+        data, {h.shape[0], h.shape[1]}, [keep = map](void*) mutable { keep.reset(); },
+        torch::TensorOptions().dtype(type));
   } else {
     t = torch::empty({h.shape[0], h.shape[1]}, torch::TensorOptions().dtype(type));
     std::memcpy(t.data_ptr(), data, static_cast<size_t>(h.data_bytes));
@@ -79,7 +83,8 @@ std::vector<int64_t> load_labels(const std::string& path) {
     NpyArray a = read_npy(path);
     const bool column = a.shape.size() == 2 && a.shape[1] == 1;
     if (a.shape.size() != 1 && !column)
-      throw FormatError(fmt::format("{}: labels must be a 1-D array [N] (or [N, 1]), got shape {}", path, shape_str(a.shape)));
+      throw FormatError(
+          fmt::format("{}: labels must be a 1-D array [N] (or [N, 1]), got shape {}", path, shape_str(a.shape)));
     if (!a.is_integer)
       throw FormatError(path + ": labels must have an integer dtype (int64 preferred), got '" + a.dtype + "'");
     return a.i64;
@@ -99,7 +104,8 @@ std::vector<int64_t> load_labels(const std::string& path) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != tok.size()) throw FormatError(fmt::format("{}:{}: expected one integer label per line, found '{}'", path, lineno, tok));
+    if (used != tok.size())
+      throw FormatError(fmt::format("{}:{}: expected one integer label per line, found '{}'", path, lineno, tok));
     out.push_back(v);
   }
   if (out.empty()) throw FormatError(path + ": no labels");

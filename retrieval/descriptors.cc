@@ -4,24 +4,27 @@
 
 #include <torch/torch.h>
 
-#include "core/io/atomic_file.h"
-#include "core/train/signals.h"
 #include "core/formats/npy.h"
+#include "core/io/atomic_file.h"
 #include "core/runtime/parallel.h"
 #include "core/runtime/progress.h"
-#include "retrieval/scoring.h"
+#include "core/train/signals.h"
 #include "datasets/image_turns.h"
+#include "retrieval/scoring.h"
 
 namespace dul {
 
 torch::Tensor apply_readout(const torch::Tensor& z, const DescriptorOptions& o) {
   namespace F = torch::nn::functional;
   switch (o.readout) {
-    case Readout::Flatten: return z.flatten(1);
-    case Readout::AvgPool: return F::adaptive_avg_pool2d(z, F::AdaptiveAvgPool2dFuncOptions({o.pool_size, o.pool_size})).flatten(1);
+    case Readout::Flatten:
+      return z.flatten(1);
+    case Readout::AvgPool:
+      return F::adaptive_avg_pool2d(z, F::AdaptiveAvgPool2dFuncOptions({o.pool_size, o.pool_size})).flatten(1);
     case Readout::Gem: {
       // Generalised mean over each cell, of |z| (latents are signed), keeping the sign of the mean.
-      const torch::Tensor sign = torch::sign(F::adaptive_avg_pool2d(z, F::AdaptiveAvgPool2dFuncOptions({o.pool_size, o.pool_size})));
+      const torch::Tensor sign =
+          torch::sign(F::adaptive_avg_pool2d(z, F::AdaptiveAvgPool2dFuncOptions({o.pool_size, o.pool_size})));
       const torch::Tensor g = F::adaptive_avg_pool2d(z.abs().clamp_min(1e-6).pow(o.gem_p),
                                                      F::AdaptiveAvgPool2dFuncOptions({o.pool_size, o.pool_size}))
                                   .pow(1.0 / o.gem_p);
@@ -37,7 +40,8 @@ namespace {
 template <class Item, class Sample, class Read>
 std::vector<Sample> load_batch(const std::vector<Item>& items, size_t begin, size_t end, int workers, Read read) {
   std::vector<std::optional<Sample>> slots(end - begin);
-  parallel_for(static_cast<int64_t>(end - begin), workers, [&](int64_t k) { slots[static_cast<size_t>(k)] = read(items[begin + static_cast<size_t>(k)]); });
+  parallel_for(static_cast<int64_t>(end - begin), workers,
+               [&](int64_t k) { slots[static_cast<size_t>(k)] = read(items[begin + static_cast<size_t>(k)]); });
   std::vector<Sample> out;
   for (auto& s : slots) {
     if (!s) throw Error("descriptors: a sample could not be read (on_bad_sample: skip does not apply to evaluation)");
@@ -57,8 +61,8 @@ DroneBatch flipped(const DroneBatch& b) {
 
 // The shared loop: batches of `items` read in parallel, described, normalised, concatenated.
 template <class Item, class Sample, class Read, class Describe>
-DescriptorSet describe_all(const std::vector<Item>& items, const DescriptorOptions& o, const std::string& what, int64_t variants,
-                           Read read, Describe describe) {
+DescriptorSet describe_all(const std::vector<Item>& items, const DescriptorOptions& o, const std::string& what,
+                           int64_t variants, Read read, Describe describe) {
   DescriptorSet out;
   out.variants = variants;
   torch::NoGradGuard ng;
@@ -92,7 +96,9 @@ torch::Tensor ModelDescriber::drone(const DroneBatch& b) {
   const torch::Tensor uav = blank(b.image, ablate_ == InputAblation::Uav);
   const torch::Tensor prompt = blank(b.prompt, ablate_ == InputAblation::Prompt);
   const torch::Tensor mask = blank(b.prior_mask, ablate_ == InputAblation::Priors);
-  return apply_readout(model_->predict_latent(uav.to(device_), prompt.to(device_), b.priors.to(device_), mask.to(device_), o_.t_star), o_);
+  return apply_readout(
+      model_->predict_latent(uav.to(device_), prompt.to(device_), b.priors.to(device_), mask.to(device_), o_.t_star),
+      o_);
 }
 
 torch::Tensor ModelDescriber::satellite(const SatelliteBatch& b) {
@@ -132,8 +138,9 @@ DescriptorSet drone_descriptors(DiffusionUavLoc& model, const SampleReader& read
   return drone_descriptors(d, reader, items, o, what);
 }
 
-DescriptorSet satellite_descriptors(DiffusionUavLoc& model, const SampleReader& reader, const std::vector<SatelliteItem>& items,
-                                    const DescriptorOptions& o, const std::string& what) {
+DescriptorSet satellite_descriptors(DiffusionUavLoc& model, const SampleReader& reader,
+                                    const std::vector<SatelliteItem>& items, const DescriptorOptions& o,
+                                    const std::string& what) {
   ModelDescriber d(model, o);
   return satellite_descriptors(d, reader, items, o, what);
 }
@@ -147,7 +154,8 @@ torch::Tensor DescriptorSet::rows_of(const std::vector<int64_t>& items) const {
 }
 
 void write_descriptor_set(const std::string& prefix, const DescriptorSet& s) {
-  if (s.variants != 1) throw Error("write_descriptor_set: " + std::to_string(s.variants) + " descriptors per item; the files hold one");
+  if (s.variants != 1)
+    throw Error("write_descriptor_set: " + std::to_string(s.variants) + " descriptors per item; the files hold one");
   const torch::Tensor d = s.descriptors.to(torch::kFloat).contiguous();
   write_npy_f32(prefix + ".npy", d.data_ptr<float>(), {d.size(0), d.dim() > 1 ? d.size(1) : 0});
   write_npy_i64(prefix + "_labels.npy", s.labels.data(), {static_cast<int64_t>(s.labels.size())});

@@ -20,7 +20,6 @@
 
 namespace dul {
 
-
 torch::Tensor apply_readout(const torch::Tensor& latent, const DescriptorOptions& o);  // [B, D], not normalised
 
 struct DescriptorSet {
@@ -78,8 +77,9 @@ DescriptorSet satellite_descriptors(Describer& d, const SampleReader& reader, co
                                     const DescriptorOptions& o, const std::string& what = "satellite descriptors");
 DescriptorSet drone_descriptors(DiffusionUavLoc& model, const SampleReader& reader, const std::vector<DroneItem>& items,
                                 const DescriptorOptions& o, const std::string& what = "query descriptors");
-DescriptorSet satellite_descriptors(DiffusionUavLoc& model, const SampleReader& reader, const std::vector<SatelliteItem>& items,
-                                    const DescriptorOptions& o, const std::string& what = "satellite descriptors");
+DescriptorSet satellite_descriptors(DiffusionUavLoc& model, const SampleReader& reader,
+                                    const std::vector<SatelliteItem>& items, const DescriptorOptions& o,
+                                    const std::string& what = "satellite descriptors");
 
 // Writes <prefix>.npy (float32 N x D), <prefix>_labels.npy (int64) and <prefix>_paths.txt.
 void write_descriptor_set(const std::string& prefix, const DescriptorSet& s);

@@ -33,11 +33,11 @@ inline const EnumTable<BeyondK>& enum_table(BeyondK) {
 }
 
 struct FaissOptions {
-  int64_t nlist = 0;             // IVF cells; 0: min(4 sqrt(n), n / 39), at least 1
-  int64_t nprobe = 16;           // IVF cells visited per query
-  int64_t hnsw_m = 32;           // HNSW links per node
-  int64_t ef_construction = 200; // HNSW build-time beam
-  int64_t ef_search = 128;       // HNSW search beam (raised to k when smaller)
+  int64_t nlist = 0;              // IVF cells; 0: min(4 sqrt(n), n / 39), at least 1
+  int64_t nprobe = 16;            // IVF cells visited per query
+  int64_t hnsw_m = 32;            // HNSW links per node
+  int64_t ef_construction = 200;  // HNSW build-time beam
+  int64_t ef_search = 128;        // HNSW search beam (raised to k when smaller)
 
   template <class V>
   void visit(V& v) {
@@ -57,10 +57,10 @@ struct FaissOptions {
 };
 
 struct ScoringOptions {
-  bool normalize = true;       // L2-normalise both sides (the reference does)
-  int64_t memory_mib = 256;    // budget of the score buffer (one chunk of the score matrix)
-  int64_t chunk_queries = 0;   // queries per chunk; 0: from memory_mib
-  int threads = 0;             // ranking threads; 0: LibTorch's intra-op thread count
+  bool normalize = true;      // L2-normalise both sides (the reference does)
+  int64_t memory_mib = 256;   // budget of the score buffer (one chunk of the score matrix)
+  int64_t chunk_queries = 0;  // queries per chunk; 0: from memory_mib
+  int threads = 0;            // ranking threads; 0: LibTorch's intra-op thread count
 
   template <class V>
   void visit(V& v) {
@@ -78,10 +78,10 @@ struct ScoringOptions {
 
 struct EvalOptions {
   Backend backend = Backend::matmul;
-  ScoringOptions scoring;                 // its keys sit at this level
-  int64_t k = 0;                          // FAISS lists' length; 0: automatic
+  ScoringOptions scoring;  // its keys sit at this level
+  int64_t k = 0;           // FAISS lists' length; 0: automatic
   BeyondK beyond_k = BeyondK::rescore;
-  bool index_recall = true;               // approximate indexes: recall@k against exact search
+  bool index_recall = true;  // approximate indexes: recall@k against exact search
   FaissOptions faiss;
   // Not a config key: false when the caller has checked the descriptors for NaN and infinities
   // already (dul eval-descriptors does while loading, naming the file), saving a pass over them.
@@ -91,8 +91,10 @@ struct EvalOptions {
   void visit(V& v) {
     v("backend", backend, "matmul (exact), faiss_flat (exact), faiss_ivf or faiss_hnsw (approximate)");
     scoring.visit(v);
-    v("k", k, "FAISS backends: list length per query; 0 picks min(gallery, max(100, top1 index + 1, 2 x most positives))");
-    v("beyond_k", beyond_k, "FAISS backends, queries with positives beyond k: rescore (exact) or truncate (approximate)");
+    v("k", k,
+      "FAISS backends: list length per query; 0 picks min(gallery, max(100, top1 index + 1, 2 x most positives))");
+    v("beyond_k", beyond_k,
+      "FAISS backends, queries with positives beyond k: rescore (exact) or truncate (approximate)");
     v("index_recall", index_recall, "faiss_ivf/faiss_hnsw: also measure recall@k against exact search");
     v("faiss", faiss, "FAISS index parameters");
   }
@@ -105,18 +107,19 @@ struct EvalOptions {
 
 enum class Readout { Flatten, AvgPool, Gem };
 inline const EnumTable<Readout>& enum_table(Readout) {
-  static const EnumTable<Readout> t = {{"flatten", Readout::Flatten}, {"avgpool", Readout::AvgPool}, {"gem", Readout::Gem}};
+  static const EnumTable<Readout> t = {
+      {"flatten", Readout::Flatten}, {"avgpool", Readout::AvgPool}, {"gem", Readout::Gem}};
   return t;
 }
 
 struct DescriptorOptions {
   Readout readout = Readout::Flatten;
-  int64_t pool_size = 4;    // avgpool / gem: output grid side
+  int64_t pool_size = 4;  // avgpool / gem: output grid side
   double gem_p = 3.0;
   bool flip_tta = false;
-  int64_t t_star = -1;      // -1: the noise schedule's t_star
+  int64_t t_star = -1;  // -1: the noise schedule's t_star
   int64_t batch_size = 16;
-  int workers = 2;          // image loading threads
+  int workers = 2;  // image loading threads
   // > 1: each satellite is described at this many turns and a query meets it at the best one
   // (retrieval/turns.h): for prompts in a reconstruction's own frame, whose turn against the
   // north-up satellite is unknown. 1: the satellite as it is (the paper's).
@@ -128,7 +131,8 @@ struct DescriptorOptions {
       "describe each satellite at this many turns; a query scores the best (1: as it is, the paper's)");
     v("pool_size", pool_size, "avgpool / gem: side of the pooled grid");
     v("gem_p", gem_p, "gem: the power p");
-    v("flip_tta", flip_tta, "add the descriptor of the horizontally flipped image, then normalise (as the benchmarks' code)");
+    v("flip_tta", flip_tta,
+      "add the descriptor of the horizontally flipped image, then normalise (as the benchmarks' code)");
     v("t_star", t_star, "the query descriptors' noise step; -1 takes model.noise.t_star");
     v("batch_size", batch_size, "images per forward pass");
     v("workers", workers, "image loading threads");
@@ -139,7 +143,8 @@ struct DescriptorOptions {
     require(batch_size >= 1, "batch_size", "must be >= 1");
     require(t_star >= -1, "t_star", "must be >= 0, or -1 for model.noise.t_star; got {}", t_star);
     require(workers >= 0, "workers", "must be >= 0, got {}", workers);
-    require(satellite_turns >= 1 && satellite_turns <= 360, "satellite_turns", "must lie in [1, 360], got {}", satellite_turns);
+    require(satellite_turns >= 1 && satellite_turns <= 360, "satellite_turns", "must lie in [1, 360], got {}",
+            satellite_turns);
   }
 };
 
@@ -158,7 +163,9 @@ struct DatasetEvalOptions {
   void validate() const { require(max_queries >= 0, "max_queries", "must be >= 0 (0: all), got {}", max_queries); }
 };
 
-inline const PluginSchema<EvalOptions> kOfficialSchema("metric", "official", "University-1652 / SUES-200 official CMC and AP (junk: label -1)");
-inline const PluginSchema<EvalOptions> kSample4GeoSchema("metric", "sample4geo", "Sample4Geo's CMC and AP (also junk: gallery labels without a query)");
+inline const PluginSchema<EvalOptions> kOfficialSchema(
+    "metric", "official", "University-1652 / SUES-200 official CMC and AP (junk: label -1)");
+inline const PluginSchema<EvalOptions> kSample4GeoSchema(
+    "metric", "sample4geo", "Sample4Geo's CMC and AP (also junk: gallery labels without a query)");
 
 }  // namespace dul

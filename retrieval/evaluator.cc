@@ -4,8 +4,8 @@
 #include <chrono>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/runtime/stopwatch.h"
@@ -19,15 +19,17 @@ void check_matrix(const torch::Tensor& x, const char* what, bool check_finite) {
   if (x.dim() != 2) throw Error(fmt::format("{}: expected a 2-D [N, D] array, got {} dimensions", what, x.dim()));
   if (x.size(0) < 1 || x.size(1) < 1)
     throw Error(fmt::format("{}: empty array of shape [{}, {}]", what, x.size(0), x.size(1)));
-  if (!x.is_floating_point()) throw Error(fmt::format("{}: expected floating-point descriptors, got {}", what,
-                                                      c10::toString(x.scalar_type())));
+  if (!x.is_floating_point())
+    throw Error(fmt::format("{}: expected floating-point descriptors, got {}", what, c10::toString(x.scalar_type())));
   if (!check_finite) return;
   const int64_t row = first_non_finite_row(x);
   if (row >= 0) throw Error(fmt::format("{}: row {} holds a NaN or infinite value", what, row));
 }
 
 FaissIndexKind faiss_kind(Backend b) {
-  return b == Backend::faiss_ivf ? FaissIndexKind::ivf : b == Backend::faiss_hnsw ? FaissIndexKind::hnsw : FaissIndexKind::flat;
+  return b == Backend::faiss_ivf    ? FaissIndexKind::ivf
+         : b == Backend::faiss_hnsw ? FaissIndexKind::hnsw
+                                    : FaissIndexKind::flat;
 }
 
 }  // namespace
@@ -49,8 +51,8 @@ void check_eval_inputs(const torch::Tensor& query, size_t query_labels, const to
   check_matrix(query, "query descriptors", check_finite);
   check_matrix(gallery, "gallery descriptors", check_finite);
   if (query.size(1) != gallery.size(1))
-    throw Error(fmt::format("query descriptors have {} dimensions but gallery descriptors {}", query.size(1),
-                            gallery.size(1)));
+    throw Error(
+        fmt::format("query descriptors have {} dimensions but gallery descriptors {}", query.size(1), gallery.size(1)));
   if (static_cast<int64_t>(query_labels) != query.size(0))
     throw Error(fmt::format("{} query labels for {} query descriptors", query_labels, query.size(0)));
   if (static_cast<int64_t>(gallery_labels) != gallery.size(0))
@@ -58,7 +60,8 @@ void check_eval_inputs(const torch::Tensor& query, size_t query_labels, const to
 }
 
 int64_t auto_topk(const LabelIndex& labels, const std::vector<int64_t>& query_labels) {
-  const int64_t want = std::max<int64_t>({100, top1_percent_index(labels.gallery_size) + 1, 2 * labels.max_goods(query_labels)});
+  const int64_t want =
+      std::max<int64_t>({100, top1_percent_index(labels.gallery_size) + 1, 2 * labels.max_goods(query_labels)});
   return std::max<int64_t>(1, std::min<int64_t>(want, static_cast<int64_t>(labels.kept.size())));
 }
 
@@ -164,13 +167,15 @@ std::string report_table(const EvalReport& r) {
                    m.gallery, m.gallery_junk, r.dim);
   s += fmt::format("{:>8} {:>8} {:>8} {:>8} {:>8}\n", "R@1", "R@5", "R@10", "R@top1%", "AP");
   s += fmt::format("{:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f}\n", m.r1, m.r5, m.r10, m.r_top1, m.ap);
-  s += fmt::format("R@top1% reads CMC[{}] (recall@{} of a {}-item gallery)\n", m.top1_index, m.top1_index + 1, m.gallery);
+  s += fmt::format("R@top1% reads CMC[{}] (recall@{} of a {}-item gallery)\n", m.top1_index, m.top1_index + 1,
+                   m.gallery);
   if (r.backend != Backend::matmul) {
     if (r.incomplete_queries == 0)
       s += fmt::format("every query's positives were within its top {}\n", r.k);
     else
-      s += fmt::format("{} of {} queries had positives beyond k ({})\n", r.incomplete_queries, m.queries,
-                       r.rescored_queries ? "re-scored exactly" : "approximated: their AP and CMC beyond k are optimistic");
+      s += fmt::format(
+          "{} of {} queries had positives beyond k ({})\n", r.incomplete_queries, m.queries,
+          r.rescored_queries ? "re-scored exactly" : "approximated: their AP and CMC beyond k are optimistic");
     if (r.index_recall >= 0) s += fmt::format("index recall@{} against exact search: {:.4f}\n", r.k, r.index_recall);
   }
   s += "time:";

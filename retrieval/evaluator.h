@@ -17,14 +17,14 @@
 #include <utility>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
 #include <torch/types.h>
+#include <nlohmann/json_fwd.hpp>
 
 #include "core/config/fields.h"
+#include "retrieval/eval_options.h"
 #include "retrieval/faiss_backend.h"
 #include "retrieval/metrics.h"
 #include "retrieval/scoring.h"
-#include "retrieval/eval_options.h"
 
 namespace dul {
 
@@ -39,7 +39,7 @@ struct EvalReport {
   int64_t k = 0;                   // FAISS backends
   int64_t incomplete_queries = 0;  // FAISS: queries with positives beyond their list
   int64_t rescored_queries = 0;
-  double index_recall = -1;        // approximate FAISS backends, in [0, 1]; -1: not measured
+  double index_recall = -1;  // approximate FAISS backends, in [0, 1]; -1: not measured
   std::string device;
   std::vector<std::pair<std::string, double>> timings_s;  // step -> seconds, "total" last
 };

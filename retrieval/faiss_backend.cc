@@ -21,9 +21,12 @@ namespace dul {
 
 const char* faiss_index_name(FaissIndexKind k) {
   switch (k) {
-    case FaissIndexKind::flat: return "IndexFlatIP";
-    case FaissIndexKind::ivf: return "IndexIVFFlat";
-    case FaissIndexKind::hnsw: return "IndexHNSWFlat";
+    case FaissIndexKind::flat:
+      return "IndexFlatIP";
+    case FaissIndexKind::ivf:
+      return "IndexIVFFlat";
+    case FaissIndexKind::hnsw:
+      return "IndexHNSWFlat";
   }
   return "?";
 }

@@ -12,8 +12,8 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
-#include "retrieval/scoring.h"
 #include "retrieval/eval_options.h"
+#include "retrieval/scoring.h"
 
 namespace dul {
 
@@ -26,7 +26,7 @@ bool faiss_available();
 int64_t auto_nlist(int64_t gallery_rows);
 
 struct FaissTimings {
-  double build_s = 0;   // train + add
+  double build_s = 0;  // train + add
   double search_s = 0;
 };
 

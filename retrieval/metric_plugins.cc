@@ -1,8 +1,8 @@
 // The `metric` family: one plugin per protocol, its keys the evaluation settings (EvalOptions).
 //
 //   metric: {type: official, backend: matmul, memory_mib: 512}
-#include "core/registry/registry.h"
 #include "core/registry/build_context.h"
+#include "core/registry/registry.h"
 #include "retrieval/eval_options.h"
 #include "retrieval/evaluator.h"
 #include "retrieval/metrics.h"
@@ -25,9 +25,13 @@ class ProtocolMetric final : public RetrievalMetric {
   EvalOptions o_;
 };
 
-const Registration<MetricFamily, EvalOptions> kOfficial(kOfficialSchema, [](const EvalOptions& o, BuildContext&) { return std::make_shared<ProtocolMetric>(Protocol::official, o); });
+const Registration<MetricFamily, EvalOptions> kOfficial(kOfficialSchema, [](const EvalOptions& o, BuildContext&) {
+  return std::make_shared<ProtocolMetric>(Protocol::official, o);
+});
 
-const Registration<MetricFamily, EvalOptions> kSample4Geo(kSample4GeoSchema, [](const EvalOptions& o, BuildContext&) { return std::make_shared<ProtocolMetric>(Protocol::sample4geo, o); });
+const Registration<MetricFamily, EvalOptions> kSample4Geo(kSample4GeoSchema, [](const EvalOptions& o, BuildContext&) {
+  return std::make_shared<ProtocolMetric>(Protocol::sample4geo, o);
+});
 
 }  // namespace
 }  // namespace dul

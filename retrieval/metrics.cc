@@ -64,7 +64,8 @@ QueryResult query_result(const std::vector<int64_t>& rows_good) {
   for (size_t i = 0; i < ngood; ++i) {
     const double d_recall = 1.0 / static_cast<double>(ngood);
     const double precision = static_cast<double>(i + 1) * 1.0 / static_cast<double>(rows_good[i] + 1);
-    const double old_precision = rows_good[i] != 0 ? static_cast<double>(i) * 1.0 / static_cast<double>(rows_good[i]) : 1.0;
+    const double old_precision =
+        rows_good[i] != 0 ? static_cast<double>(i) * 1.0 / static_cast<double>(rows_good[i]) : 1.0;
     ap = ap + d_recall * (old_precision + precision) / 2;
   }
   r.ap = ap;
@@ -108,7 +109,8 @@ RetrievalMetrics reduce_results(std::vector<QueryResult> per_query, const LabelI
 std::vector<int64_t> labels_from_tensor(const torch::Tensor& labels, const std::string& what) {
   if (!labels.defined()) throw Error(what + ": undefined tensor");
   if (labels.is_floating_point() || labels.is_complex())
-    throw Error(what + ": labels must be integers, got a " + std::string(c10::toString(labels.scalar_type())) + " tensor");
+    throw Error(what + ": labels must be integers, got a " + std::string(c10::toString(labels.scalar_type())) +
+                " tensor");
   torch::Tensor t = labels;
   if (t.dim() == 2 && t.size(1) == 1) t = t.squeeze(1);
   if (t.dim() != 1) throw Error(what + ": labels must be a 1-D tensor, got " + std::to_string(t.dim()) + " dimensions");

@@ -35,11 +35,11 @@ int64_t top1_percent_index(int64_t gallery_size);
 
 // Which gallery items are junk and, per label, which items are good.
 struct LabelIndex {
-  int64_t gallery_size = 0;            // the original gallery length (CMC's length)
-  std::vector<int64_t> labels;         // every gallery item's label
-  std::vector<uint8_t> is_junk;        // every gallery item: 1 when the protocol removes it
-  std::vector<int64_t> kept;           // original indices of the non-junk items, ascending
-  std::vector<int64_t> kept_labels;    // their labels
+  int64_t gallery_size = 0;          // the original gallery length (CMC's length)
+  std::vector<int64_t> labels;       // every gallery item's label
+  std::vector<uint8_t> is_junk;      // every gallery item: 1 when the protocol removes it
+  std::vector<int64_t> kept;         // original indices of the non-junk items, ascending
+  std::vector<int64_t> kept_labels;  // their labels
   // label -> original indices (ascending) of the non-junk items with that label.
   std::unordered_map<int64_t, std::vector<int64_t>> by_label;
   int64_t junk() const { return gallery_size - static_cast<int64_t>(kept.size()); }
@@ -65,13 +65,13 @@ QueryResult query_result(const std::vector<int64_t>& rows_good);
 
 struct RetrievalMetrics {
   Protocol protocol = Protocol::official;
-  int64_t queries = 0;           // the denominator: every query, with or without a good item
-  int64_t valid_queries = 0;     // queries with at least one good item
-  int64_t gallery = 0;           // original gallery length
-  int64_t gallery_junk = 0;      // items removed as junk
-  int64_t top1_index = 0;        // the CMC index read as R@top1%
-  std::vector<double> cmc;       // fractions in [0, 1], length `gallery`
-  double ap_sum = 0;             // sum of per-query AP (fractions), in query order
+  int64_t queries = 0;        // the denominator: every query, with or without a good item
+  int64_t valid_queries = 0;  // queries with at least one good item
+  int64_t gallery = 0;        // original gallery length
+  int64_t gallery_junk = 0;   // items removed as junk
+  int64_t top1_index = 0;     // the CMC index read as R@top1%
+  std::vector<double> cmc;    // fractions in [0, 1], length `gallery`
+  double ap_sum = 0;          // sum of per-query AP (fractions), in query order
   // Percent, as reported. R@K reads CMC[K-1] (clamped to the last entry for galleries
   // shorter than K).
   double r1 = 0, r5 = 0, r10 = 0, r_top1 = 0, ap = 0;

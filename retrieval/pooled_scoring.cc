@@ -15,14 +15,17 @@ torch::Tensor pooled_scores(const torch::Tensor& query, int64_t vq, const torch:
   return torch::mm(query, gallery.t()).view({nq, vq, ng, vg}).amax({1, 3}).contiguous();
 }
 
-EvalReport evaluate_pooled(const torch::Tensor& query, int64_t vq, const std::vector<int64_t>& query_labels, const torch::Tensor& gallery,
-                           int64_t vg, const std::vector<int64_t>& gallery_labels, Protocol protocol, const ScoringOptions& o) {
+EvalReport evaluate_pooled(const torch::Tensor& query, int64_t vq, const std::vector<int64_t>& query_labels,
+                           const torch::Tensor& gallery, int64_t vg, const std::vector<int64_t>& gallery_labels,
+                           Protocol protocol, const ScoringOptions& o) {
   const auto t_start = SteadyClock::now();
-  if (vq < 1 || vg < 1 || query.dim() != 2 || gallery.dim() != 2 || query.size(0) != vq * static_cast<int64_t>(query_labels.size()) ||
+  if (vq < 1 || vg < 1 || query.dim() != 2 || gallery.dim() != 2 ||
+      query.size(0) != vq * static_cast<int64_t>(query_labels.size()) ||
       gallery.size(0) != vg * static_cast<int64_t>(gallery_labels.size()) || query.size(1) != gallery.size(1))
-    throw Error("evaluate_pooled: " + std::to_string(query.size(0)) + " query rows for " + std::to_string(query_labels.size()) +
-                " labels x " + std::to_string(vq) + " variants, " + std::to_string(gallery.size(0)) + " gallery rows for " +
-                std::to_string(gallery_labels.size()) + " x " + std::to_string(vg));
+    throw Error("evaluate_pooled: " + std::to_string(query.size(0)) + " query rows for " +
+                std::to_string(query_labels.size()) + " labels x " + std::to_string(vq) + " variants, " +
+                std::to_string(gallery.size(0)) + " gallery rows for " + std::to_string(gallery_labels.size()) + " x " +
+                std::to_string(vg));
   EvalReport r;
   r.backend = Backend::matmul;
   r.dim = query.size(1);

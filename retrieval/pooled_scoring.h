@@ -15,10 +15,11 @@ namespace dul {
 // query: [Nq x query_variants, D], gallery: [Ng x gallery_variants, D], item-major, L2-normalised
 // rows (cosines). Exact, matmul in query chunks.
 EvalReport evaluate_pooled(const torch::Tensor& query, int64_t query_variants, const std::vector<int64_t>& query_labels,
-                           const torch::Tensor& gallery, int64_t gallery_variants, const std::vector<int64_t>& gallery_labels,
-                           Protocol protocol, const ScoringOptions& o = {});
+                           const torch::Tensor& gallery, int64_t gallery_variants,
+                           const std::vector<int64_t>& gallery_labels, Protocol protocol, const ScoringOptions& o = {});
 
 // The [Nq, Ng] pooled scores of one chunk of queries (for the report and the tests).
-torch::Tensor pooled_scores(const torch::Tensor& query, int64_t query_variants, const torch::Tensor& gallery, int64_t gallery_variants);
+torch::Tensor pooled_scores(const torch::Tensor& query, int64_t query_variants, const torch::Tensor& gallery,
+                            int64_t gallery_variants);
 
 }  // namespace dul

@@ -4,9 +4,9 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <torch/torch.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <torch/torch.h>
 
 #include "core/io/atomic_file.h"
 #include "core/io/image_io.h"
@@ -63,7 +63,8 @@ std::string markdown_to_html(const std::string& md) {
     html += "<tr>";
     std::istringstream cells(line.substr(1));
     std::string cell;
-    while (std::getline(cells, cell, '|')) html += (head ? "<th>" : "<td>") + html_escape(cell) + (head ? "</th>" : "</td>");
+    while (std::getline(cells, cell, '|'))
+      html += (head ? "<th>" : "<td>") + html_escape(cell) + (head ? "</th>" : "</td>");
     html += "</tr>\n";
     head = false;
   }
@@ -72,8 +73,8 @@ std::string markdown_to_html(const std::string& md) {
 
 }  // namespace
 
-std::string write_report(const std::string& dir, const DatasetEvalResult& r, DiffusionUavLoc& model, CrossViewDataset& data,
-                         const std::vector<EvalSet>& sets, const ReportOptions& o) {
+std::string write_report(const std::string& dir, const DatasetEvalResult& r, DiffusionUavLoc& model,
+                         CrossViewDataset& data, const std::vector<EvalSet>& sets, const ReportOptions& o) {
   fs::create_directories(dir);
   std::string body;
   if (!r.sets.empty() && !sets.empty()) {
@@ -90,7 +91,8 @@ std::string write_report(const std::string& dir, const DatasetEvalResult& r, Dif
       const size_t qi = static_cast<size_t>(i * static_cast<int64_t>(s.query_drone.size()) / std::max<int64_t>(1, nq));
       const size_t row = s.query_drone[qi];
       // The best over both sides' variants (turns), as the scoring takes it.
-      const torch::Tensor q = s.drone.descriptors.slice(0, static_cast<int64_t>(row) * vq, static_cast<int64_t>(row + 1) * vq);
+      const torch::Tensor q =
+          s.drone.descriptors.slice(0, static_cast<int64_t>(row) * vq, static_cast<int64_t>(row + 1) * vq);
       const torch::Tensor scores = torch::mm(q, gallery.t()).amax(0).view({-1, vg}).amax(1);
       const auto top = std::get<1>(scores.topk(std::min<int64_t>(o.top_k, scores.size(0))));
       const int64_t label = s.drone.labels[row];
@@ -99,7 +101,8 @@ std::string write_report(const std::string& dir, const DatasetEvalResult& r, Dif
       for (const auto& d : es.query_drone)
         if (d.image == uav_path) item = &d;
       std::vector<cv::Mat> tiles{tile_of(read_image(uav_path, cv::IMREAD_COLOR), o.tile)};
-      if (item && item->text_key.empty() && !item->prompt.empty()) tiles.push_back(tile_of(read_image(item->prompt, cv::IMREAD_COLOR), o.tile));
+      if (item && item->text_key.empty() && !item->prompt.empty())
+        tiles.push_back(tile_of(read_image(item->prompt, cv::IMREAD_COLOR), o.tile));
       for (int64_t k = 0; k < top.size(0); ++k) {
         const size_t g = s.gallery_satellite[static_cast<size_t>(top[k].item<int64_t>())];
         const cv::Scalar frame = s.satellite.labels[g] == label ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 230);
@@ -107,7 +110,10 @@ std::string write_report(const std::string& dir, const DatasetEvalResult& r, Dif
       }
       cv::Mat grid;
       cv::hconcat(tiles, grid);
-      cv::vconcat(label_strip(fmt::format("query {} (place {:04d}): UAV, prompt, top-{} satellites", qi, label, top.size(0)), grid.cols), grid, grid);
+      cv::vconcat(
+          label_strip(fmt::format("query {} (place {:04d}): UAV, prompt, top-{} satellites", qi, label, top.size(0)),
+                      grid.cols),
+          grid, grid);
       const std::string grid_name = fmt::format("topk_{}.png", i);
       write_image((fs::path(dir) / grid_name).string(), grid);
 
@@ -118,10 +124,11 @@ std::string write_report(const std::string& dir, const DatasetEvalResult& r, Dif
         const size_t best = s.gallery_satellite[static_cast<size_t>(top[0].item<int64_t>())];
         SatelliteItem sat_item{s.satellite.paths[best], "", "", s.satellite.labels[best]};
         const auto sat = reader.satellite(sat_item, 0, false);
-        const auto img = d->image.unsqueeze(0).to(dev), pr = d->prompt.unsqueeze(0).to(dev), pri = d->priors.unsqueeze(0).to(dev),
-                   mask = d->prior_mask.unsqueeze(0).to(dev);
+        const auto img = d->image.unsqueeze(0).to(dev), pr = d->prompt.unsqueeze(0).to(dev),
+                   pri = d->priors.unsqueeze(0).to(dev), mask = d->prior_mask.unsqueeze(0).to(dev);
         const torch::Tensor response = model->uav_response(img, pr, pri, mask)[0];
-        const torch::Tensor zq = model->predict_latent(img, pr, pri, mask)[0], zs = model->satellite_latent(sat->image.unsqueeze(0).to(dev))[0];
+        const torch::Tensor zq = model->predict_latent(img, pr, pri, mask)[0],
+                            zs = model->satellite_latent(sat->image.unsqueeze(0).to(dev))[0];
         const torch::Tensor agree = (zq / zq.norm() * (zs / zs.norm())).sum(0) * zq.size(1) * zq.size(2);
         cv::Mat heat;
         cv::hconcat(std::vector<cv::Mat>{overlay(read_image(uav_path, cv::IMREAD_COLOR), response, o.tile),
@@ -131,13 +138,17 @@ std::string write_report(const std::string& dir, const DatasetEvalResult& r, Dif
         heat_name = fmt::format("heatmap_{}.png", i);
         write_image((fs::path(dir) / heat_name).string(), heat);
       }
-      body += fmt::format("<h3>query {}</h3><img src=\"{}\">{}\n", qi, grid_name, heat_name.empty() ? "" : "<br><img src=\"" + heat_name + "\">");
+      body += fmt::format("<h3>query {}</h3><img src=\"{}\">{}\n", qi, grid_name,
+                          heat_name.empty() ? "" : "<br><img src=\"" + heat_name + "\">");
     }
   }
   const std::string html = "<!doctype html><html><head><meta charset=\"utf-8\"><title>" + html_escape(o.title) +
-                           "</title><style>body{font-family:sans-serif} td,th{padding:2px 8px;border-bottom:1px solid #ccc}</style></head><body>"
-                           "<h1>" + html_escape(o.title) + "</h1>\n" + markdown_to_html(o.table_markdown.empty() ? r.markdown() : o.table_markdown) + "<h2>Queries</h2>\n" + body +
-                           "</body></html>\n";
+                           "</title><style>body{font-family:sans-serif} td,th{padding:2px 8px;border-bottom:1px solid "
+                           "#ccc}</style></head><body>"
+                           "<h1>" +
+                           html_escape(o.title) + "</h1>\n" +
+                           markdown_to_html(o.table_markdown.empty() ? r.markdown() : o.table_markdown) +
+                           "<h2>Queries</h2>\n" + body + "</body></html>\n";
   const std::string path = (fs::path(dir) / "report.html").string();
   write_file_atomic(path, html);
   return path;

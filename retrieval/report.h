@@ -21,7 +21,7 @@ struct ReportOptions {
 
 // Writes <dir>/report.html, <dir>/topk_<i>.png and <dir>/heatmap_<i>.png; returns report.html's
 // path. `sets` are the evaluation sets `r` was computed from.
-std::string write_report(const std::string& dir, const DatasetEvalResult& r, DiffusionUavLoc& model, CrossViewDataset& data,
-                         const std::vector<EvalSet>& sets, const ReportOptions& o);
+std::string write_report(const std::string& dir, const DatasetEvalResult& r, DiffusionUavLoc& model,
+                         CrossViewDataset& data, const std::vector<EvalSet>& sets, const ReportOptions& o);
 
 }  // namespace dul

@@ -22,7 +22,8 @@ inline bool before(float sa, int64_t ia, float sb, int64_t ib) { return sa > sb 
 // operators, so the compiler selects (cmov) instead of branching.
 inline size_t keys_before(const float* ks, const int64_t* ki, size_t n, float s, int64_t i) {
   auto ahead_of = [&](size_t k) {
-    return static_cast<size_t>(static_cast<unsigned>(ks[k] > s) | (static_cast<unsigned>(ks[k] == s) & static_cast<unsigned>(ki[k] < i)));
+    return static_cast<size_t>(static_cast<unsigned>(ks[k] > s) |
+                               (static_cast<unsigned>(ks[k] == s) & static_cast<unsigned>(ki[k] < i)));
   };
   size_t base = 0;
   while (n > 1) {
@@ -80,7 +81,8 @@ ScoredGallery scored_gallery(const torch::Tensor& gallery, bool normalize) {
 torch::Tensor junk_free_gallery(const torch::Tensor& gallery, const LabelIndex& labels, bool normalize) {
   torch::NoGradGuard no_grad;
   torch::Tensor g = gallery.to(torch::kCPU);
-  if (static_cast<int64_t>(labels.kept.size()) != g.size(0)) g = g.index_select(0, torch::tensor(labels.kept, torch::kLong));
+  if (static_cast<int64_t>(labels.kept.size()) != g.size(0))
+    g = g.index_select(0, torch::tensor(labels.kept, torch::kLong));
   g = g.to(torch::kFloat).contiguous();
   if (!normalize) return g;  // the caller's memory when nothing had to change (FAISS copies it)
   if (g.data_ptr() == gallery.data_ptr()) return l2_normalize(g);  // never modify the caller's tensor
@@ -142,7 +144,7 @@ QueryResult rank_by_counting(const float* s, int64_t n, const int64_t* labels, c
   std::vector<int64_t> ahead(ng, 0);
   for (int64_t j = 0; j < n; ++j) {
     const float sj = s[j];
-    if (sj < ws || (sj == ws && j > wi)) continue;        // behind every good item
+    if (sj < ws || (sj == ws && j > wi)) continue;      // behind every good item
     if (junk[j] || labels[j] == query_label) continue;  // removed, or a good item itself
     ++ahead[ng > 1 ? keys_before(ks.data(), ki.data(), ng, sj, j) : 0];
   }
@@ -175,8 +177,8 @@ std::vector<QueryResult> rank_queries(const torch::Tensor& query, const std::vec
     const float* base = scores.data_ptr<float>();
     parallel_blocks(scores.size(0), threads, [&](int64_t r) {
       const size_t qi = static_cast<size_t>(q0 + r);
-      out[qi] = rank_by_counting(base + r * n, n, labels.labels.data(), labels.is_junk.data(), ql[qi],
-                                 labels.goods(ql[qi]));
+      out[qi] =
+          rank_by_counting(base + r * n, n, labels.labels.data(), labels.is_junk.data(), ql[qi], labels.goods(ql[qi]));
     });
   });
   return out;
@@ -215,8 +217,10 @@ void sort_topk_rows(TopK& t) {
     const size_t off = static_cast<size_t>(q * t.k);
     row.clear();
     for (int64_t i = 0; i < t.k; ++i)
-      if (t.ids[off + static_cast<size_t>(i)] >= 0) row.emplace_back(t.scores[off + static_cast<size_t>(i)], t.ids[off + static_cast<size_t>(i)]);
-    std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return before(a.first, a.second, b.first, b.second); });
+      if (t.ids[off + static_cast<size_t>(i)] >= 0)
+        row.emplace_back(t.scores[off + static_cast<size_t>(i)], t.ids[off + static_cast<size_t>(i)]);
+    std::sort(row.begin(), row.end(),
+              [](const auto& a, const auto& b) { return before(a.first, a.second, b.first, b.second); });
     for (int64_t i = 0; i < t.k; ++i) {
       const bool have = static_cast<size_t>(i) < row.size();
       t.scores[off + static_cast<size_t>(i)] = have ? row[static_cast<size_t>(i)].first : 0.0f;

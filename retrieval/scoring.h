@@ -26,8 +26,8 @@
 #include <torch/types.h>
 
 #include "core/config/fields.h"
-#include "retrieval/metrics.h"
 #include "retrieval/eval_options.h"
+#include "retrieval/metrics.h"
 
 namespace dul {
 

@@ -33,7 +33,8 @@ class TurnedDescriber : public Describer {
  private:
   int64_t variants() const { return static_cast<int64_t>(angles_.size()) * (mirrors_ ? 2 : 1); }
   // [B, ...] x variants -> [B x variants, D], item-major.
-  torch::Tensor each_variant(const torch::Tensor& image, const std::function<torch::Tensor(const torch::Tensor&)>& describe) const;
+  torch::Tensor each_variant(const torch::Tensor& image,
+                             const std::function<torch::Tensor(const torch::Tensor&)>& describe) const;
   std::shared_ptr<Describer> inner_;
   TurnedInput what_;
   std::vector<double> angles_;

@@ -7,8 +7,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
 #include "core/io/tensor_io.h"
 #include "modules/controlnet_options.h"
@@ -68,7 +68,8 @@ inline void compare(const std::string& name, const torch::Tensor& ours, const to
   const torch::Tensor a = ours.to(torch::kFloat64), b = ref.to(torch::kFloat64);
   const double scale = std::max(1e-30, b.abs().max().item<double>());
   const double max_err = (a - b).abs().max().item<double>(), rel = max_err / scale;
-  std::printf("parity %-48s max|ref| %.4g  max err %.3g  rel %.3g  (tol %.0e)\n", name.c_str(), scale, max_err, rel, tol);
+  std::printf("parity %-48s max|ref| %.4g  max err %.3g  rel %.3g  (tol %.0e)\n", name.c_str(), scale, max_err, rel,
+              tol);
   if (tol == 0.0)
     EXPECT_EQ(max_err, 0.0) << name;
   else

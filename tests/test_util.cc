@@ -101,7 +101,8 @@ bool python_can_import(const std::string& modules) {
   static std::map<std::string, bool> known;  // each probe starts an interpreter: once per list
   auto it = known.find(modules);
   if (it != known.end()) return it->second;
-  const std::string cmd = shell_quote(reference_python()) + " -c " + shell_quote("import " + modules) + " >/dev/null 2>&1";
+  const std::string cmd =
+      shell_quote(reference_python()) + " -c " + shell_quote("import " + modules) + " >/dev/null 2>&1";
   return known[modules] = std::system(cmd.c_str()) == 0;
 }
 
@@ -112,7 +113,8 @@ int run_reference(const std::string& script, const std::vector<std::string>& arg
 }
 
 int run_python(const std::string& script_path, const std::vector<std::string>& args) {
-  std::string cmd = "PYTHONPATH=" + shell_quote(source_path("tests/reference")) + " " + shell_quote(reference_python()) + " " + shell_quote(script_path);
+  std::string cmd = "PYTHONPATH=" + shell_quote(source_path("tests/reference")) + " " +
+                    shell_quote(reference_python()) + " " + shell_quote(script_path);
   for (const auto& a : args) cmd += " " + shell_quote(a);
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
@@ -130,7 +132,8 @@ std::map<std::string, std::set<std::string>> registrations_in_sources() {
     const std::string name = it->path().filename().string();
     if (it->is_directory()) {
       // Not the tests' own plugins, vendored code, build trees or hidden folders (.git).
-      if (it.depth() == 0 && (name == "tests" || name == "third_party" || name.rfind("build", 0) == 0 || name[0] == '.'))
+      if (it.depth() == 0 &&
+          (name == "tests" || name == "third_party" || name.rfind("build", 0) == 0 || name[0] == '.'))
         it.disable_recursion_pending();
       continue;
     }

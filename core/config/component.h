@@ -15,8 +15,8 @@
 namespace dul {
 
 struct ComponentConfig {
-  std::string family;  // registry family, fixed by the struct that declares the field
-  std::string type;    // plugin name; "none" disables an optional component
+  std::string family;                      // registry family, fixed by the struct that declares the field
+  std::string type;                        // plugin name; "none" disables an optional component
   ConfigNode options = ConfigNode::map();  // the plugin's keys, as written (with locations)
   bool optional = false;                   // whether "none" is allowed
   std::string path;                        // dotted path where it was read, for errors

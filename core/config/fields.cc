@@ -4,14 +4,11 @@
 #include <cmath>
 #include <cstdlib>
 
-
-
 namespace dul {
 namespace detail {
 
 void type_error(const ConfigNode& node, const std::string& path, const std::string& expected) {
-  throw ConfigError(node.loc().str() + ": " + path + ": expected " + expected + ", found " +
-                    node.describe());
+  throw ConfigError(node.loc().str() + ": " + path + ": expected " + expected + ", found " + node.describe());
 }
 
 bool parse_bool(const std::string& t, bool& out) {
@@ -108,8 +105,7 @@ std::string closest(const std::string& key, const std::vector<std::string>& cand
   return best;
 }
 
-void unknown_key(const ConfigNode::Entry& e, const std::string& path,
-                 const std::vector<std::string>& known) {
+void unknown_key(const ConfigNode::Entry& e, const std::string& path, const std::vector<std::string>& known) {
   std::string msg = e.key_loc.str() + ": unknown key '" + join_path(path, e.key) + "'";
   std::string guess = closest(e.key, known);
   if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
@@ -133,8 +129,10 @@ void option_error(const ConfigNode& map, const std::string& path, const OptionEr
 
 std::string inline_yaml(const ConfigNode& node) {
   switch (node.kind()) {
-    case ConfigNode::Kind::Null: return "null";
-    case ConfigNode::Kind::Scalar: return node.quoted() ? "\"" + node.text() + "\"" : node.text();
+    case ConfigNode::Kind::Null:
+      return "null";
+    case ConfigNode::Kind::Scalar:
+      return node.quoted() ? "\"" + node.text() + "\"" : node.text();
     case ConfigNode::Kind::Sequence: {
       std::string s = "[";
       for (size_t i = 0; i < node.items().size(); ++i) s += (i ? ", " : "") + inline_yaml(node.items()[i]);

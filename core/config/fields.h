@@ -63,8 +63,7 @@ struct ProbeVisitor {
 template <class T, class = void>
 struct has_visit : std::false_type {};
 template <class T>
-struct has_visit<T, std::void_t<decltype(std::declval<T&>().visit(std::declval<ProbeVisitor&>()))>>
-    : std::true_type {};
+struct has_visit<T, std::void_t<decltype(std::declval<T&>().visit(std::declval<ProbeVisitor&>()))>> : std::true_type {};
 template <class T, class = void>
 struct has_validate : std::false_type {};
 template <class T>
@@ -115,14 +114,14 @@ struct Field<T, std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, boo
   static std::string type_name() { return "int"; }
   static void read(const ConfigNode& n, T& v, const std::string& path) {
     int64_t x = 0;
-    if (!n.is_scalar() || n.quoted() || !detail::parse_int(n.text(), x))
-      detail::type_error(n, path, "an integer");
+    if (!n.is_scalar() || n.quoted() || !detail::parse_int(n.text(), x)) detail::type_error(n, path, "an integer");
     static_assert(sizeof(T) < sizeof(int64_t) || std::is_signed_v<T>, "use int64_t, not uint64_t");
     if constexpr (!std::is_same_v<T, int64_t>) {
       if (x < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
           x > static_cast<int64_t>(std::numeric_limits<T>::max()))
-        detail::type_error(n, path, "an integer in [" + std::to_string(std::numeric_limits<T>::min()) +
-                                        ", " + std::to_string(std::numeric_limits<T>::max()) + "]");
+        detail::type_error(n, path,
+                           "an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                               std::to_string(std::numeric_limits<T>::max()) + "]");
     }
     v = static_cast<T>(x);
   }
@@ -158,8 +157,8 @@ struct Field<std::string> {
     bool b;
     int64_t i;
     double d;
-    bool ambiguous = v.empty() || v == "~" || v == "null" || detail::parse_bool(v, b) ||
-                     detail::parse_int(v, i) || detail::parse_float(v, d);
+    bool ambiguous = v.empty() || v == "~" || v == "null" || detail::parse_bool(v, b) || detail::parse_int(v, i) ||
+                     detail::parse_float(v, d);
     return ConfigNode::scalar(v, ambiguous);
   }
 };
@@ -194,8 +193,7 @@ struct Field<std::vector<T>> {
   static void read(const ConfigNode& n, std::vector<T>& v, const std::string& path) {
     if (!n.is_sequence()) detail::type_error(n, path, type_name());
     std::vector<T> out(n.items().size());
-    for (size_t i = 0; i < out.size(); ++i)
-      Field<T>::read(n.items()[i], out[i], path + "." + std::to_string(i));
+    for (size_t i = 0; i < out.size(); ++i) Field<T>::read(n.items()[i], out[i], path + "." + std::to_string(i));
     v = std::move(out);
   }
   static ConfigNode write(const std::vector<T>& v) {
@@ -231,9 +229,7 @@ struct Field<std::optional<T>> {
     Field<T>::read(n, x, path);
     v = std::move(x);
   }
-  static ConfigNode write(const std::optional<T>& v) {
-    return v ? Field<T>::write(*v) : ConfigNode::null();
-  }
+  static ConfigNode write(const std::optional<T>& v) { return v ? Field<T>::write(*v) : ConfigNode::null(); }
 };
 
 template <class T>
@@ -277,8 +273,7 @@ class OptionReader {
   // Throws for the first key (in file order) that no visit() call named.
   void finish() const {
     for (const auto& e : map_.entries())
-      if (std::find(known_.begin(), known_.end(), e.key) == known_.end())
-        detail::unknown_key(e, path_, known_);
+      if (std::find(known_.begin(), known_.end(), e.key) == known_.end()) detail::unknown_key(e, path_, known_);
   }
 
  private:
@@ -317,8 +312,7 @@ class OptionDescriber {
 // Types with a custom description (components) specialise this to append their own rows.
 template <class T, class = void>
 struct FieldDocs {
-  static void describe(const std::string& path, const T& value, const char* doc,
-                       std::vector<KeyDoc>& out) {
+  static void describe(const std::string& path, const T& value, const char* doc, std::vector<KeyDoc>& out) {
     if constexpr (is_options_v<T>) {
       out.push_back(KeyDoc{path, "section", "", doc});
       auto sub = describe_options<T>(path);

@@ -17,8 +17,7 @@ constexpr const char* kBase = "_base_";
 constexpr const char* kDelete = "_delete_";
 
 bool is_true(const ConfigNode* n) {
-  return n && n->is_scalar() && !n->quoted() &&
-         (n->text() == "true" || n->text() == "True" || n->text() == "TRUE");
+  return n && n->is_scalar() && !n->quoted() && (n->text() == "true" || n->text() == "True" || n->text() == "TRUE");
 }
 
 // Removes `_delete_` markers left where there was nothing to replace.
@@ -37,8 +36,7 @@ std::vector<std::pair<std::string, SourceLoc>> base_paths(const ConfigNode& doc)
   if (!e) return out;
   auto add = [&](const ConfigNode& n) {
     if (!n.is_scalar() || n.text().empty())
-      throw ConfigError(n.loc().str() + ": _base_ must be a path or a list of paths, found " +
-                        n.describe());
+      throw ConfigError(n.loc().str() + ": _base_ must be a path or a list of paths, found " + n.describe());
     out.emplace_back(n.text(), n.loc());
   };
   if (e->value.is_sequence()) {
@@ -49,14 +47,13 @@ std::vector<std::pair<std::string, SourceLoc>> base_paths(const ConfigNode& doc)
   return out;
 }
 
-ConfigNode load_recursive(const fs::path& path, std::vector<fs::path>& stack,
-                          const SourceLoc& included_from) {
+ConfigNode load_recursive(const fs::path& path, std::vector<fs::path>& stack, const SourceLoc& included_from) {
   const bool builtin = path.string().rfind(kBuiltinPrefix, 0) == 0;
   std::error_code ec;
-  fs::path canon = builtin ? fs::path(kBuiltinPrefix + fs::path(path.string().substr(std::strlen(kBuiltinPrefix)))
-                                                           .lexically_normal()
-                                                           .string())
-                           : fs::weakly_canonical(path, ec);
+  fs::path canon =
+      builtin ? fs::path(kBuiltinPrefix +
+                         fs::path(path.string().substr(std::strlen(kBuiltinPrefix))).lexically_normal().string())
+              : fs::weakly_canonical(path, ec);
   if (ec) canon = path;
   if (builtin ? find_embedded(canon.string()) == nullptr : !fs::exists(canon)) {
     std::string where = included_from.file.empty() ? "" : included_from.str() + ": ";
@@ -77,14 +74,13 @@ ConfigNode load_recursive(const fs::path& path, std::vector<fs::path>& stack,
     if (included_from.file.empty()) throw;
     throw ConfigError(included_from.str() + ": _base_ " + e.what());
   }
-  if (!doc.is_map())
-    throw ConfigError(doc.loc().str() + ": a config file must be a mapping at the top level");
+  if (!doc.is_map()) throw ConfigError(doc.loc().str() + ": a config file must be a mapping at the top level");
 
   ConfigNode merged = ConfigNode::map(doc.loc());
   for (const auto& [rel, loc] : base_paths(doc)) {
     // Relative to the including file; a builtin file's bases are builtin too.
-    fs::path base = fs::path(rel).is_absolute() || rel.rfind(kBuiltinPrefix, 0) == 0 ? fs::path(rel)
-                                                                                     : path.parent_path() / rel;
+    fs::path base =
+        fs::path(rel).is_absolute() || rel.rfind(kBuiltinPrefix, 0) == 0 ? fs::path(rel) : path.parent_path() / rel;
     ConfigNode b = load_recursive(base, stack, loc);
     merge_into(merged, b);
   }
@@ -116,12 +112,12 @@ std::vector<std::string> split_path(const std::string& path) {
 bool is_plugin_name(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
   if (s == "true" || s == "false" || s == "yes" || s == "no" || s == "on" || s == "off" || s == "null") return false;
-  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  return std::all_of(s.begin(), s.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
 }
 
 bool is_index(const std::string& s) {
-  return !s.empty() && s.size() < 10 &&
-         std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  return !s.empty() && s.size() < 10 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 void relocate(ConfigNode& node, const SourceLoc& loc) {
@@ -170,8 +166,7 @@ bool is_override(const std::string& arg) {
   if (eq == std::string::npos || eq == 0) return false;
   for (size_t i = 0; i < eq; ++i) {
     char c = arg[i];
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-'))
-      return false;
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-')) return false;
   }
   return true;
 }
@@ -179,8 +174,7 @@ bool is_override(const std::string& arg) {
 void apply_overrides(ConfigNode& root, const std::vector<std::string>& overrides) {
   for (const auto& arg : overrides) {
     SourceLoc loc = override_loc(arg);
-    if (!is_override(arg))
-      throw ConfigError(loc.str() + ": expected an override of the form key.path=value");
+    if (!is_override(arg)) throw ConfigError(loc.str() + ": expected an override of the form key.path=value");
     const auto eq = arg.find('=');
     const std::string path = arg.substr(0, eq);
     const std::string value_text = arg.substr(eq + 1);
@@ -201,9 +195,8 @@ void apply_overrides(ConfigNode& root, const std::vector<std::string>& overrides
         size_t idx = std::stoul(key);
         if (idx == cur->items().size()) cur->push_back(ConfigNode::null(loc));  // one past the end appends
         if (idx >= cur->items().size())
-          throw ConfigError(loc.str() + ": index " + key + " is out of range for '" +
-                            path.substr(0, path.find(key)) + "' (" +
-                            std::to_string(cur->items().size()) + " items)");
+          throw ConfigError(loc.str() + ": index " + key + " is out of range for '" + path.substr(0, path.find(key)) +
+                            "' (" + std::to_string(cur->items().size()) + " items)");
         if (last) {
           cur->items()[idx] = value;
         } else {

@@ -40,14 +40,12 @@ ConfigNode ConfigNode::map(SourceLoc loc) {
 }
 
 const ConfigNode::Entry* ConfigNode::find_entry(const std::string& key) const {
-  auto it = std::find_if(entries_.begin(), entries_.end(),
-                         [&](const Entry& e) { return e.key == key; });
+  auto it = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; });
   return it == entries_.end() ? nullptr : &*it;
 }
 
 ConfigNode::Entry* ConfigNode::find_entry(const std::string& key) {
-  auto it = std::find_if(entries_.begin(), entries_.end(),
-                         [&](const Entry& e) { return e.key == key; });
+  auto it = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; });
   return it == entries_.end() ? nullptr : &*it;
 }
 
@@ -73,8 +71,7 @@ ConfigNode& ConfigNode::set(const std::string& key, ConfigNode value, SourceLoc 
 }
 
 bool ConfigNode::erase(const std::string& key) {
-  auto it = std::find_if(entries_.begin(), entries_.end(),
-                         [&](const Entry& e) { return e.key == key; });
+  auto it = std::find_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; });
   if (it == entries_.end()) return false;
   entries_.erase(it);
   return true;
@@ -82,10 +79,14 @@ bool ConfigNode::erase(const std::string& key) {
 
 std::string ConfigNode::describe() const {
   switch (kind_) {
-    case Kind::Null: return "null";
-    case Kind::Scalar: return quoted_ ? "the string \"" + text_ + "\"" : "'" + text_ + "'";
-    case Kind::Sequence: return "a list of " + std::to_string(items_.size()) + " items";
-    case Kind::Map: return "a mapping";
+    case Kind::Null:
+      return "null";
+    case Kind::Scalar:
+      return quoted_ ? "the string \"" + text_ + "\"" : "'" + text_ + "'";
+    case Kind::Sequence:
+      return "a list of " + std::to_string(items_.size()) + " items";
+    case Kind::Map:
+      return "a mapping";
   }
   return "?";
 }

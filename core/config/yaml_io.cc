@@ -7,9 +7,9 @@
 
 #include <fmt/format.h>
 
-#include "core/io/bounded_read.h"
 #include "core/config/embedded.h"
 #include "core/error.h"
+#include "core/io/bounded_read.h"
 
 namespace dul {
 namespace {
@@ -31,8 +31,8 @@ struct Budget {
 ConfigNode convert(const YAML::Node& node, const std::string& source, Budget& budget, int depth) {
   SourceLoc loc = loc_of(node.Mark(), source);
   if (++budget.nodes > kMaxNodes)
-    throw ConfigError(fmt::format("{}: the YAML expands to more than {} nodes (nested aliases?); configs are far smaller",
-                                  loc.str(), kMaxNodes));
+    throw ConfigError(fmt::format(
+        "{}: the YAML expands to more than {} nodes (nested aliases?); configs are far smaller", loc.str(), kMaxNodes));
   if (depth > kMaxDepth) throw ConfigError(fmt::format("{}: YAML nested deeper than {} levels", loc.str(), kMaxDepth));
   switch (node.Type()) {
     case YAML::NodeType::Undefined:
@@ -54,11 +54,9 @@ ConfigNode convert(const YAML::Node& node, const std::string& source, Budget& bu
       std::set<std::string> seen;
       for (const auto& kv : node) {
         SourceLoc key_loc = loc_of(kv.first.Mark(), source);
-        if (!kv.first.IsScalar())
-          throw ConfigError(key_loc.str() + ": mapping keys must be plain scalars");
+        if (!kv.first.IsScalar()) throw ConfigError(key_loc.str() + ": mapping keys must be plain scalars");
         const std::string key = kv.first.Scalar();
-        if (!seen.insert(key).second)
-          throw ConfigError(key_loc.str() + ": duplicate key '" + key + "'");
+        if (!seen.insert(key).second) throw ConfigError(key_loc.str() + ": duplicate key '" + key + "'");
         map.entries().push_back(ConfigNode::Entry{key, key_loc, convert(kv.second, source, budget, depth + 1)});
       }
       return map;

@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 
 namespace fs = std::filesystem;
 
@@ -24,10 +24,17 @@ struct ModelRow {
 };
 // COLMAP's camera model table (src/colmap/sensor/models.h).
 constexpr ModelRow kModels[] = {
-    {0, "SIMPLE_PINHOLE", 3}, {1, "PINHOLE", 4},        {2, "SIMPLE_RADIAL", 4},
-    {3, "RADIAL", 5},         {4, "OPENCV", 8},         {5, "OPENCV_FISHEYE", 8},
-    {6, "FULL_OPENCV", 12},   {7, "FOV", 5},            {8, "SIMPLE_RADIAL_FISHEYE", 4},
-    {9, "RADIAL_FISHEYE", 5}, {10, "THIN_PRISM_FISHEYE", 12},
+    {0, "SIMPLE_PINHOLE", 3},
+    {1, "PINHOLE", 4},
+    {2, "SIMPLE_RADIAL", 4},
+    {3, "RADIAL", 5},
+    {4, "OPENCV", 8},
+    {5, "OPENCV_FISHEYE", 8},
+    {6, "FULL_OPENCV", 12},
+    {7, "FOV", 5},
+    {8, "SIMPLE_RADIAL_FISHEYE", 4},
+    {9, "RADIAL_FISHEYE", 5},
+    {10, "THIN_PRISM_FISHEYE", 12},
 };
 
 const ModelRow* model_by_name(const std::string& n) {
@@ -172,14 +179,16 @@ Model read_text_model(const std::string& dir) {
   for (const auto& [no, line] : data_lines(cam_path, false)) {
     std::istringstream ls(line);
     Camera c;
-    if (!(ls >> c.id >> c.model >> c.width >> c.height)) bad_line(cam_path, no, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS");
+    if (!(ls >> c.id >> c.model >> c.width >> c.height))
+      bad_line(cam_path, no, "expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS");
     const ModelRow* r = model_by_name(c.model);
     if (!r) bad_line(cam_path, no, "unknown camera model '" + c.model + "'");
     double p;
     while (ls >> p) c.params.push_back(p);
     if (static_cast<int>(c.params.size()) != r->params)
-      bad_line(cam_path, no, c.model + " needs " + std::to_string(r->params) + " parameters, found " +
-                                 std::to_string(c.params.size()));
+      bad_line(
+          cam_path, no,
+          c.model + " needs " + std::to_string(r->params) + " parameters, found " + std::to_string(c.params.size()));
     m.cameras[c.id] = c;
   }
   const std::string img_path = dir + "/images.txt";

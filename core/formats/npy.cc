@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 
 namespace dul {
 
@@ -24,7 +24,8 @@ namespace {
 
 std::string header_for(const std::string& descr, const std::vector<int64_t>& shape) {
   std::string s = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': (";
-  for (size_t i = 0; i < shape.size(); ++i) s += std::to_string(shape[i]) + (shape.size() == 1 || i + 1 < shape.size() ? "," : "");
+  for (size_t i = 0; i < shape.size(); ++i)
+    s += std::to_string(shape[i]) + (shape.size() == 1 || i + 1 < shape.size() ? "," : "");
   s += "), }";
   // Pad with spaces so that the data starts on a 64-byte boundary, newline-terminated.
   const size_t total = 10 + s.size() + 1;
@@ -111,18 +112,20 @@ NpyHeader read_npy_header(std::istream& in, const std::string& path) {
   NpyHeader h;
   h.data_offset = prefix + hlen;
   std::smatch m;
-  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']*)'"))) throw FormatError(path + ": .npy header has no descr");
+  if (!std::regex_search(header, m, std::regex("'descr':\\s*'([^']*)'")))
+    throw FormatError(path + ": .npy header has no descr");
   h.descr = m[1];
   // [<|=] kind size: little-endian (or byte-sized) numbers only.
   const std::string& d = h.descr;
-  if (d.size() != 3 || (d[0] != '<' && d[0] != '|' && d[0] != '=') || std::string("fiub").find(d[1]) == std::string::npos ||
-      std::string("1248").find(d[2]) == std::string::npos)
+  if (d.size() != 3 || (d[0] != '<' && d[0] != '|' && d[0] != '=') ||
+      std::string("fiub").find(d[1]) == std::string::npos || std::string("1248").find(d[2]) == std::string::npos)
     throw FormatError(path + ": unsupported .npy dtype '" + d + "' (little-endian f4, f8, i1-i8, u1-u4 or b1)");
   h.kind = d[1];
   h.item_size = d[2] - '0';
   if (std::regex_search(header, m, std::regex("'fortran_order':\\s*True")))
     throw FormatError(path + ": Fortran-ordered .npy arrays are not supported (save a C-ordered array)");
-  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)"))) throw FormatError(path + ": .npy header has no shape");
+  if (!std::regex_search(header, m, std::regex("'shape':\\s*\\(([^)]*)\\)")))
+    throw FormatError(path + ": .npy header has no shape");
   std::stringstream ss(m[1].str());
   std::string tok;
   uint64_t numel = 1;
@@ -160,7 +163,8 @@ NpyArray read_npy(const std::string& path) {
   std::vector<char> raw(static_cast<size_t>(h.data_bytes));
   in.read(raw.data(), static_cast<std::streamsize>(raw.size()));
   if (static_cast<size_t>(in.gcount()) != raw.size())
-    throw FormatError(path + ": truncated .npy data (" + std::to_string(in.gcount()) + " of " + std::to_string(raw.size()) + " bytes)");
+    throw FormatError(path + ": truncated .npy data (" + std::to_string(in.gcount()) + " of " +
+                      std::to_string(raw.size()) + " bytes)");
   a.f32.resize(static_cast<size_t>(n));
   a.is_integer = kind == 'i' || kind == 'u' || kind == 'b';
   if (a.is_integer) a.i64.resize(static_cast<size_t>(n));
@@ -168,17 +172,48 @@ NpyArray read_npy(const std::string& path) {
     const char* p = raw.data() + i * size;
     double v = 0;
     int64_t iv = 0;
-    if (kind == 'f' && size == 4) { float x; std::memcpy(&x, p, 4); v = x; }
-    else if (kind == 'f' && size == 8) { double x; std::memcpy(&x, p, 8); v = x; }
-    else if (kind == 'i' && size == 8) { std::memcpy(&iv, p, 8); v = static_cast<double>(iv); }
-    else if (kind == 'i' && size == 4) { int32_t x; std::memcpy(&x, p, 4); iv = x; v = x; }
-    else if (kind == 'i' && size == 2) { int16_t x; std::memcpy(&x, p, 2); iv = x; v = x; }
-    else if (kind == 'i' && size == 1) { iv = static_cast<int8_t>(*p); v = static_cast<double>(iv); }
-    else if (kind == 'u' && size == 1) { iv = static_cast<uint8_t>(*p); v = static_cast<double>(iv); }
-    else if (kind == 'u' && size == 2) { uint16_t x; std::memcpy(&x, p, 2); iv = x; v = x; }
-    else if (kind == 'u' && size == 4) { uint32_t x; std::memcpy(&x, p, 4); iv = x; v = x; }
-    else if (kind == 'b' && size == 1) { iv = *p != 0; v = static_cast<double>(iv); }
-    else throw FormatError(path + ": unsupported dtype '" + d + "'");
+    if (kind == 'f' && size == 4) {
+      float x;
+      std::memcpy(&x, p, 4);
+      v = x;
+    } else if (kind == 'f' && size == 8) {
+      double x;
+      std::memcpy(&x, p, 8);
+      v = x;
+    } else if (kind == 'i' && size == 8) {
+      std::memcpy(&iv, p, 8);
+      v = static_cast<double>(iv);
+    } else if (kind == 'i' && size == 4) {
+      int32_t x;
+      std::memcpy(&x, p, 4);
+      iv = x;
+      v = x;
+    } else if (kind == 'i' && size == 2) {
+      int16_t x;
+      std::memcpy(&x, p, 2);
+      iv = x;
+      v = x;
+    } else if (kind == 'i' && size == 1) {
+      iv = static_cast<int8_t>(*p);
+      v = static_cast<double>(iv);
+    } else if (kind == 'u' && size == 1) {
+      iv = static_cast<uint8_t>(*p);
+      v = static_cast<double>(iv);
+    } else if (kind == 'u' && size == 2) {
+      uint16_t x;
+      std::memcpy(&x, p, 2);
+      iv = x;
+      v = x;
+    } else if (kind == 'u' && size == 4) {
+      uint32_t x;
+      std::memcpy(&x, p, 4);
+      iv = x;
+      v = x;
+    } else if (kind == 'b' && size == 1) {
+      iv = *p != 0;
+      v = static_cast<double>(iv);
+    } else
+      throw FormatError(path + ": unsupported dtype '" + d + "'");
     a.f32[static_cast<size_t>(i)] = static_cast<float>(v);
     if (a.is_integer) a.i64[static_cast<size_t>(i)] = iv;
   }

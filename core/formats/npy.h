@@ -11,9 +11,9 @@ namespace dul {
 
 struct NpyArray {
   std::vector<int64_t> shape;
-  std::string dtype;          // as in the header, e.g. "<f4"
-  std::vector<float> f32;     // for float and small integer dtypes
-  std::vector<int64_t> i64;   // for integer dtypes (exact)
+  std::string dtype;         // as in the header, e.g. "<f4"
+  std::vector<float> f32;    // for float and small integer dtypes
+  std::vector<int64_t> i64;  // for integer dtypes (exact)
   bool is_integer = false;
   int64_t numel() const;
 };

@@ -4,8 +4,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 
 namespace dul {
 
@@ -82,7 +82,8 @@ PointCloud read_ply(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path + ": cannot open PLY file");
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw FormatError(path + ": not a PLY file (no 'ply' magic)");
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0)
+    throw FormatError(path + ": not a PLY file (no 'ply' magic)");
   std::string format;
   size_t vertices = 0;
   bool in_vertex = false, vertex_seen = false;
@@ -144,11 +145,13 @@ PointCloud read_ply(const std::string& path) {
     std::vector<double> vals(props.size());
     for (size_t i = 0; i < vertices; ++i) {
       for (auto& v : vals)
-        if (!(in >> v)) throw FormatError(path + ": truncated at vertex " + std::to_string(i) + " of " + std::to_string(vertices));
+        if (!(in >> v))
+          throw FormatError(path + ": truncated at vertex " + std::to_string(i) + " of " + std::to_string(vertices));
       auto idx = [&](const Property* p) { return vals[static_cast<size_t>(p - props.data())]; };
       cloud.xyz.push_back({static_cast<float>(idx(px)), static_cast<float>(idx(py)), static_cast<float>(idx(pz))});
       if (color)
-        cloud.rgb.push_back({static_cast<uint8_t>(idx(pr)), static_cast<uint8_t>(idx(pg)), static_cast<uint8_t>(idx(pb))});
+        cloud.rgb.push_back(
+            {static_cast<uint8_t>(idx(pr)), static_cast<uint8_t>(idx(pg)), static_cast<uint8_t>(idx(pb))});
     }
     return cloud;
   }

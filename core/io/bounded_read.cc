@@ -64,7 +64,9 @@ struct CheckedFile {
         if (out.size() >= limit) {
           char probe;
           const ssize_t n = ::read(fd, &probe, 1);
-          if (n > 0) throw FormatError(path + ": the " + what + " grew over the limit of " + std::to_string(limit) + " bytes while it was read");
+          if (n > 0)
+            throw FormatError(path + ": the " + what + " grew over the limit of " + std::to_string(limit) +
+                              " bytes while it was read");
           break;
         }
         out.resize(std::min<size_t>(static_cast<size_t>(limit), out.size() + 4096));

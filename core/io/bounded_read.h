@@ -11,8 +11,8 @@
 namespace dul {
 
 // Byte limits of the readers that use this, each far above what a real file of its kind holds.
-inline constexpr uint64_t kMaxConfigBytes = 1ull << 20;      // a YAML config or `_base_`
-inline constexpr uint64_t kMaxSidecarBytes = 16ull << 20;    // state.json, bundle.json, sidecars
+inline constexpr uint64_t kMaxConfigBytes = 1ull << 20;       // a YAML config or `_base_`
+inline constexpr uint64_t kMaxSidecarBytes = 16ull << 20;     // state.json, bundle.json, sidecars
 inline constexpr uint64_t kMaxLabelFileBytes = 256ull << 20;  // a label list (text or .npy)
 inline constexpr uint64_t kMaxImageFileBytes = 512ull << 20;  // one encoded image
 

@@ -45,7 +45,8 @@ std::string holder_line(const std::string& what) {
 }  // namespace
 
 std::string lock_name_for_shard(int shard, int shards) {
-  return shards <= 1 ? std::string(".dul.lock") : ".dul.shard-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".lock";
+  return shards <= 1 ? std::string(".dul.lock")
+                     : ".dul.shard-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".lock";
 }
 
 FolderLock FolderLock::acquire(const std::string& dir, const std::string& what, const std::string& lock_name) {
@@ -64,7 +65,8 @@ FolderLock FolderLock::acquire(const std::string& dir, const std::string& what, 
     const int err = errno;
     if (err == ENOSYS || err == EOPNOTSUPP || err == ENOLCK) {
       // A file system without flock (NFS mounted nolock, Lustre without -o flock): unguarded.
-      spdlog::warn("{}: this file system cannot lock files ({}); one writer per folder is not enforced here", dir, std::strerror(err));
+      spdlog::warn("{}: this file system cannot lock files ({}); one writer per folder is not enforced here", dir,
+                   std::strerror(err));
       ::close(fd);
       return out;
     }

@@ -15,7 +15,8 @@ class FolderLock {
   // Creates `dir` if needed and takes its lock, or throws Error "<dir>: in use by ..." naming
   // the holder. `what` says which command holds it ("dul priors"). Shards of one --out (a Slurm
   // array writes them at once, to disjoint files) each lock their own: lock_name_for_shard.
-  static FolderLock acquire(const std::string& dir, const std::string& what, const std::string& lock_name = ".dul.lock");
+  static FolderLock acquire(const std::string& dir, const std::string& what,
+                            const std::string& lock_name = ".dul.lock");
   FolderLock() = default;
   bool held() const { return static_cast<bool>(impl_); }
 

@@ -2,17 +2,21 @@
 
 #include <fmt/format.h>
 
-#include "core/runtime/env_switch.h"
 #include "core/error.h"
+#include "core/runtime/env_switch.h"
 
 namespace dul {
 namespace {
 
 uint32_t be16(const uint8_t* p) { return (uint32_t{p[0]} << 8) | p[1]; }
-uint32_t be32(const uint8_t* p) { return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3]; }
+uint32_t be32(const uint8_t* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
 uint32_t le16(const uint8_t* p) { return (uint32_t{p[1]} << 8) | p[0]; }
 uint32_t le24(const uint8_t* p) { return (uint32_t{p[2]} << 16) | (uint32_t{p[1]} << 8) | p[0]; }
-uint32_t le32(const uint8_t* p) { return (uint32_t{p[3]} << 24) | (uint32_t{p[2]} << 16) | (uint32_t{p[1]} << 8) | p[0]; }
+uint32_t le32(const uint8_t* p) {
+  return (uint32_t{p[3]} << 24) | (uint32_t{p[2]} << 16) | (uint32_t{p[1]} << 8) | p[0];
+}
 
 ImageHeader jpeg(const uint8_t* d, size_t n) {
   // Walk the marker segments to the first start-of-frame (SOF0-SOF15 but DHT, JPG and DAC).
@@ -77,16 +81,19 @@ ImageHeader webp(const uint8_t* d, size_t n) {
 
 ImageHeader read_image_header(const uint8_t* d, size_t n) {
   if (n >= 3 && d[0] == 0xFF && d[1] == 0xD8 && d[2] == 0xFF) return jpeg(d, n);
-  if (n >= 24 && d[0] == 0x89 && d[1] == 'P' && d[2] == 'N' && d[3] == 'G' && std::string(reinterpret_cast<const char*>(d + 12), 4) == "IHDR")
+  if (n >= 24 && d[0] == 0x89 && d[1] == 'P' && d[2] == 'N' && d[3] == 'G' &&
+      std::string(reinterpret_cast<const char*>(d + 12), 4) == "IHDR")
     return {"png", be32(d + 16), be32(d + 20)};
   if (n >= 26 && d[0] == 'B' && d[1] == 'M') {
     if (le32(d + 14) == 12) return {"bmp", le16(d + 18), le16(d + 20)};  // OS/2 BITMAPCOREHEADER: 16-bit sizes
-    const int64_t h = static_cast<int32_t>(le32(d + 22));  // negative: stored top-down
+    const int64_t h = static_cast<int32_t>(le32(d + 22));                // negative: stored top-down
     return {"bmp", static_cast<int32_t>(le32(d + 18)), h < 0 ? -h : h};
   }
-  if (n >= 12 && std::string(reinterpret_cast<const char*>(d), 4) == "RIFF" && std::string(reinterpret_cast<const char*>(d + 8), 4) == "WEBP")
+  if (n >= 12 && std::string(reinterpret_cast<const char*>(d), 4) == "RIFF" &&
+      std::string(reinterpret_cast<const char*>(d + 8), 4) == "WEBP")
     return webp(d, n);
-  if (n >= 8 && ((d[0] == 'I' && d[1] == 'I' && d[2] == 42 && d[3] == 0) || (d[0] == 'M' && d[1] == 'M' && d[2] == 0 && d[3] == 42)))
+  if (n >= 8 && ((d[0] == 'I' && d[1] == 'I' && d[2] == 42 && d[3] == 0) ||
+                 (d[0] == 'M' && d[1] == 'M' && d[2] == 0 && d[3] == 42)))
     return tiff(d, n);
   return {};
 }
@@ -98,14 +105,17 @@ int64_t max_image_pixels() {
 
 void check_image_budget(const std::string& path, const ImageHeader& h) {
   if (h.format.empty()) return;
-  if (h.format == "jpeg" && h.height == 0 && h.width > 0) return;  // the height follows the first scan (DNL): the decoder's
+  if (h.format == "jpeg" && h.height == 0 && h.width > 0)
+    return;  // the height follows the first scan (DNL): the decoder's
   if (h.width <= 0 || h.height <= 0)
-    throw FormatError(fmt::format("{}: the {} header declares an empty image ({} x {})", path, h.format, h.width, h.height));
+    throw FormatError(
+        fmt::format("{}: the {} header declares an empty image ({} x {})", path, h.format, h.width, h.height));
   const int64_t budget = max_image_pixels();
   if (h.width > budget / h.height)
-    throw FormatError(fmt::format("{}: the {} header declares {} x {} pixels, over the budget of {} "
-                                  "(DUL_MAX_IMAGE_PIXELS raises it)",
-                                  path, h.format, h.width, h.height, budget));
+    throw FormatError(
+        fmt::format("{}: the {} header declares {} x {} pixels, over the budget of {} "
+                    "(DUL_MAX_IMAGE_PIXELS raises it)",
+                    path, h.format, h.width, h.height, budget));
 }
 
 }  // namespace dul

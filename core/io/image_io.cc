@@ -5,9 +5,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/io/bounded_read.h"
-#include "core/error.h"
 #include "core/io/image_header.h"
 
 namespace fs = std::filesystem;
@@ -15,14 +15,18 @@ namespace fs = std::filesystem;
 namespace dul {
 namespace {
 
-std::vector<uint8_t> read_bytes(const std::string& path) { return read_bounded_bytes(path, kMaxImageFileBytes, "image file"); }
+std::vector<uint8_t> read_bytes(const std::string& path) {
+  return read_bounded_bytes(path, kMaxImageFileBytes, "image file");
+}
 
 void check_bytes(const std::string& path, const std::vector<uint8_t>& b) {
   if (b.empty()) throw FormatError(path + ": empty image file");
   const ImageHeader h = read_image_header(b.data(), b.size());
   // Only formats whose size is known before decoding reach the decoder (the budget holds for all).
   if (h.format.empty())
-    throw FormatError(path + ": not a JPEG, PNG, BMP, WebP or TIFF image whose size its header gives (unknown format, or a header cut short)");
+    throw FormatError(path +
+                      ": not a JPEG, PNG, BMP, WebP or TIFF image whose size its header gives (unknown format, or a "
+                      "header cut short)");
   check_image_budget(path, h);
   const bool jpeg = b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
   const bool png = b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G';

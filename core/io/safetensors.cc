@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/io/atomic_file.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 
 namespace dul {
 namespace {
@@ -18,8 +18,8 @@ struct DTypeRow {
   size_t size;
 };
 constexpr DTypeRow kDTypes[] = {
-    {DType::F64, "F64", 8}, {DType::F32, "F32", 4}, {DType::F16, "F16", 2}, {DType::BF16, "BF16", 2},
-    {DType::I64, "I64", 8}, {DType::I32, "I32", 4}, {DType::I16, "I16", 2}, {DType::I8, "I8", 1},
+    {DType::F64, "F64", 8}, {DType::F32, "F32", 4},   {DType::F16, "F16", 2}, {DType::BF16, "BF16", 2},
+    {DType::I64, "I64", 8}, {DType::I32, "I32", 4},   {DType::I16, "I16", 2}, {DType::I8, "I8", 1},
     {DType::U8, "U8", 1},   {DType::BOOL, "BOOL", 1},
 };
 
@@ -98,8 +98,7 @@ void SafetensorsFile::parse(const uint8_t* bytes, size_t size) {
   if (n > size - 8)
     throw FormatError(P + ": header length " + std::to_string(n) + " runs past the end of the file (" +
                       std::to_string(size) + " bytes; truncated?)");
-  if (n == 0 || bytes[8] != '{')
-    throw FormatError(P + ": header does not start with '{' (not a safetensors file?)");
+  if (n == 0 || bytes[8] != '{') throw FormatError(P + ": header does not start with '{' (not a safetensors file?)");
 
   const char* hb = reinterpret_cast<const char*>(bytes + 8);
   Json header;
@@ -134,8 +133,7 @@ void SafetensorsFile::parse(const uint8_t* bytes, size_t size) {
     if (name == "__metadata__") {
       if (!v.is_object()) throw FormatError(P + ": __metadata__ must be an object of strings");
       for (auto m = v.begin(); m != v.end(); ++m) {
-        if (!m.value().is_string())
-          throw FormatError(P + ": __metadata__ value of '" + m.key() + "' is not a string");
+        if (!m.value().is_string()) throw FormatError(P + ": __metadata__ value of '" + m.key() + "' is not a string");
         metadata_[m.key()] = m.value().get<std::string>();
       }
       continue;
@@ -173,8 +171,7 @@ void SafetensorsFile::parse(const uint8_t* bytes, size_t size) {
 
     const Json& off = v["data_offsets"];
     if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
-      throw FormatError(T + ": data_offsets must be [begin, end], two non-negative integers; found " +
-                        off.dump());
+      throw FormatError(T + ": data_offsets must be [begin, end], two non-negative integers; found " + off.dump());
     info.begin = off[0].get<uint64_t>();
     info.end = off[1].get<uint64_t>();
     if (info.end < info.begin)
@@ -182,12 +179,10 @@ void SafetensorsFile::parse(const uint8_t* bytes, size_t size) {
                         "] end before they begin");
     if (info.end > buffer_size)
       throw FormatError(T + ": data_offsets [" + std::to_string(info.begin) + ", " + std::to_string(info.end) +
-                        "] lie outside the data buffer of " + std::to_string(buffer_size) +
-                        " bytes (truncated file?)");
+                        "] lie outside the data buffer of " + std::to_string(buffer_size) + " bytes (truncated file?)");
     if (info.end - info.begin != expected)
-      throw FormatError(T + ": shape " + shape_str(info.shape) + " x " + dt + " needs " +
-                        std::to_string(expected) + " bytes but data_offsets span " +
-                        std::to_string(info.end - info.begin));
+      throw FormatError(T + ": shape " + shape_str(info.shape) + " x " + dt + " needs " + std::to_string(expected) +
+                        " bytes but data_offsets span " + std::to_string(info.end - info.begin));
     index_[name] = tensors_.size();
     tensors_.push_back(std::move(info));
   }

@@ -1,7 +1,7 @@
 #include "core/io/tensor_checksums.h"
 
-#include "core/io/checksum.h"
 #include "core/error.h"
+#include "core/io/checksum.h"
 
 namespace dul {
 
@@ -20,9 +20,11 @@ void verify_safetensors_checksums(const std::string& path, const nlohmann::json&
   const nlohmann::json have = safetensors_checksums(SafetensorsFile::open(path));
   for (const auto& [name, sum] : want.items()) {
     const auto h = have.find(name);
-    if (h == have.end()) throw FormatError(path + ": tensor '" + name + "' is missing (it was recorded when the file was written)");
+    if (h == have.end())
+      throw FormatError(path + ": tensor '" + name + "' is missing (it was recorded when the file was written)");
     if (*h != sum)
-      throw FormatError(path + ": tensor '" + name + "' does not match its recorded checksum (its bytes changed after it was written)");
+      throw FormatError(path + ": tensor '" + name +
+                        "' does not match its recorded checksum (its bytes changed after it was written)");
   }
   for (const auto& [name, sum] : have.items())
     if (!want.contains(name)) throw FormatError(path + ": tensor '" + name + "' was not in the file as written");

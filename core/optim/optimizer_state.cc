@@ -33,7 +33,8 @@ torch::Tensor ParamStateReader::get(const std::string& name) const {
 torch::Tensor ParamStateReader::need(const std::string& name) const {
   torch::Tensor v = get(name);
   if (!v.defined())
-    throw FormatError(source_ + ": optimizer state '" + prefix_ + name + "' is missing (the parameter has a step count)");
+    throw FormatError(source_ + ": optimizer state '" + prefix_ + name +
+                      "' is missing (the parameter has a step count)");
   return v;
 }
 
@@ -83,8 +84,9 @@ namespace {
 const OptimizerStateCodec& codec_of(const torch::optim::Optimizer& opt, const std::string& what) {
   const auto* e = OptimizerStateCodecs::instance().find(opt);
   if (!e)
-    throw Error(what + ": the optimizer " + c10::demangle(typeid(opt).name()) +
-                " registers no state codec (an OptimizerStateRegistration beside its factory: core/optim/optimizer_state.h)");
+    throw Error(
+        what + ": the optimizer " + c10::demangle(typeid(opt).name()) +
+        " registers no state codec (an OptimizerStateRegistration beside its factory: core/optim/optimizer_state.h)");
   return e->codec;
 }
 
@@ -101,7 +103,8 @@ NamedTensors optimizer_state(torch::optim::Optimizer& opt) {
       auto it = state.find(compat::optimizer_state_key<Map>(groups[g].params()[i]));
       if (it == state.end()) continue;
       const std::string pre = fmt::format("group{}.param{}.", g, i);
-      codec.save(*it->second, [&](const std::string& name, const torch::Tensor& t) { out.emplace_back(pre + name, t); });
+      codec.save(*it->second,
+                 [&](const std::string& name, const torch::Tensor& t) { out.emplace_back(pre + name, t); });
     }
   }
   return out;

@@ -73,7 +73,8 @@ struct OptimizerStateCodecs {
 template <class TorchOptimizer>
 struct OptimizerStateRegistration {
   OptimizerStateRegistration(const char* optimizer, OptimizerStateCodec codec, const char* source = __builtin_FILE()) {
-    OptimizerStateCodecs::instance().add(std::type_index(typeid(TorchOptimizer)), {optimizer, std::move(codec)}, source);
+    OptimizerStateCodecs::instance().add(std::type_index(typeid(TorchOptimizer)), {optimizer, std::move(codec)},
+                                         source);
   }
 };
 
@@ -82,7 +83,7 @@ NamedTensors optimizer_state(torch::optim::Optimizer& opt);
 // The state's tensors become the optimizer's own (not copied): from a checkpoint file that is
 // free; from a live optimizer, pass copies. Returns how many parameters' states it restored.
 // `source` (the file) is named in every error.
-int64_t load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& state, const std::string& source);
+int64_t load_optimizer_state(torch::optim::Optimizer& opt, const NamedTensors& named, const std::string& source);
 // Whether the optimizer's state exists for every parameter after its first step (the codec's
 // state_after_first_step; false for an optimizer without a codec).
 bool optimizer_keeps_state_per_step(const torch::optim::Optimizer& opt);

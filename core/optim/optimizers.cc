@@ -7,10 +7,10 @@
 #include <torch/optim/adamw.h>
 #include <torch/optim/sgd.h>
 
-#include "core/registry/build_context.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/optimizer_state.h"
 #include "core/optim/optimizers_options.h"
+#include "core/registry/build_context.h"
 
 namespace dul {
 namespace {
@@ -59,9 +59,8 @@ std::shared_ptr<torch::optim::Optimizer> make_adamw(const AdamWOptions& o, Build
 }
 
 std::shared_ptr<torch::optim::Optimizer> make_sgd(const SgdOptions& o, BuildContext& ctx) {
-  auto groups = make_groups<torch::optim::SGDOptions>(ctx, o.lr, o.weight_decay, [&](auto& t) {
-    t.momentum(o.momentum).dampening(o.dampening).nesterov(o.nesterov);
-  });
+  auto groups = make_groups<torch::optim::SGDOptions>(
+      ctx, o.lr, o.weight_decay, [&](auto& t) { t.momentum(o.momentum).dampening(o.dampening).nesterov(o.nesterov); });
   return make_optimizer<torch::optim::SGD>(std::move(groups), torch::optim::SGDOptions(o.lr));
 }
 
@@ -107,9 +106,11 @@ OptimizerStateCodec sgd_state_codec() {
 }
 
 const Registration<OptimizerFamily, AdamOptions> kAdam(kAdamSchema, make_adam);
-const OptimizerStateRegistration<torch::optim::Adam> kAdamState("adam", adam_state_codec<torch::optim::AdamParamState>());
+const OptimizerStateRegistration<torch::optim::Adam> kAdamState("adam",
+                                                                adam_state_codec<torch::optim::AdamParamState>());
 const Registration<OptimizerFamily, AdamWOptions> kAdamW(kAdamWSchema, make_adamw);
-const OptimizerStateRegistration<torch::optim::AdamW> kAdamWState("adamw", adam_state_codec<torch::optim::AdamWParamState>());
+const OptimizerStateRegistration<torch::optim::AdamW> kAdamWState("adamw",
+                                                                  adam_state_codec<torch::optim::AdamWParamState>());
 const Registration<OptimizerFamily, SgdOptions> kSgd(kSgdSchema, make_sgd);
 const OptimizerStateRegistration<torch::optim::SGD> kSgdState("sgd", sgd_state_codec());
 

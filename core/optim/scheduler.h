@@ -9,8 +9,8 @@
 
 #include <torch/optim/optimizer.h>
 
-#include "core/registry/registry.h"
 #include "core/optim/schedulers_options.h"
+#include "core/registry/registry.h"
 
 namespace dul {
 

@@ -1,9 +1,9 @@
 // constant, cosine and step schedules, each after an optional linear warmup, and ramp_cosine.
 // The total step count comes from the loop (TrainingLength in the build context), not from YAML.
 #include <algorithm>
-#include "core/registry/build_context.h"
-#include "core/optim/schedulers_options.h"
 #include <cmath>
+#include "core/optim/schedulers_options.h"
+#include "core/registry/build_context.h"
 
 #include "core/optim/scheduler.h"
 
@@ -60,7 +60,8 @@ class RampCosine final : public LrSchedule {
   double factor(int64_t step) const override { return lr(1.0, step); }
   double lr(double base, int64_t step) const override {
     const double ramp = std::min(1.0, static_cast<double>(step + 1) / static_cast<double>(o_.ramp_steps));
-    return base * ramp * 0.5 * (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(total_)));
+    return base * ramp * 0.5 *
+           (1 + std::cos(3.14159265358979 * static_cast<double>(step) / static_cast<double>(total_)));
   }
 
  private:
@@ -80,14 +81,21 @@ class Step final : public LrSchedule {
   StepOptions o_;
 };
 
-const Registration<SchedulerFamily, ConstantOptions> kConstant(kConstantSchema, [](const ConstantOptions& o, BuildContext&) { return std::make_shared<Constant>(o); });
-const Registration<SchedulerFamily, CosineOptions> kCosine(kCosineSchema, [](const CosineOptions& o, BuildContext& ctx) {
-      return std::make_shared<Cosine>(o, ctx.need<TrainingLength>().total_steps);
-    });
-const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(kRampCosineSchema, [](const RampCosineOptions& o, BuildContext& ctx) {
-      return std::make_shared<RampCosine>(o, ctx.need<TrainingLength>().total_steps);
-    });
-const Registration<SchedulerFamily, StepOptions> kStep(kStepSchema, [](const StepOptions& o, BuildContext&) { return std::make_shared<Step>(o); });
+const Registration<SchedulerFamily, ConstantOptions> kConstant(kConstantSchema,
+                                                               [](const ConstantOptions& o, BuildContext&) {
+                                                                 return std::make_shared<Constant>(o);
+                                                               });
+const Registration<SchedulerFamily, CosineOptions> kCosine(kCosineSchema, [](const CosineOptions& o,
+                                                                             BuildContext& ctx) {
+  return std::make_shared<Cosine>(o, ctx.need<TrainingLength>().total_steps);
+});
+const Registration<SchedulerFamily, RampCosineOptions> kRampCosine(kRampCosineSchema, [](const RampCosineOptions& o,
+                                                                                         BuildContext& ctx) {
+  return std::make_shared<RampCosine>(o, ctx.need<TrainingLength>().total_steps);
+});
+const Registration<SchedulerFamily, StepOptions> kStep(kStepSchema, [](const StepOptions& o, BuildContext&) {
+  return std::make_shared<Step>(o);
+});
 
 }  // namespace
 }  // namespace dul

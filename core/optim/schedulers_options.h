@@ -67,9 +67,13 @@ struct RampCosineOptions {
   void validate() const { require(ramp_steps >= 1, "ramp_steps", "must be >= 1, got {}", ramp_steps); }
 };
 
-inline const PluginSchema<ConstantOptions> kConstantSchema("scheduler", "constant", "constant learning rate after the warmup");
-inline const PluginSchema<CosineOptions> kCosineSchema("scheduler", "cosine", "cosine decay to min_factor over the run after the warmup");
-inline const PluginSchema<RampCosineOptions> kRampCosineSchema("scheduler", "ramp_cosine", "cosine decay to 0 over the run, times a linear ramp over the first ramp_steps steps");
-inline const PluginSchema<StepOptions> kStepSchema("scheduler", "step", "multiply by gamma every step_size steps after the warmup");
+inline const PluginSchema<ConstantOptions> kConstantSchema("scheduler", "constant",
+                                                           "constant learning rate after the warmup");
+inline const PluginSchema<CosineOptions> kCosineSchema("scheduler", "cosine",
+                                                       "cosine decay to min_factor over the run after the warmup");
+inline const PluginSchema<RampCosineOptions> kRampCosineSchema(
+    "scheduler", "ramp_cosine", "cosine decay to 0 over the run, times a linear ramp over the first ramp_steps steps");
+inline const PluginSchema<StepOptions> kStepSchema("scheduler", "step",
+                                                   "multiply by gamma every step_size steps after the warmup");
 
 }  // namespace dul

@@ -19,8 +19,8 @@
 #include <any>
 #include <map>
 #include <string>
-#include <typeindex>
 #include <type_traits>
+#include <typeindex>
 #include <typeinfo>
 #include <vector>
 

@@ -72,8 +72,8 @@ void PluginFamily::unknown(const std::string& plugin, const std::string& where) 
 PluginInfo* PluginFamily::add(PluginInfo info) {
   auto it = plugins_.find(info.name);
   if (it != plugins_.end()) {
-    registration_errors().push_back("duplicate " + name_ + " plugin '" + info.name + "' (declared by " + it->second.source +
-                                    " and by " + info.source + ")");
+    registration_errors().push_back("duplicate " + name_ + " plugin '" + info.name + "' (declared by " +
+                                    it->second.source + " and by " + info.source + ")");
     return &it->second;
   }
   std::string key = info.name;
@@ -163,12 +163,10 @@ void Field<ComponentConfig>::read(const ConfigNode& n, ComponentConfig& v, const
   }
   if (v.type == "none") {
     if (!v.optional)
-      throw ConfigError(type_loc.str() + ": " + join_path(path, "type") + ": this " + v.family +
-                        " cannot be 'none'");
+      throw ConfigError(type_loc.str() + ": " + join_path(path, "type") + ": this " + v.family + " cannot be 'none'");
     if (!options.entries().empty())
       throw ConfigError(options.entries().front().key_loc.str() + ": " +
-                        join_path(path, options.entries().front().key) +
-                        ": a component of type 'none' takes no keys");
+                        join_path(path, options.entries().front().key) + ": a component of type 'none' takes no keys");
     v.options = options;
     return;
   }
@@ -189,8 +187,8 @@ ConfigNode Field<ComponentConfig>::write(const ComponentConfig& v) {
   return out;
 }
 
-void FieldDocs<ComponentConfig>::describe(const std::string& path, const ComponentConfig& value,
-                                          const char* doc, std::vector<KeyDoc>& out) {
+void FieldDocs<ComponentConfig>::describe(const std::string& path, const ComponentConfig& value, const char* doc,
+                                          std::vector<KeyDoc>& out) {
   out.push_back(KeyDoc{path, "component (" + value.family + ")", value.type,
                        std::string(doc) + " [see `dul plugins --family " + value.family + "`]"});
   const PluginFamily* fam = find_family(value.family);

@@ -24,8 +24,8 @@ namespace dul {
 
 struct PluginInfo {
   std::string name;
-  std::string doc;     // one line
-  std::string source;  // the file that declared it
+  std::string doc;           // one line
+  std::string source;        // the file that declared it
   std::string options_type;  // typeid name of its options struct
   // Strictly parses the plugin's keys (everything but `type`) and returns them with defaults.
   std::function<ConfigNode(const ConfigNode& options, const std::string& path)> resolve;

@@ -22,11 +22,11 @@
 #include <string>
 #include <vector>
 
-#include "core/registry/build_context.h"
 #include "core/config/component.h"
-#include "core/registry/plugin_catalog.h"
 #include "core/config/fields.h"
 #include "core/error.h"
+#include "core/registry/build_context.h"
+#include "core/registry/plugin_catalog.h"
 
 namespace dul {
 
@@ -34,8 +34,8 @@ template <class Family>
 class Registry final {
  public:
   using Product = typename Family::Product;
-  using Factory = std::function<std::shared_ptr<Product>(const ConfigNode& options,
-                                                         const std::string& path, BuildContext& ctx)>;
+  using Factory =
+      std::function<std::shared_ptr<Product>(const ConfigNode& options, const std::string& path, BuildContext& ctx)>;
   struct Entry {
     const PluginInfo* info = nullptr;
     Factory make;
@@ -52,14 +52,16 @@ class Registry final {
   void add(const std::string& plugin, const std::string& source, Fn make, Wiring wiring = {}) {
     PluginInfo* info = family_for_registration(Family::name).find_mutable(plugin);
     if (!info) {
-      registration_errors().push_back(std::string(Family::name) + " factory '" + plugin + "' (" + source + ") has no schema");
+      registration_errors().push_back(std::string(Family::name) + " factory '" + plugin + "' (" + source +
+                                      ") has no schema");
       return;
     }
     if (info->options_type != typeid(Options).name())
       registration_errors().push_back(std::string(Family::name) + " factory '" + plugin + "' (" + source +
                                       ") takes other options than its schema (" + info->source + ")");
     if (entries_.count(plugin)) {
-      registration_errors().push_back("duplicate " + std::string(Family::name) + " factory '" + plugin + "' (" + source + ")");
+      registration_errors().push_back("duplicate " + std::string(Family::name) + " factory '" + plugin + "' (" +
+                                      source + ")");
       return;
     }
     info->has_factory = true;
@@ -110,7 +112,8 @@ class Registry final {
 template <class Family, class Options>
 struct Registration {
   template <class Fn>
-  Registration(const PluginSchema<Options>& schema, Fn make, Wiring wiring = {}, const char* source = __builtin_FILE()) {
+  Registration(const PluginSchema<Options>& schema, Fn make, Wiring wiring = {},
+               const char* source = __builtin_FILE()) {
     if (std::string(schema.family) != Family::name)
       registration_errors().push_back(std::string(Family::name) + " factory '" + schema.name + "' (" + source +
                                       ") has a schema of family '" + schema.family + "'");
@@ -119,7 +122,8 @@ struct Registration {
   // Schema and factory at once: for plugins that dul-lite need not list.
   template <class Fn>
   Registration(const char* plugin, const char* doc, Fn make, Wiring wiring = {}, const char* source = __builtin_FILE())
-      : Registration(PluginSchema<Options>(Family::name, plugin, doc, source), std::move(make), std::move(wiring), source) {}
+      : Registration(PluginSchema<Options>(Family::name, plugin, doc, source), std::move(make), std::move(wiring),
+                     source) {}
 };
 
 // Builds a component through its family's registry.

@@ -12,7 +12,9 @@ namespace dul {
 
 namespace {
 
-bool flush_wanted_from_env() { return env_switch_state("DUL_FLUSH_DENORMALS") != 0; }  // a bad value: refused by the CLI
+bool flush_wanted_from_env() {
+  return env_switch_state("DUL_FLUSH_DENORMALS") != 0;
+}  // a bad value: refused by the CLI
 
 }  // namespace
 
@@ -28,7 +30,8 @@ bool flushes_denormals() {
 namespace {
 // Before main, on the main thread: threads made later (OpenMP's, the loaders') inherit the
 // floating-point environment of the thread that creates them.
-[[maybe_unused]] const bool kFlushApplied = (flush_wanted_from_env() && at::globalContext().setFlushDenormal(true), true);
+[[maybe_unused]] const bool kFlushApplied =
+    (flush_wanted_from_env() && at::globalContext().setFlushDenormal(true), true);
 }  // namespace
 
 }  // namespace dul

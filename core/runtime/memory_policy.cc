@@ -17,7 +17,9 @@ namespace {
 
 bool g_keep = false;
 
-bool keep_wanted_from_env() { return env_switch_state("DUL_KEEP_FREED_MEMORY") != 0; }  // a bad value: refused by the CLI
+bool keep_wanted_from_env() {
+  return env_switch_state("DUL_KEEP_FREED_MEMORY") != 0;
+}  // a bad value: refused by the CLI
 
 }  // namespace
 

@@ -90,11 +90,14 @@ std::string OpShares::table(int top) const {
   double rest = 0;
   for (size_t i = 0; i < all.size(); ++i) {
     if (static_cast<int>(i) < top)
-      out += fmt::format("    {:<64} {:6.1f}%  {:8.3f} s\n", all[i].first, 100.0 * all[i].second / total, all[i].second);
+      out +=
+          fmt::format("    {:<64} {:6.1f}%  {:8.3f} s\n", all[i].first, 100.0 * all[i].second / total, all[i].second);
     else
       rest += all[i].second;
   }
-  if (rest > 0) out += fmt::format("    {:<64} {:6.1f}%  {:8.3f} s\n", fmt::format("({} other ops)", all.size() - top), 100.0 * rest / total, rest);
+  if (rest > 0)
+    out += fmt::format("    {:<64} {:6.1f}%  {:8.3f} s\n", fmt::format("({} other ops)", all.size() - top),
+                       100.0 * rest / total, rest);
   return out;
 }
 

@@ -17,7 +17,7 @@ class OpShares {
  public:
   enum class By { Name, Shape };
   explicit OpShares(By by = By::Name);  // starts recording
-  ~OpShares();  // stops
+  ~OpShares();                          // stops
   OpShares(const OpShares&) = delete;
   OpShares& operator=(const OpShares&) = delete;
 

@@ -22,7 +22,8 @@ std::string format_duration(double s) {
 void check_progress_env() {
   const char* env = std::getenv("DUL_PROGRESS");
   if (env && *env && std::string(env) != "0" && std::string(env) != "1")
-    throw ConfigError(std::string("environment variable DUL_PROGRESS='") + env + "': expected 0 (log lines) or 1 (a redrawn bar)");
+    throw ConfigError(std::string("environment variable DUL_PROGRESS='") + env +
+                      "': expected 0 (log lines) or 1 (a redrawn bar)");
 }
 
 Progress::Progress(std::string label, int64_t total, ProgressOptions opts)
@@ -55,8 +56,7 @@ void Progress::set_values(std::vector<std::pair<std::string, double>> values) {
 void Progress::set_total(int64_t total) { total_ = total; }
 
 std::string Progress::status_line() const {
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const int64_t done = done_.load(), total = total_.load();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   std::string line = label_;
@@ -66,8 +66,7 @@ std::string Progress::status_line() const {
     line += fmt::format(" {:3.0f}% |{}{}| {}/{}", 100 * frac, std::string(fill, '#'),
                         std::string(opts_.bar_width - fill, '.'), done, total);
     const double eta = rate > 0 ? (total - done) / rate : NAN;
-    line += fmt::format(" [{}<{}, {:.3g} {}/s]", format_duration(elapsed), format_duration(eta), rate,
-                        opts_.unit);
+    line += fmt::format(" [{}<{}, {:.3g} {}/s]", format_duration(elapsed), format_duration(eta), rate, opts_.unit);
   } else {
     line += fmt::format(" {} [{}, {:.3g} {}/s]", done, format_duration(elapsed), rate, opts_.unit);
   }

@@ -7,13 +7,13 @@
 
 #include <ATen/Parallel.h>
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
 #include <torch/cuda.h>
 #include <torch/version.h>
+#include <opencv2/core.hpp>
 
+#include "core/error.h"
 #include "core/runtime/denormals.h"
 #include "core/runtime/env_switch.h"
-#include "core/error.h"
 #include "core/runtime/memory_policy.h"
 #include "core/runtime/torch_compat.h"
 
@@ -24,8 +24,9 @@ int configure_threads(int requested) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int most = 4 * cores;
   if (requested > most)
-    throw ConfigError(fmt::format("threads {} (--threads or run.threads): more than 4 per core of this machine's {} (at most {})", requested,
-                                  cores, most));
+    throw ConfigError(
+        fmt::format("threads {} (--threads or run.threads): more than 4 per core of this machine's {} (at most {})",
+                    requested, cores, most));
   int n = requested;
   if (n <= 0) n = static_cast<int>(env_integer("DUL_THREADS", 0, 0, most));
   if (n <= 0) n = cores;
@@ -73,20 +74,18 @@ std::string blas_core() {
 std::string runtime_summary() {
   const compat::OneDnnConvCheck& onednn = compat::onednn_conv_check();
   const char* blas_timeout = std::getenv("OPENBLAS_THREAD_TIMEOUT");
-  return fmt::format("LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}, heap huge pages {}, "
-                     "OpenBLAS kernels {}, OPENBLAS_THREAD_TIMEOUT {}, subnormals {}",
-                     TORCH_VERSION,
-                     at::get_num_threads(),
-                     torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count())
-                                                 : std::string("no"),
-                     !onednn.available ? std::string("absent")
-                     : onednn.passed   ? std::string("on")
-                                       : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error),
-                     keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)",
-                     heap_huge_pages(),
-                     blas_core(),
-                     blas_timeout ? std::string(blas_timeout) : std::string("unset (OpenBLAS's 28; the dul router sets 12)"),
-                     flushes_denormals() ? "flushed to zero" : "kept (DUL_FLUSH_DENORMALS=0)");
+  return fmt::format(
+      "LibTorch {}, {} intra-op threads, CUDA {}, oneDNN convolutions {}, freed memory {}, heap huge pages {}, "
+      "OpenBLAS kernels {}, OPENBLAS_THREAD_TIMEOUT {}, subnormals {}",
+      TORCH_VERSION, at::get_num_threads(),
+      torch::cuda::is_available() ? fmt::format("yes ({} GPUs)", torch::cuda::device_count()) : std::string("no"),
+      !onednn.available ? std::string("absent")
+      : onednn.passed   ? std::string("on")
+                        : fmt::format("off (their backward failed dul's check by {:.3g})", onednn.max_error),
+      keeps_freed_memory() ? "kept for reuse" : "returned to the system (DUL_KEEP_FREED_MEMORY=0)", heap_huge_pages(),
+      blas_core(),
+      blas_timeout ? std::string(blas_timeout) : std::string("unset (OpenBLAS's 28; the dul router sets 12)"),
+      flushes_denormals() ? "flushed to zero" : "kept (DUL_FLUSH_DENORMALS=0)");
 }
 
 }  // namespace dul

@@ -9,7 +9,7 @@
 namespace dul {
 
 struct SubprocessResult {
-  int exit_code = -1;      // -1 when killed by a signal or timed out
+  int exit_code = -1;  // -1 when killed by a signal or timed out
   bool timed_out = false;
   double seconds = 0;
 };

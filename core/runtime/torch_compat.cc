@@ -4,8 +4,8 @@
 
 #include <ATen/Context.h>
 #include <ATen/autocast_mode.h>
-#include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <torch/torch.h>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #ifdef DUL_TORCH_CUDA
 #include <c10/cuda/CUDACachingAllocator.h>
 #endif

@@ -2,9 +2,9 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <unistd.h>
 #include <cerrno>
 #include <cstdlib>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -13,12 +13,12 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/io/bounded_read.h"
-#include "core/error.h"
-#include "core/runtime/log.h"
 #include "core/io/safetensors.h"
 #include "core/io/tensor_checksums.h"
+#include "core/runtime/log.h"
 
 namespace fs = std::filesystem;
 
@@ -52,7 +52,8 @@ nlohmann::json parse_state(const fs::path& file) {
 int64_t checkpoint_step(const nlohmann::json& state, const std::string& file) {
   if (!state.is_object()) throw FormatError(file + ": not a JSON object");
   const auto train = state.find("train");
-  if (train == state.end() || !train->is_object()) throw FormatError(file + ": key 'train' is missing or not an object");
+  if (train == state.end() || !train->is_object())
+    throw FormatError(file + ": key 'train' is missing or not an object");
   for (const char* k : {"step", "epoch", "batch_in_epoch", "samples", "skipped_steps"}) {
     const auto v = train->find(k);
     if (v == train->end()) {
@@ -74,7 +75,8 @@ void verify_checkpoint_file(const std::string& dir, const std::string& file, con
   }
   const auto want = files->find(file);
   if (!files->is_object() || want == files->end() || !want->is_object())
-    throw FormatError((fs::path(dir) / "state.json").string() + ": key 'files." + file + "' is missing or not an object");
+    throw FormatError((fs::path(dir) / "state.json").string() + ": key 'files." + file +
+                      "' is missing or not an object");
   verify_safetensors_checksums(path, *want);
 }
 
@@ -90,15 +92,16 @@ std::string write_checkpoint(const std::string& checkpoints_dir, const std::stri
     // The checksums of the bytes as written (read back from the page cache), so a load finds
     // a missing, swapped or flipped tensor.
     nlohmann::json state = c.state;
-    for (const char* f : kTensorFiles) state["files"][f] = safetensors_checksums(SafetensorsFile::open((tmp / f).string()));
+    for (const char* f : kTensorFiles)
+      state["files"][f] = safetensors_checksums(SafetensorsFile::open((tmp / f).string()));
     write_file_atomic((tmp / "state.json").string(), state.dump(2) + "\n");  // last: marks it complete
     fsync_dir(tmp);
   } catch (const std::exception& e) {
     // A full disk must not keep the partial copy: it would hold the space the next save needs.
     std::error_code ignored;
     fs::remove_all(tmp, ignored);
-    throw Error(fmt::format("checkpoint {}: could not be written ({}); the earlier checkpoints are kept", final_dir.string(),
-                            e.what()));
+    throw Error(fmt::format("checkpoint {}: could not be written ({}); the earlier checkpoints are kept",
+                            final_dir.string(), e.what()));
   }
   std::error_code ec;
   fs::remove_all(final_dir, ec);
@@ -136,7 +139,8 @@ std::vector<std::string> list_checkpoints(const std::string& checkpoints_dir) {
     if (!e.is_directory() || n.empty() || n[0] == '.' || !fs::exists(e.path() / "state.json")) continue;
     if (n.find("-rank") != std::string::npos) continue;  // other ranks' copies (checkpoint every_rank)
     try {
-      found.emplace_back(checkpoint_step(parse_state(e.path() / "state.json"), (e.path() / "state.json").string()), e.path().string());
+      found.emplace_back(checkpoint_step(parse_state(e.path() / "state.json"), (e.path() / "state.json").string()),
+                         e.path().string());
     } catch (const FormatError& err) {
       // Resume and eval fall back to the one before: never without saying why.
       spdlog::warn("checkpoint {} is skipped: {}", e.path().string(), err.what());

@@ -3,14 +3,14 @@
 #include <chrono>
 #include <cstdlib>
 
+#include <torch/cuda.h>
+#include <torch/torch.h>
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
-#include <torch/cuda.h>
-#include <torch/torch.h>
 
-#include "core/runtime/env_switch.h"
 #include "core/error.h"
+#include "core/runtime/env_switch.h"
 #include "core/runtime/log.h"
 #include "core/runtime/torch_compat.h"
 #include "core/runtime/torch_compat_c10d.h"
@@ -19,7 +19,9 @@ namespace dul {
 
 namespace {
 // torchrun's and Slurm's numbers, each in its range (core/runtime/env_switch.h names a bad one).
-int env_int(const char* name, int fallback, int lo, int hi) { return static_cast<int>(env_integer(name, fallback, lo, hi)); }
+int env_int(const char* name, int fallback, int lo, int hi) {
+  return static_cast<int>(env_integer(name, fallback, lo, hi));
+}
 }  // namespace
 
 DistEnv DistEnv::from_environment() {
@@ -48,7 +50,8 @@ DistEnv DistEnv::from_environment() {
       throw Error("environment variable DUL_TORCHRUN_STORE='" + mode + "': expected own or agent");
   }
   if (e.world < 1 || e.rank < 0 || e.rank >= e.world)
-    throw Error("distributed: RANK " + std::to_string(e.rank) + " is not in [0, WORLD_SIZE=" + std::to_string(e.world) + ")");
+    throw Error("distributed: RANK " + std::to_string(e.rank) + " is not in [0, WORLD_SIZE=" + std::to_string(e.world) +
+                ")");
   return e;
 }
 
@@ -79,8 +82,8 @@ Distributed::Distributed(const DistEnv& env, const std::string& backend, double 
     opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(env_.master_addr));
     impl_->pg = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, env_.rank, env_.world, opts);
   }
-  spdlog::info("distributed: rank {} of {} ({} over {}:{})", env_.rank, env_.world, nccl ? "nccl" : "gloo", env_.master_addr,
-               env_.master_port);
+  spdlog::info("distributed: rank {} of {} ({} over {}:{})", env_.rank, env_.world, nccl ? "nccl" : "gloo",
+               env_.master_addr, env_.master_port);
 }
 
 Distributed::~Distributed() = default;

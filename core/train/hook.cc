@@ -3,8 +3,12 @@
 namespace dul {
 
 nlohmann::json TrainState::to_json() const {
-  return {{"step", step}, {"epoch", epoch}, {"batch_in_epoch", batch_in_epoch}, {"samples", samples},
-          {"skipped_steps", skipped_steps}, {"metrics", metrics}};
+  return {{"step", step},
+          {"epoch", epoch},
+          {"batch_in_epoch", batch_in_epoch},
+          {"samples", samples},
+          {"skipped_steps", skipped_steps},
+          {"metrics", metrics}};
 }
 
 TrainState TrainState::from_json(const nlohmann::json& j) {

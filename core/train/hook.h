@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include <torch/optim/optimizer.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
-#include <torch/optim/optimizer.h>
 
 #include "core/registry/registry.h"
 
@@ -20,11 +20,11 @@ class LrSchedule;
 class TrainTask;
 
 struct TrainState {
-  int64_t step = 0;            // optimizer steps taken
-  int64_t epoch = 0;           // the current epoch
-  int64_t batch_in_epoch = 0;  // loader batches consumed in the current epoch
-  int64_t samples = 0;         // samples seen (all ranks)
-  int64_t skipped_steps = 0;   // steps skipped for non-finite losses
+  int64_t step = 0;                       // optimizer steps taken
+  int64_t epoch = 0;                      // the current epoch
+  int64_t batch_in_epoch = 0;             // loader batches consumed in the current epoch
+  int64_t samples = 0;                    // samples seen (all ranks)
+  int64_t skipped_steps = 0;              // steps skipped for non-finite losses
   std::map<std::string, double> metrics;  // the latest validation metrics
   nlohmann::json to_json() const;
   static TrainState from_json(const nlohmann::json& j);
@@ -43,11 +43,11 @@ struct StepStats {
 class TrainerHost {
  public:
   virtual ~TrainerHost() = default;
-  virtual TrainTask& task() = 0;                           // what trains (hooks of one task cast it to what they need)
+  virtual TrainTask& task() = 0;  // what trains (hooks of one task cast it to what they need)
   virtual const std::string& task_name() const = 0;
   virtual const TrainState& state() const = 0;
   virtual const std::string& run_dir() const = 0;
-  virtual bool is_main() const = 0;                        // rank 0
+  virtual bool is_main() const = 0;  // rank 0
   virtual int64_t steps_per_epoch() const = 0;
   virtual int64_t total_steps() const = 0;
   virtual torch::optim::Optimizer& optimizer() = 0;

@@ -12,11 +12,11 @@
 
 #include <fmt/format.h>
 
-#include "core/registry/build_context.h"
 #include "core/error.h"
-#include "core/runtime/log.h"
 #include "core/optim/optimizer_state.h"
 #include "core/optim/scheduler.h"
+#include "core/registry/build_context.h"
+#include "core/runtime/log.h"
 #include "core/runtime/runtime.h"
 #include "core/runtime/stopwatch.h"
 #include "core/runtime/torch_compat.h"
@@ -114,9 +114,10 @@ void Loop::setup() {
   // A batch larger than the training set (batches drop the last partial one) trains nothing:
   // an error, not a run of 0 steps that exits 0.
   if (task_.batches_per_epoch() < o_.accumulate)
-    throw ConfigError(fmt::format("{}: {} loader batches per epoch, fewer than train.accumulate ({}): the batch size is "
-                                  "larger than the training set allows",
-                                  name_, task_.batches_per_epoch(), o_.accumulate));
+    throw ConfigError(
+        fmt::format("{}: {} loader batches per epoch, fewer than train.accumulate ({}): the batch size is "
+                    "larger than the training set allows",
+                    name_, task_.batches_per_epoch(), o_.accumulate));
   const int64_t per_epoch = task_.batches_per_epoch() / o_.accumulate;
   total_steps_ = o_.max_steps > 0 ? std::min(o_.max_steps, per_epoch * o_.epochs) : per_epoch * o_.epochs;
   octx.provide(TrainingLength{total_steps_});
@@ -126,16 +127,16 @@ void Loop::setup() {
   scaler_ = std::make_unique<GradScaler>(device_.is_cuda() && o_.precision == Precision::Fp16);
   if (o_.ema.enabled()) ema_ = std::make_unique<WeightAverage>(task_.averaged_weights(), o_.ema);
   if (o_.precision != Precision::Fp32 && !device_.is_cuda())
-    spdlog::warn("train.precision {} needs CUDA; training in fp32 on {}", o_.precision == Precision::Fp16 ? "fp16" : "bf16",
-                 device_.str());
+    spdlog::warn("train.precision {} needs CUDA; training in fp32 on {}",
+                 o_.precision == Precision::Fp16 ? "fp16" : "bf16", device_.str());
   for (const auto& spec : s_.hooks.items) {
     BuildContext hctx;
     hooks_.push_back(build_component<HookFamily>(spec, hctx));
   }
   std::stable_sort(hooks_.begin(), hooks_.end(), [](const auto& a, const auto& b) { return a->order() < b->order(); });
   if (is_main())
-    spdlog::info("{}: run folder {}; {} steps per epoch, {} steps in all, {} ({})", name_, folder_.dir, per_epoch, total_steps_,
-                 device_.str(), runtime_summary());
+    spdlog::info("{}: run folder {}; {} steps per epoch, {} steps in all, {} ({})", name_, folder_.dir, per_epoch,
+                 total_steps_, device_.str(), runtime_summary());
 }
 
 void Loop::resume() {
@@ -167,7 +168,8 @@ void Loop::resume() {
     for (const auto& [n, t] : checkpoint_tensors()) {
       if (n.rfind(kEmaPrefix, 0) == 0 || !trains.count(t.unsafeGetTensorImpl())) continue;
       if (!have.count(n))
-        throw FormatError(from + "/model.safetensors: tensor '" + n + "', which this run trains, is missing (a changed "
+        throw FormatError(from + "/model.safetensors: tensor '" + n +
+                          "', which this run trains, is missing (a changed "
                           "choice of what trains is a new run, not a resume)");
     }
   }
@@ -194,11 +196,15 @@ void Loop::resume() {
   // A state that exists for every parameter after its first step (Adam's moments): none at all
   // means the file was replaced, not that the run restarts its moments in silence.
   if (optimizer_keeps_state_per_step(*optim_) && state_.step > 0 && restored == 0 && !trainable().empty())
-    throw FormatError(from + "/optimizer.safetensors: no optimizer state for any parameter, but the checkpoint is at step " +
+    throw FormatError(from +
+                      "/optimizer.safetensors: no optimizer state for any parameter, but the checkpoint is at step " +
                       std::to_string(state_.step));
-  if (c.state.contains("scaler")) scaler_->restore(c.state["scaler"].value("scale", 1.0), c.state["scaler"].value("good", 0));
+  if (c.state.contains("scaler"))
+    scaler_->restore(c.state["scaler"].value("scale", 1.0), c.state["scaler"].value("good", 0));
   task_.restore_state(c.state);
-  if (is_main()) spdlog::info("resumed from {} at step {} (epoch {}, batch {})", from, state_.step, state_.epoch, state_.batch_in_epoch);
+  if (is_main())
+    spdlog::info("resumed from {} at step {} (epoch {}, batch {})", from, state_.step, state_.epoch,
+                 state_.batch_in_epoch);
 }
 
 std::vector<torch::Tensor> Loop::trainable() const {
@@ -222,7 +228,8 @@ std::string Loop::save_checkpoint(const std::string& base_name, bool every_rank)
   c.model = checkpoint_tensors();
   for (const auto& [n, t] : c.model)
     if (!torch::isfinite(t).all().item<bool>())
-      throw Error("checkpoint " + name + ": tensor '" + n + "' holds NaN or Inf; not saved (the previous checkpoint is kept)");
+      throw Error("checkpoint " + name + ": tensor '" + n +
+                  "' holds NaN or Inf; not saved (the previous checkpoint is kept)");
   c.optimizer = optimizer_state(*optim_);
   c.optimizer.emplace_back("rng.cpu", torch::globalContext().defaultGenerator(torch::kCPU).get_state());
   c.state = task_.checkpoint_state();
@@ -315,7 +322,8 @@ TrainResult Loop::run() {
         StepStats st = step();
         st.data_s = data_s;
         state_.batch_in_epoch += acc;
-        state_.samples += static_cast<int64_t>(dist_->all_reduce_sum(torch::tensor({static_cast<float>(st.samples)})).item<float>());
+        state_.samples +=
+            static_cast<int64_t>(dist_->all_reduce_sum(torch::tensor({static_cast<float>(st.samples)})).item<float>());
         if (st.skipped)
           ++state_.skipped_steps;
         else
@@ -348,7 +356,8 @@ TrainResult Loop::run() {
   task_.finish(completed);
   TrainResult r{folder_.dir, state_, completed, stop_signal()};
   if (!completed && is_main())
-    spdlog::info("{}: stopped by signal {} after step {}; checkpoint written; resume with --resume auto", name_, r.signal, state_.step);
+    spdlog::info("{}: stopped by signal {} after step {}; checkpoint written; resume with --resume auto", name_,
+                 r.signal, state_.step);
   return r;
 }
 

@@ -1,5 +1,3 @@
 #include "core/train/loop_options.h"
 
-namespace dul {
-
-}  // namespace dul
+namespace dul {}  // namespace dul

@@ -15,9 +15,9 @@
 
 #include <opencv2/core/version.hpp>
 
-#include "core/io/atomic_file.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
+#include "core/io/atomic_file.h"
 #include "core/runtime/log.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"

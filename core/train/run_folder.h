@@ -17,11 +17,11 @@ namespace dul {
 class Distributed;
 
 struct RunFolderRequest {
-  std::string base;           // <output_dir>/<name>
-  bool fixed = false;         // base is the run folder (resumed with "auto" when it has a checkpoint)
-  std::string resume;         // "", "auto", or a path
-  std::string config_yaml;    // the resolved config, saved as config.yaml
-  std::string command_line;   // appended to command.txt
+  std::string base;          // <output_dir>/<name>
+  bool fixed = false;        // base is the run folder (resumed with "auto" when it has a checkpoint)
+  std::string resume;        // "", "auto", or a path
+  std::string config_yaml;   // the resolved config, saved as config.yaml
+  std::string command_line;  // appended to command.txt
   nlohmann::json environment = nlohmann::json::object();  // joins environment.json
 };
 

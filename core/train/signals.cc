@@ -28,7 +28,8 @@ void clear_stop_request() { g_signal = 0; }
 void throw_if_stopped(const std::string& what) {
   const int sig = g_signal.load();
   if (sig == 0 || g_training.load() > 0) return;
-  throw Stopped(sig, what + ": stopped by signal " + std::to_string(sig) + "; what is finished is kept, run the same command again to resume");
+  throw Stopped(sig, what + ": stopped by signal " + std::to_string(sig) +
+                         "; what is finished is kept, run the same command again to resume");
 }
 
 TrainingStopScope::TrainingStopScope() { ++g_training; }

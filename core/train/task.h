@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "core/optim/optimizer.h"
 #include "core/io/tensor_io.h"
+#include "core/optim/optimizer.h"
 
 namespace dul {
 

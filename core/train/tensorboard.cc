@@ -34,7 +34,9 @@ void varint(std::string& s, uint64_t v) {
   }
   s += static_cast<char>(v);
 }
-void key(std::string& s, int field, int wire) { varint(s, static_cast<uint64_t>(field) << 3 | static_cast<uint64_t>(wire)); }
+void key(std::string& s, int field, int wire) {
+  varint(s, static_cast<uint64_t>(field) << 3 | static_cast<uint64_t>(wire));
+}
 void field_bytes(std::string& s, int field, const std::string& bytes) {
   key(s, field, 2);
   varint(s, bytes.size());
@@ -57,9 +59,7 @@ void field_float(std::string& s, int field, float v) {
   s.append(b, 4);
 }
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 // Event { wall_time = 1; step = 2; file_version = 3; summary = 5 }
 std::string event(int64_t step, const std::string* file_version, const std::string* summary) {
@@ -152,7 +152,8 @@ std::vector<std::string> read_tfrecords(const std::string& path) {
     if (in.gcount() != 8) throw FormatError(path + ": truncated record length");
     uint32_t lc = 0, dc = 0;
     in.read(reinterpret_cast<char*>(&lc), 4);
-    if (lc != masked_crc32c(len, 8)) throw FormatError(path + ": bad length CRC in record " + std::to_string(out.size()));
+    if (lc != masked_crc32c(len, 8))
+      throw FormatError(path + ": bad length CRC in record " + std::to_string(out.size()));
     uint64_t n = 0;
     for (int i = 7; i >= 0; --i) n = (n << 8) | len[i];
     std::string data(n, '\0');

@@ -29,8 +29,8 @@ struct Hit {
 };
 
 // Marches one ray through the height field with a 2D DDA over the cells.
-Hit cast(const Scene& sc, const std::vector<uint8_t>& lit, const Light& light, const cv::Vec3d& o,
-         const cv::Vec3d& d, const cv::Vec3d& forward) {
+Hit cast(const Scene& sc, const std::vector<uint8_t>& lit, const Light& light, const cv::Vec3d& o, const cv::Vec3d& d,
+         const cv::Vec3d& forward) {
   Hit hit;
   const double E = sc.extent, top = sc.max_height + 0.05;
   auto finish = [&](const cv::Vec3d& p, const cv::Vec3f& col, uint8_t lab) {
@@ -231,7 +231,8 @@ ViewRender render_view(const Scene& sc, const std::vector<uint8_t>& lit, const L
         acc = centre.color;
       } else {
         for (int a = 0; a < ss; ++a)
-          for (int b = 0; b < ss; ++b) acc += cast(sc, lit, light, o, ray(u + (a + 0.5) / ss, v + (b + 0.5) / ss), fwd).color;
+          for (int b = 0; b < ss; ++b)
+            acc += cast(sc, lit, light, o, ray(u + (a + 0.5) / ss, v + (b + 0.5) / ss), fwd).color;
         acc *= 1.0f / (ss * ss);
       }
       const cv::Vec3b rgb = encode(acc);
@@ -314,7 +315,8 @@ PointCloud scene_cloud(const Scene& sc, const std::vector<uint8_t>& lit, const L
   for (int j = 0; j < sc.n; j += stride)
     for (int i = 0; i < sc.n; i += stride) {
       const size_t k = sc.idx(i, j);
-      add((i + 0.5) * sc.cell, (j + 0.5) * sc.cell, sc.height[k], shade(sc.albedo[k], sc.normal[k], lit[k] != 0, light));
+      add((i + 0.5) * sc.cell, (j + 0.5) * sc.cell, sc.height[k],
+          shade(sc.albedo[k], sc.normal[k], lit[k] != 0, light));
     }
   // Walls: vertical faces between a cell and its +x / +y neighbour.
   const double dz = sc.cell * stride;

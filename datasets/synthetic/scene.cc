@@ -9,13 +9,20 @@ namespace dul::synth {
 
 const char* label_name(uint8_t label) {
   switch (label) {
-    case kGround: return "ground";
-    case kRoad: return "road";
-    case kWall: return "wall";
-    case kRoof: return "roof";
-    case kTree: return "tree";
-    case kWater: return "water";
-    default: return "void";
+    case kGround:
+      return "ground";
+    case kRoad:
+      return "road";
+    case kWall:
+      return "wall";
+    case kRoof:
+      return "roof";
+    case kTree:
+      return "tree";
+    case kWater:
+      return "water";
+    default:
+      return "void";
   }
 }
 
@@ -55,9 +62,12 @@ bool in_footprint(const Building& b, double u, double v) {
   const double a = b.half_a, w = b.half_b;
   if (std::abs(u) > a || std::abs(v) > w) return false;
   switch (b.shape) {
-    case Footprint::Box: return true;
-    case Footprint::L: return !(u > 0.1 * a && v > 0.0 * w);           // one quadrant removed
-    case Footprint::U: return !(std::abs(u) < 0.45 * a && v > -0.1 * w);  // courtyard open on one side
+    case Footprint::Box:
+      return true;
+    case Footprint::L:
+      return !(u > 0.1 * a && v > 0.0 * w);  // one quadrant removed
+    case Footprint::U:
+      return !(std::abs(u) < 0.45 * a && v > -0.1 * w);  // courtyard open on one side
   }
   return true;
 }
@@ -239,8 +249,10 @@ Scene generate_scene(const SceneOptions& opts, const Palette& palette, uint64_t 
   const int n_other = rng.range(opts.min_buildings, opts.max_buildings);
   auto footprint_free = [&](const Building& b) {
     const double r = std::hypot(b.half_a, b.half_b) + 2.0;
-    const int i0 = std::max(0, static_cast<int>((b.cx - r) / sc.cell)), i1 = std::min(sc.n - 1, static_cast<int>((b.cx + r) / sc.cell));
-    const int j0 = std::max(0, static_cast<int>((b.cy - r) / sc.cell)), j1 = std::min(sc.n - 1, static_cast<int>((b.cy + r) / sc.cell));
+    const int i0 = std::max(0, static_cast<int>((b.cx - r) / sc.cell)),
+              i1 = std::min(sc.n - 1, static_cast<int>((b.cx + r) / sc.cell));
+    const int j0 = std::max(0, static_cast<int>((b.cy - r) / sc.cell)),
+              j1 = std::min(sc.n - 1, static_cast<int>((b.cy + r) / sc.cell));
     if (b.cx - b.half_a < 2 || b.cy - b.half_a < 2 || b.cx + b.half_a > E - 2 || b.cy + b.half_a > E - 2) return false;
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
@@ -274,8 +286,10 @@ Scene generate_scene(const SceneOptions& opts, const Palette& palette, uint64_t 
     const Building& b = buildings[bi];
     const RoofStyle& rs = palette.roofs[static_cast<size_t>(b.roof_style)];
     const double r = std::hypot(b.half_a, b.half_b) + 1.0;
-    const int i0 = std::max(0, static_cast<int>((b.cx - r) / sc.cell)), i1 = std::min(sc.n - 1, static_cast<int>((b.cx + r) / sc.cell));
-    const int j0 = std::max(0, static_cast<int>((b.cy - r) / sc.cell)), j1 = std::min(sc.n - 1, static_cast<int>((b.cy + r) / sc.cell));
+    const int i0 = std::max(0, static_cast<int>((b.cx - r) / sc.cell)),
+              i1 = std::min(sc.n - 1, static_cast<int>((b.cx + r) / sc.cell));
+    const int j0 = std::max(0, static_cast<int>((b.cy - r) / sc.cell)),
+              j1 = std::min(sc.n - 1, static_cast<int>((b.cy + r) / sc.cell));
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         double x, y, u, v;
@@ -298,11 +312,21 @@ Scene generate_scene(const SceneOptions& opts, const Palette& palette, uint64_t 
         float tex = 1.0f;
         const double su = u / rs.scale, sv = v / rs.scale;
         switch (rs.pattern) {
-          case 1: tex = std::fmod(std::abs(su), 1.5) < 0.75 ? 1.0f : 0.82f; break;
-          case 2: tex = (std::fmod(std::abs(su), 0.8) < 0.1 || std::fmod(std::abs(sv), 0.5) < 0.08) ? 0.75f : 1.0f; break;
-          case 3: tex = (std::fmod(std::abs(su), 2.2) < 1.8 && std::fmod(std::abs(sv), 1.4) < 1.1) ? 0.55f : 1.05f; break;
-          case 4: tex = 0.8f + 0.4f * value_noise(x * 3, y * 3, seed + 7); break;
-          default: tex = 0.95f + 0.1f * value_noise(x * 0.5, y * 0.5, seed + 8); break;
+          case 1:
+            tex = std::fmod(std::abs(su), 1.5) < 0.75 ? 1.0f : 0.82f;
+            break;
+          case 2:
+            tex = (std::fmod(std::abs(su), 0.8) < 0.1 || std::fmod(std::abs(sv), 0.5) < 0.08) ? 0.75f : 1.0f;
+            break;
+          case 3:
+            tex = (std::fmod(std::abs(su), 2.2) < 1.8 && std::fmod(std::abs(sv), 1.4) < 1.1) ? 0.55f : 1.05f;
+            break;
+          case 4:
+            tex = 0.8f + 0.4f * value_noise(x * 3, y * 3, seed + 7);
+            break;
+          default:
+            tex = 0.95f + 0.1f * value_noise(x * 0.5, y * 0.5, seed + 8);
+            break;
         }
         // A parapet rim on flat roofs.
         const bool rim = b.roof == Roof::Flat && (std::abs(u) > b.half_a - 0.6 || std::abs(v) > b.half_b - 0.6);

@@ -24,7 +24,7 @@ struct SceneOptions {
   double cell_m = 0.25;     // height-field resolution
   int min_buildings = 4;    // besides the target
   int max_buildings = 9;
-  double tree_density = 0.6;       // trees per 100 m^2 of free ground, before rejection
+  double tree_density = 0.6;        // trees per 100 m^2 of free ground, before rejection
   double water_probability = 0.35;  // chance of a pond or a river
   double plaza_probability = 0.5;   // chance of a paved plaza around the target
   int roof_styles = 6;              // palette sizes, shared by every place of a world
@@ -51,11 +51,11 @@ enum class Roof { Flat, Gable };
 struct Building {
   Footprint shape = Footprint::Box;
   Roof roof = Roof::Flat;
-  double cx = 0, cy = 0;  // centre (m)
-  double angle = 0;       // rotation of the local frame (rad)
+  double cx = 0, cy = 0;           // centre (m)
+  double angle = 0;                // rotation of the local frame (rad)
   double half_a = 10, half_b = 8;  // half extents along the local axes (m)
-  double height = 15;     // eave height (m)
-  double ridge = 0;       // extra ridge height of a gable roof (m)
+  double height = 15;              // eave height (m)
+  double ridge = 0;                // extra ridge height of a gable roof (m)
   int roof_style = 0, facade_style = 0;
 };
 
@@ -79,7 +79,7 @@ struct Palette {
 Palette make_palette(const SceneOptions& opts, uint64_t world_seed);
 
 struct Scene {
-  int n = 0;          // cells per side
+  int n = 0;  // cells per side
   double cell = 0.25;
   double extent = 160;
   uint64_t seed = 0;

@@ -40,7 +40,8 @@ Eigen::Vector3d look_at(const colmap::Model& m) {
 
 }  // namespace
 
-SimulatedReconstruction simulate_reconstruction(const colmap::Model& truth, const ReconstructionSimOptions& o, uint64_t seed) {
+SimulatedReconstruction simulate_reconstruction(const colmap::Model& truth, const ReconstructionSimOptions& o,
+                                                uint64_t seed) {
   o.validate();
   Rng rng(mix_seed(seed, 0x5f3d));
   SimulatedReconstruction sim;
@@ -77,8 +78,8 @@ SimulatedReconstruction simulate_reconstruction(const colmap::Model& truth, cons
     const auto c = im.center();
     // x_cam = R X + t with X = Q^T (X' - T) / s: the camera's rotation becomes R Q^T.
     const Eigen::Vector3d axis = draw3() * rot_sigma;  // drawn either way: the stream stays the same
-    const Eigen::Matrix3d dR =
-        axis.norm() > 0 ? Eigen::AngleAxisd(axis.norm(), axis.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d dR = axis.norm() > 0 ? Eigen::AngleAxisd(axis.norm(), axis.normalized()).toRotationMatrix()
+                                               : Eigen::Matrix3d::Identity();
     const Eigen::Matrix3d R = dR * row_major(im.rotation()) * Q.transpose();
     Eigen::Vector3d C = sim.scale * (Q * Eigen::Vector3d(c[0], c[1], c[2])) + T;
     for (int k = 0; k < 3; ++k) C[k] += sim.scale * center_sigma * spread * rng.normal();

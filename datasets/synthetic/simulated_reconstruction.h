@@ -32,12 +32,14 @@ struct ReconstructionSimOptions {
   template <class V>
   void visit(V& v) {
     v("rotation_sigma_deg", rotation_sigma_deg, "each camera's orientation error per axis (deg)");
-    v("center_sigma", center_sigma, "each camera centre's error per axis, as a fraction of the cameras' median distance to their look-at point");
+    v("center_sigma", center_sigma,
+      "each camera centre's error per axis, as a fraction of the cameras' median distance to their look-at point");
     v("severity_sigma", severity_sigma, "per place, both errors times exp of a normal draw with this sigma");
     v("max_scale", max_scale, "the model's scale is log-uniform in [1 / max_scale, max_scale] units per metre");
   }
   void validate() const {
-    require(rotation_sigma_deg >= 0 && rotation_sigma_deg <= 30, "rotation_sigma_deg", "must lie in [0, 30], got {}", rotation_sigma_deg);
+    require(rotation_sigma_deg >= 0 && rotation_sigma_deg <= 30, "rotation_sigma_deg", "must lie in [0, 30], got {}",
+            rotation_sigma_deg);
     require(center_sigma >= 0 && center_sigma <= 0.5, "center_sigma", "must lie in [0, 0.5], got {}", center_sigma);
     require(severity_sigma >= 0 && severity_sigma <= 3, "severity_sigma", "must lie in [0, 3], got {}", severity_sigma);
     require(max_scale >= 1 && max_scale <= 1000, "max_scale", "must lie in [1, 1000], got {}", max_scale);
@@ -45,13 +47,14 @@ struct ReconstructionSimOptions {
 };
 
 struct SimulatedReconstruction {
-  colmap::Model model;                              // the cameras in the reconstruction's frame
-  double scale = 1;                                 // model units per metre
+  colmap::Model model;                                        // the cameras in the reconstruction's frame
+  double scale = 1;                                           // model units per metre
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // world -> model: X' = scale R X + t
   std::array<double, 3> translation{0, 0, 0};
 };
 
 // `truth`: the place's known cameras (metric, north-aligned). The same seed gives the same frame.
-SimulatedReconstruction simulate_reconstruction(const colmap::Model& truth, const ReconstructionSimOptions& o, uint64_t seed);
+SimulatedReconstruction simulate_reconstruction(const colmap::Model& truth, const ReconstructionSimOptions& o,
+                                                uint64_t seed);
 
 }  // namespace dul::synth

@@ -24,7 +24,6 @@ std::string stage1_views_folder(int size) { return "views_" + std::to_string(siz
 
 namespace {
 
-
 // One place's cameras at the world's own size, then re-sized: the same poses and field of view.
 struct ViewSet {
   fs::path dir;  // the place's ground-truth folder (with the altitude for SUES-200)
@@ -76,7 +75,8 @@ int write_stage1_views(const std::string& root_dir, int size, int jobs) {
       fs::create_directories(tmp);
       // One ray per pixel: at these sizes the views are sharp enough, and SIFT prefers them unblurred.
       for (size_t c = 0; c < v.cams.size(); ++c)
-        write_image((tmp / v.names[c]).string(), render_view(sc, lit, o.drone_light, v.cams[c], 1).color, o.jpeg_quality);
+        write_image((tmp / v.names[c]).string(), render_view(sc, lit, o.drone_light, v.cams[c], 1).color,
+                    o.jpeg_quality);
       fs::rename(tmp, dst);
       rendered += static_cast<int>(v.cams.size());
     }

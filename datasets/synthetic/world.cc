@@ -4,27 +4,27 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <numeric>
 #include <set>
 #include <sstream>
-#include <fstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/atomic_file.h"
-#include "core/train/signals.h"
 #include "core/config/fields.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/formats/colmap_model.h"
+#include "core/io/atomic_file.h"
 #include "core/io/image_io.h"
 #include "core/runtime/parallel.h"
 #include "core/runtime/progress.h"
 #include "core/runtime/rng.h"
 #include "core/runtime/stopwatch.h"
+#include "core/train/signals.h"
 
 namespace fs = std::filesystem;
 
@@ -52,7 +52,8 @@ void SynthOptions::validate() const {
   require(cloud_spacing_m > 0, "cloud_spacing_m", "must be > 0");
   require(jpeg_quality >= 50 && jpeg_quality <= 100, "jpeg_quality", "must lie in [50, 100]");
   reconstruction.validate();
-  require(altitude_jitter >= 0 && altitude_jitter <= 0.5, "altitude_jitter", "must lie in [0, 0.5], got {}", altitude_jitter);
+  require(altitude_jitter >= 0 && altitude_jitter <= 0.5, "altitude_jitter", "must lie in [0, 0.5], got {}",
+          altitude_jitter);
   require(flight_log_compass_error_deg <= 90, "flight_log_compass_error_deg", "must be at most 90, got {}",
           flight_log_compass_error_deg);
 }
@@ -90,7 +91,8 @@ cv::Mat depth_png(const cv::Mat& depth_m) {
   cv::Mat out(depth_m.size(), CV_16U);
   for (int r = 0; r < depth_m.rows; ++r)
     for (int c = 0; c < depth_m.cols; ++c)
-      out.at<uint16_t>(r, c) = static_cast<uint16_t>(std::clamp(std::lround(depth_m.at<float>(r, c) * 100.0), 0L, 65535L));
+      out.at<uint16_t>(r, c) =
+          static_cast<uint16_t>(std::clamp(std::lround(depth_m.at<float>(r, c) * 100.0), 0L, 65535L));
   return out;
 }
 
@@ -136,7 +138,7 @@ void write_json(const std::string& path, const nlohmann::ordered_json& j) { writ
 
 struct PlaceJob {
   std::string id;
-  std::vector<fs::path> drone_dirs;      // University-1652: every folder that lists this place's drone images
+  std::vector<fs::path> drone_dirs;       // University-1652: every folder that lists this place's drone images
   std::vector<fs::path> satellite_files;  // every path of its satellite image
 };
 
@@ -164,7 +166,8 @@ int write_views(const SynthOptions& o, const Scene& sc, const std::vector<uint8_
     if (o.flight_log_compass_error_deg >= 0) {
       const fs::path log = fs::path(first).replace_extension(".json");
       write_file_atomic(log.string(), flight_log(cams[v], o.flight_log_compass_error_deg, compass).dump(2) + "\n");
-      for (size_t d = 1; d < dirs.size(); ++d) link_or_copy(log, fs::path(dirs[d] / names[v]).replace_extension(".json"));
+      for (size_t d = 1; d < dirs.size(); ++d)
+        link_or_copy(log, fs::path(dirs[d] / names[v]).replace_extension(".json"));
     }
     const std::string stem = fs::path(names[v]).stem().string();
     write_image((gt / "depth" / (stem + ".png")).string(), depth_png(r.depth));
@@ -182,7 +185,8 @@ int write_views(const SynthOptions& o, const Scene& sc, const std::vector<uint8_
 PlaceFlight place_flight(const SynthOptions& o, uint64_t seed) {
   Rng rng(mix_seed(seed, 0xf119));
   PlaceFlight f;
-  const double heading = rng.uniform(0, 2 * M_PI), z = rng.normal();  // both drawn, so each option keeps the other's draw
+  const double heading = rng.uniform(0, 2 * M_PI),
+               z = rng.normal();  // both drawn, so each option keeps the other's draw
   if (o.random_heading) f.heading = heading;
   if (o.altitude_jitter > 0) f.altitude_factor = std::exp(o.altitude_jitter * z);
   return f;
@@ -235,7 +239,8 @@ WorldIds world_ids(const SynthOptions& o) {
     std::iota(all.begin(), all.end(), 0);
     for (size_t k = all.size() - 1; k > 0; --k) std::swap(all[k], all[static_cast<size_t>(rng.next() % (k + 1))]);
     auto take = [&](size_t from, int count) {
-      return sorted_ids(std::vector<int>(all.begin() + static_cast<long>(from), all.begin() + static_cast<long>(from) + count));
+      return sorted_ids(
+          std::vector<int>(all.begin() + static_cast<long>(from), all.begin() + static_cast<long>(from) + count));
     };
     ids.train = take(0, o.train_places);
     ids.test = take(static_cast<size_t>(o.train_places), o.test_places);
@@ -266,9 +271,10 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
     for (const auto& id : ids.train)
       jobs.push_back({id, {out / "train/drone" / id}, {out / "train/satellite" / id / (id + ".jpg")}});
     for (const auto& id : ids.test)
-      jobs.push_back({id,
-                      {out / "test/query_drone" / id, out / "test/gallery_drone" / id},
-                      {out / "test/gallery_satellite" / id / (id + ".jpg"), out / "test/query_satellite" / id / (id + ".jpg")}});
+      jobs.push_back(
+          {id,
+           {out / "test/query_drone" / id, out / "test/gallery_drone" / id},
+           {out / "test/gallery_satellite" / id / (id + ".jpg"), out / "test/query_satellite" / id / (id + ".jpg")}});
     for (const auto& id : ids.distractors)
       jobs.push_back({id, {out / "test/gallery_drone" / id}, {out / "test/gallery_satellite" / id / (id + ".jpg")}});
   } else {
@@ -294,7 +300,8 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
     const cv::Mat sat = render_satellite(sc, lit_sat, o.satellite_light, o.appearance, o.satellite_extent_m,
                                          o.satellite_size, o.supersample, seed);
     write_image(job.satellite_files.front().string(), sat, o.jpeg_quality);
-    for (size_t s = 1; s < job.satellite_files.size(); ++s) link_or_copy(job.satellite_files.front(), job.satellite_files[s]);
+    for (size_t s = 1; s < job.satellite_files.size(); ++s)
+      link_or_copy(job.satellite_files.front(), job.satellite_files[s]);
 
     const fs::path gt = out / "synthetic" / job.id;
     int drone = 0, sats = 1;
@@ -310,8 +317,10 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
         const auto cams = sues_cameras(o, sc, h, seed);
         std::vector<std::string> names;
         for (size_t v = 0; v < cams.size(); ++v) names.push_back(fmt::format("{}.jpg", v));
-        std::vector<fs::path> dirs = {out / "drone_view_512" / job.id / hs, out / "Testing" / hs / "gallery_drone" / job.id};
-        dirs.push_back(train ? out / "Training" / hs / "drone" / job.id : out / "Testing" / hs / "query_drone" / job.id);
+        std::vector<fs::path> dirs = {out / "drone_view_512" / job.id / hs,
+                                      out / "Testing" / hs / "gallery_drone" / job.id};
+        dirs.push_back(train ? out / "Training" / hs / "drone" / job.id
+                             : out / "Testing" / hs / "query_drone" / job.id);
         drone += write_views(o, sc, lit_drone, cams, names, dirs, gt / hs);
         // The satellite is copied into every altitude of the split layout.
         const fs::path sat0 = job.satellite_files.front();
@@ -320,7 +329,8 @@ SynthSummary write_world(const SynthOptions& o, const std::string& out_dir) {
                                  : out / "Testing" / hs / "query_satellite" / job.id / "0.png");
       }
     }
-    if (o.write_cloud) write_ply((gt / "cloud.ply").string(), scene_cloud(sc, lit_drone, o.drone_light, o.cloud_spacing_m));
+    if (o.write_cloud)
+      write_ply((gt / "cloud.ply").string(), scene_cloud(sc, lit_drone, o.drone_light, o.cloud_spacing_m));
     write_json((gt / "scene.json").string(), scene_json(sc, o, job.id));
     {
       std::lock_guard<std::mutex> lock(mu);

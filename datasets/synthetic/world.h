@@ -35,11 +35,11 @@ struct SynthOptions {
   // Drone views.
   int drone_size = 96;
   double fov_deg = 50;
-  std::vector<double> altitudes_m{110, 85};  // University-1652: one orbit per altitude
-  std::vector<double> pitches_deg{55, 45};   // depression of the optical axis per orbit
-  int azimuth_steps = 3;                     // views per orbit
+  std::vector<double> altitudes_m{110, 85};             // University-1652: one orbit per altitude
+  std::vector<double> pitches_deg{55, 45};              // depression of the optical axis per orbit
+  int azimuth_steps = 3;                                // views per orbit
   std::vector<int> sues_altitudes{150, 200, 250, 300};  // SUES-200 folder names
-  double sues_altitude_scale = 0.4;  // metres flown per unit of the folder name
+  double sues_altitude_scale = 0.4;                     // metres flown per unit of the folder name
   double sues_pitch_deg = 60;
   int supersample = 2;
   // What a benchmark does not give (issue 32): each place's orbit starts at its own random
@@ -91,7 +91,8 @@ struct SynthOptions {
       "standard deviation of the log of each place's altitude factor (0: every place flies the nominal altitudes)");
     v("flight_log_compass_error_deg", flight_log_compass_error_deg,
       "write <image>.json flight logs with the recorded yaw_deg, off by this compass error (deg); negative: none");
-    v("reconstruction", reconstruction, "the simulated reconstruction stage 1 reads by default (frame and pose errors)");
+    v("reconstruction", reconstruction,
+      "the simulated reconstruction stage 1 reads by default (frame and pose errors)");
     v("satellite_size", satellite_size, "satellite image width and height (px)");
     v("satellite_extent_m", satellite_extent_m, "ground side covered by the satellite image (m)");
     v("scene", scene, "procedural scene settings");
@@ -119,7 +120,8 @@ SynthSummary write_world(const SynthOptions& opts, const std::string& out);
 // Drone cameras of one place: University-1652 orbits, or one SUES-200 altitude.
 // `seed` (the place's, place_seed()) draws the place's heading and altitude factor (random_heading, altitude_jitter).
 std::vector<PinholeCamera> university_cameras(const SynthOptions& opts, const Scene& scene, uint64_t seed = 0);
-std::vector<PinholeCamera> sues_cameras(const SynthOptions& opts, const Scene& scene, int altitude_name, uint64_t seed = 0);
+std::vector<PinholeCamera> sues_cameras(const SynthOptions& opts, const Scene& scene, int altitude_name,
+                                        uint64_t seed = 0);
 
 // A place's flight: its orbit's starting heading (rad) and its altitude factor.
 struct PlaceFlight {

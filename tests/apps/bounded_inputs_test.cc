@@ -44,7 +44,8 @@ std::string jpeg_declaring(int width, int height) {
 // A PNG signature and IHDR declaring width x height, then IEND (no image data at all).
 std::string png_declaring(uint32_t width, uint32_t height) {
   auto be32 = [](uint32_t v) {
-    return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8), static_cast<char>(v)};
+    return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+                       static_cast<char>(v)};
   };
   std::string b = "\x89PNG\r\n\x1A\n";
   b += be32(13) + "IHDR" + be32(width) + be32(height) + std::string("\x08\x02\x00\x00\x00", 5) + be32(0);
@@ -120,7 +121,8 @@ TEST(BoundedInputs, APlaceWithoutItsSatelliteFailsTheCheckAndThePriors) {
   const std::string place = first_place(w + "/train/satellite");
   fs::remove_all(w + "/train/satellite/" + place);
   expect_refused(data_check(w), "place " + place + " has drone images but no satellite image");
-  expect_refused(run_dul({"priors", "--dataset", w, "--format", "university1652", "--out", d.file("p")}), "no satellite image");
+  expect_refused(run_dul({"priors", "--dataset", w, "--format", "university1652", "--out", d.file("p")}),
+                 "no satellite image");
 }
 
 TEST(BoundedInputs, APlaceIdTooLongForALabelIsNamed) {
@@ -144,18 +146,20 @@ TEST(BoundedInputs, ImageEntriesThatAreNotRegularFilesAreNamed) {
   // Under on_bad_sample: error the first one stops the scan, naming how many more there are.
   EXPECT_TRUE(mentions(r.out, "and 3 more")) << r.out;
   // Under skip every one is listed.
-  const auto all = run_dul({"data", "check", "--config", test::source_path("configs/base.yaml"), "data.type=university1652", "data.root=" + w,
-                            "data.on_bad_sample=skip", "--quick"});
+  const auto all = run_dul({"data", "check", "--config", test::source_path("configs/base.yaml"),
+                            "data.type=university1652", "data.root=" + w, "data.on_bad_sample=skip", "--quick"});
   EXPECT_EQ(all.exit_code, 1) << all.out << all.err;
-  for (const std::string what : {"fifo.jpeg: an image entry that is a FIFO", "folder.jpeg: an image entry that is a folder",
-                                 "zero.jpeg: an image entry that is a device"})
+  for (const std::string what :
+       {"fifo.jpeg: an image entry that is a FIFO", "folder.jpeg: an image entry that is a folder",
+        "zero.jpeg: an image entry that is a device"})
     EXPECT_TRUE(mentions(all.out, what)) << what << " in\n" << all.out;
 }
 
 TEST(BoundedInputs, ConfigsThatAreNotRegularFilesOrTooLargeAreRefusedByName) {
   TempDir d;
   fs::create_directory(d.file("dir.yaml"));
-  expect_refused(run_dul({"config", d.file("dir.yaml")}), "dir.yaml: the config file is a directory, not a regular file");
+  expect_refused(run_dul({"config", d.file("dir.yaml")}),
+                 "dir.yaml: the config file is a directory, not a regular file");
   expect_refused(run_dul({"config", "/dev/zero"}), "/dev/zero: the config file is a character device");
   ASSERT_EQ(::mkfifo(d.file("fifo.yaml").c_str(), 0600), 0);
   expect_refused(run_dul({"config", d.file("fifo.yaml")}), "fifo.yaml: the config file is a FIFO");
@@ -167,14 +171,17 @@ TEST(BoundedInputs, ConfigsThatAreNotRegularFilesOrTooLargeAreRefusedByName) {
 }
 
 TEST(BoundedInputs, NumbersOutOfRangeNameTheirOption) {
-  expect_refused(run_dul({"config", test::source_path("configs/base.yaml"), "train.epochs=9223372036854775807"}), "epochs");
+  expect_refused(run_dul({"config", test::source_path("configs/base.yaml"), "train.epochs=9223372036854775807"}),
+                 "epochs");
   expect_refused(run_dul({"--threads", "100000", "plugins"}), "--threads", 2);
   expect_refused(run_dul({"--threads", "99999999999", "plugins"}), "--threads", 2);
   expect_refused(run_dul({"train", test::source_path("configs/base.yaml"), "--nproc", "0"}), "--nproc", 2);
   TempDir d;
   const std::string w = tiny_copy(d);
   for (const std::string shard : {"0/2extra", "1/99999999999", "2/2", "-1/2", "x"})
-    expect_refused(run_dul({"priors", "--dataset", w, "--format", "university1652", "--out", d.file("p"), "--shard", shard}), "--shard " + shard);
+    expect_refused(
+        run_dul({"priors", "--dataset", w, "--format", "university1652", "--out", d.file("p"), "--shard", shard}),
+        "--shard " + shard);
   // Bad values of the environment's numbers name the variable (set here, inherited by dul).
   ::setenv("DUL_THREADS", "abc", 1);
   const auto env = run_dul({"synth", "--preset", "tiny", "--out", d.file("w2")});
@@ -190,15 +197,17 @@ TEST(OneWriter, ASecondWriterOfAnOutFolderFailsAtOnceNamingTheHolder) {
   TempDir d;
   const std::string w = tiny_copy(d);
   const FolderLock held = FolderLock::acquire(d.file("p"), "this test");
-  expect_refused(run_dul({"priors", "--images", w + "/train/drone/" + first_place(w + "/train/drone"), "--out", d.file("p")}),
-                 "in use by pid " + std::to_string(::getpid()));
+  expect_refused(
+      run_dul({"priors", "--images", w + "/train/drone/" + first_place(w + "/train/drone"), "--out", d.file("p")}),
+      "in use by pid " + std::to_string(::getpid()));
 }
 
 TEST(OneWriter, TemporariesOfAKilledPriorsRunAreRemovedByTheNext) {
   TempDir d;
   const std::string w = tiny_copy(d);
   test::write_text(d.file("p/.image-01.canny.png.tmp-dead01"), "half a file");
-  const auto r = run_dul({"priors", "--images", w + "/train/drone/" + first_place(w + "/train/drone"), "--out", d.file("p")});
+  const auto r =
+      run_dul({"priors", "--images", w + "/train/drone/" + first_place(w + "/train/drone"), "--out", d.file("p")});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(d.file("p/.image-01.canny.png.tmp-dead01")));
 }
@@ -208,9 +217,11 @@ TEST(OneWriter, SigtermStopsALongCommandWith143) {
   // The demo world takes about a minute; the stop comes once its first place is written (so
   // after the command's handlers are in place, however slow the start), or after 60 s.
   const std::string w = test::shell_quote(d.file("w"));
-  const std::string script = test::shell_quote(std::string(DUL_EXE)) + " synth --preset demo --out " + w + " >/dev/null 2>" +
-                             test::shell_quote(d.file("err")) + " & pid=$!; for i in $(seq 300); do [ -n \"$(find " + w +
-                             " -type f -name '*.jpeg' 2>/dev/null | head -n1)\" ] && break; sleep 0.2; done; kill -TERM $pid; wait $pid; echo $? >" +
+  const std::string script = test::shell_quote(std::string(DUL_EXE)) + " synth --preset demo --out " + w +
+                             " >/dev/null 2>" + test::shell_quote(d.file("err")) +
+                             " & pid=$!; for i in $(seq 300); do [ -n \"$(find " + w +
+                             " -type f -name '*.jpeg' 2>/dev/null | head -n1)\" ] && break; sleep 0.2; done; kill "
+                             "-TERM $pid; wait $pid; echo $? >" +
                              test::shell_quote(d.file("rc"));
   ASSERT_EQ(std::system(script.c_str()), 0);
   EXPECT_EQ(test::read_text(d.file("rc")), "143\n") << test::read_text(d.file("err"));

@@ -26,7 +26,7 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 // Every command an apps/cmd_*.h declares, found in the sources as a new maintainer adds one: the
 // help lists it (dul-lite's), and each answers its own --help (from whichever executable runs it).
 TEST(Cli, HelpListsEveryDeclaredCommand) {
-  const std::regex declared(R"re(CommandDeclaration\s+\w+\(\{\s*"([\w-]+)")re");
+  const std::regex declared(R"re(CommandDeclaration\s+\w+\(\s*\{\s*"([\w-]+)")re");
   std::vector<std::string> commands;
   for (const auto& e : std::filesystem::directory_iterator(test::source_path("apps"))) {
     const std::string name = e.path().filename().string();
@@ -88,7 +88,8 @@ TEST(Cli, ConfigWithAMisspelledKeyFailsNamingFileLineAndKey) {
   int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
   auto r = run_dul({"config", d.file("base.yaml")});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, d.file("base.yaml") + ":" + std::to_string(line) + ":3: unknown key 'sched.warmup_stpes'"))
+  EXPECT_TRUE(
+      contains(r.err, d.file("base.yaml") + ":" + std::to_string(line) + ":3: unknown key 'sched.warmup_stpes'"))
       << r.err;
   EXPECT_TRUE(contains(r.err, "did you mean 'warmup_steps'?")) << r.err;
 }
@@ -116,7 +117,8 @@ TEST(Cli, ConfigSchemaDocumentsEachKey) {
 
 TEST(Cli, WeightsInspectAndDiff) {
   TempDir d;
-  save_safetensors(d.file("a.safetensors"), {{"enc.weight", torch::zeros({4, 3, 3, 3})}, {"enc.bias", torch::zeros({4})}});
+  save_safetensors(d.file("a.safetensors"),
+                   {{"enc.weight", torch::zeros({4, 3, 3, 3})}, {"enc.bias", torch::zeros({4})}});
   save_safetensors(d.file("b.safetensors"),
                    {{"enc.weight", torch::zeros({4, 3, 1, 1})}, {"head.bias", torch::zeros({2}, torch::kFloat16)}});
   auto r = run_dul({"weights", "inspect", d.file("a.safetensors")});
@@ -151,7 +153,7 @@ TEST(Cli, ConfigReferenceIsCurrent) {
   size_t at = 0;
   while (at < r.out.size() && at < committed.size() && r.out[at] == committed[at]) ++at;
   EXPECT_TRUE(r.out == committed) << "first difference at byte " << at << ": " << r.out.substr(at, 80)
-      << "docs/config-reference.md is stale: run scripts/gen-config-reference.sh";
+                                  << "docs/config-reference.md is stale: run scripts/gen-config-reference.sh";
   for (const char* k : {"## Family `loss`", "### module/text_prompt", "`val_places`", "### hook/validation"})
     EXPECT_TRUE(contains(r.out, k)) << k;
 }
@@ -207,8 +209,9 @@ TEST(Cli, RenderOnePlaceWritesTheOrthophotoAndItsSidecar) {
   ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--out", d.file("w")}).exit_code, 0);
   std::string id;
   for (const auto& e : std::filesystem::directory_iterator(d.file("w/train/drone"))) id = e.path().filename().string();
-  auto r = run_dul({"render", "--images", d.file("w/train/drone/" + id), "--poses", d.file("w/synthetic/" + id + "/sparse"),
-                    "--depth", d.file("w/synthetic/" + id + "/depth"), "--depth-scale", "0.01", "--out", d.file("p/" + id + ".png")});
+  auto r = run_dul({"render", "--images", d.file("w/train/drone/" + id), "--poses",
+                    d.file("w/synthetic/" + id + "/sparse"), "--depth", d.file("w/synthetic/" + id + "/depth"),
+                    "--depth-scale", "0.01", "--out", d.file("p/" + id + ".png")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "path ortho_layered")) << r.out;
   EXPECT_TRUE(std::filesystem::exists(d.file("p/" + id + ".png")));
@@ -230,7 +233,8 @@ TEST(Cli, RenderDatasetIsResumableAndShardable) {
   EXPECT_TRUE(std::filesystem::exists(d.file("p/harmonization.json")));
   // SUES-200: one prompt per place and altitude.
   ASSERT_EQ(run_dul({"synth", "--preset", "tiny", "--format", "sues200", "--out", d.file("s")}).exit_code, 0);
-  auto s = run_dul({"render-dataset", "--dataset", d.file("s"), "--format", "sues200", "--out", d.file("sp"), "--jobs", "2"});
+  auto s = run_dul(
+      {"render-dataset", "--dataset", d.file("s"), "--format", "sues200", "--out", d.file("sp"), "--jobs", "2"});
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_TRUE(contains(s.out, "24 places: 24 rendered")) << s.out;
   EXPECT_TRUE(std::filesystem::exists(d.file("sp/300/0001.png")));
@@ -246,7 +250,8 @@ int count_files(const std::string& dir, const std::string& suffix) {
   int n = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
     const std::string p = e.path().string();
-    n += e.is_regular_file() && p.size() > suffix.size() && p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0;
+    n += e.is_regular_file() && p.size() > suffix.size() &&
+         p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0;
   }
   return n;
 }
@@ -257,10 +262,12 @@ TEST(Cli, PriorsOnASyntheticTreeWriteAllThreeMapsAndResume) {
   auto r = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("p")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "72 images: 54 computed, 18 linked")) << r.out;
-  for (const char* kind : {".edge.png", ".semantic.png", ".depth.png"}) EXPECT_EQ(count_files(d.file("p"), kind), 72) << kind;
+  for (const char* kind : {".edge.png", ".semantic.png", ".depth.png"})
+    EXPECT_EQ(count_files(d.file("p"), kind), 72) << kind;
   auto again = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("p")});
   EXPECT_TRUE(contains(again.out, "72 images: 0 computed, 0 linked (identical files), 72 already done")) << again.out;
-  auto gt = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("g"), "priors.semantic=ground_truth", "priors.depth=ground_truth"});
+  auto gt = run_dul({"priors", "--dataset", d.file("w"), "--out", d.file("g"), "priors.semantic=ground_truth",
+                     "priors.depth=ground_truth"});
   ASSERT_EQ(gt.exit_code, 0) << gt.err;
   EXPECT_EQ(count_files(d.file("g"), ".depth.json"), 72);
 }
@@ -271,7 +278,8 @@ TEST(Cli, PriorsOnTheRealSampleImages) {
   test::TempDir d;
   auto r = run_dul({"priors", "--images", shared + "/data/university1652-4k-sample/02", "--out", d.file("p")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* kind : {".edge.png", ".semantic.png", ".depth.png"}) EXPECT_EQ(count_files(d.file("p"), kind), 20) << kind;
+  for (const char* kind : {".edge.png", ".semantic.png", ".depth.png"})
+    EXPECT_EQ(count_files(d.file("p"), kind), 20) << kind;
   EXPECT_TRUE(std::filesystem::exists(d.file("p/07.semantic.png")));
   auto again = run_dul({"priors", "--images", shared + "/data/university1652-4k-sample/02", "--out", d.file("p")});
   EXPECT_TRUE(contains(again.out, "0 computed")) << again.out;
@@ -287,15 +295,16 @@ TEST(Cli, EvalDescriptorsPrintsTheMetricsAndWritesJson) {
   test::TempDir d;
   // 3 query places, one distractor place (label 9) in the gallery, scores on a line: query i of
   // place p is closest to its own gallery item; the second query of place 2 ranks it third.
-  const std::vector<float> q = {1, 0, 0,  0, 1, 0,  0, 0, 1,  0.3f, 0.7f, 0.5f};
-  const std::vector<float> g = {1, 0, 0,  0, 1, 0,  0, 0, 1,  0.7f, 0.7f, 0};
+  const std::vector<float> q = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.3f, 0.7f, 0.5f};
+  const std::vector<float> g = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.7f, 0.7f, 0};
   const std::vector<int64_t> ql = {0, 1, 2, 2}, gl = {0, 1, 2, 9};
   write_npy_f32(d.file("q.npy"), q.data(), {4, 3});
   write_npy_f32(d.file("g.npy"), g.data(), {4, 3});
   write_npy_i64(d.file("ql.npy"), ql.data(), {4});
   test::write_text(d.file("gl.txt"), "0\n1\n2\n9\n");
-  const std::vector<std::string> files = {"eval-descriptors", "--query", d.file("q.npy"), "--query-labels", d.file("ql.npy"),
-                                          "--gallery", d.file("g.npy"), "--gallery-labels", d.file("gl.txt")};
+  const std::vector<std::string> files = {"eval-descriptors", "--query",          d.file("q.npy"),
+                                          "--query-labels",   d.file("ql.npy"),   "--gallery",
+                                          d.file("g.npy"),    "--gallery-labels", d.file("gl.txt")};
   auto args = files;
   for (const char* a : {"--json", "", "--threads", "2"}) args.push_back(a);
   args[args.size() - 3] = d.file("m.json");
@@ -333,7 +342,8 @@ TEST(Cli, EvalDescriptorsPrintsTheMetricsAndWritesJson) {
   bad[8] = d.file("short.txt");
   auto br = run_dul(bad);
   EXPECT_EQ(br.exit_code, 1);
-  EXPECT_TRUE(contains(br.err, d.file("short.txt") + ": 3 labels for the 4 descriptors of " + d.file("g.npy"))) << br.err;
+  EXPECT_TRUE(contains(br.err, d.file("short.txt") + ": 3 labels for the 4 descriptors of " + d.file("g.npy")))
+      << br.err;
   std::vector<float> nan = g;
   nan[7] = std::nanf("");
   write_npy_f32(d.file("nan.npy"), nan.data(), {4, 3});
@@ -347,7 +357,8 @@ TEST(Cli, EvalDescriptorsPrintsTheMetricsAndWritesJson) {
   wr[6] = d.file("wide.npy");
   auto wres = run_dul(wr);
   EXPECT_EQ(wres.exit_code, 1);
-  EXPECT_TRUE(contains(wres.err, d.file("q.npy") + " holds 3-dimensional descriptors but " + d.file("wide.npy"))) << wres.err;
+  EXPECT_TRUE(contains(wres.err, d.file("q.npy") + " holds 3-dimensional descriptors but " + d.file("wide.npy")))
+      << wres.err;
   auto ub = files;
   ub.push_back("--backend");
   ub.push_back("faiss_flatt");

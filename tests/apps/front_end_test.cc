@@ -40,7 +40,8 @@ TEST(FrontEnd, LinksNoLibTorch) {
 test::CliResult normalized(test::CliResult r) {
   static const std::regex clock(R"(\[\d\d:\d\d:\d\d\.\d+\] )");
   static const std::regex program("apps/dul-torch");
-  for (std::string* t : {&r.out, &r.err}) *t = std::regex_replace(std::regex_replace(*t, clock, ""), program, "apps/dul");
+  for (std::string* t : {&r.out, &r.err})
+    *t = std::regex_replace(std::regex_replace(*t, clock, ""), program, "apps/dul");
   return r;
 }
 
@@ -100,7 +101,8 @@ TEST(FrontEnd, StartsTheFullExecutableWithHeapHugePagesAndQuietBlasThreads) {
   const char* had_timeout = std::getenv("OPENBLAS_THREAD_TIMEOUT");
   const std::string saved_timeout = had_timeout ? had_timeout : "";
   ::unsetenv("OPENBLAS_THREAD_TIMEOUT");
-  const std::vector<std::string> args = {"--log-level", "debug", "weights", "keys", "--module", "lora", "--preset", "tiny"};
+  const std::vector<std::string> args = {"--log-level", "debug", "weights",  "keys",
+                                         "--module",    "lora",  "--preset", "tiny"};
   const std::string not_asked = "heap huge pages off (GLIBC_TUNABLES does not set";
   const test::CliResult routed = test::run_dul(args);
   EXPECT_EQ(routed.exit_code, 0) << routed.err;

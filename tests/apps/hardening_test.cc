@@ -32,7 +32,8 @@ std::string base_yaml() { return test::source_path("configs/base.yaml"); }
 
 TEST(Hardening, TensorBoardEveryZeroStepsIsRejectedByConfig) {
   TempDir d;
-  test::write_text(d.file("c.yaml"), "_base_: " + base_yaml() + "\nhooks:\n  - lr_schedule\n  - {type: tensorboard, every_steps: 0}\n");
+  test::write_text(d.file("c.yaml"),
+                   "_base_: " + base_yaml() + "\nhooks:\n  - lr_schedule\n  - {type: tensorboard, every_steps: 0}\n");
   const auto r = run_dul({"config", d.file("c.yaml")});
   expect_clear_error(r, "every_steps");
   EXPECT_TRUE(has_text(r.err, d.file("c.yaml") + ":4")) << r.err;
@@ -85,14 +86,14 @@ TEST(Hardening, MalformedNpyHeadersNameTheFile) {
     SCOPED_TRACE(dict);
     write_npy_with_header(d.file("q.npy"), dict, 32);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto r = run_dul({"eval-descriptors", "--query", d.file("q.npy"), "--query-labels", d.file("gl.npy"), "--gallery",
-                            d.file("g.npy"), "--gallery-labels", d.file("gl.npy")});
+    const auto r = run_dul({"eval-descriptors", "--query", d.file("q.npy"), "--query-labels", d.file("gl.npy"),
+                            "--gallery", d.file("g.npy"), "--gallery-labels", d.file("gl.npy")});
     expect_clear_error(r, d.file("q.npy"));
     EXPECT_TRUE(has_text(r.err, what)) << r.err;
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
     // The same header as labels goes through the other reader.
-    const auto l = run_dul({"eval-descriptors", "--query", d.file("g.npy"), "--query-labels", d.file("q.npy"), "--gallery",
-                            d.file("g.npy"), "--gallery-labels", d.file("gl.npy")});
+    const auto l = run_dul({"eval-descriptors", "--query", d.file("g.npy"), "--query-labels", d.file("q.npy"),
+                            "--gallery", d.file("g.npy"), "--gallery-labels", d.file("gl.npy")});
     expect_clear_error(l, d.file("q.npy"));
   }
 }
@@ -120,8 +121,7 @@ std::string fmt_alias(int k) {
 TEST(Hardening, YamlAliasBombStopsQuickly) {
   TempDir d;
   std::string y = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
-  for (int k = 1; k < 10; ++k)
-    y += fmt_alias(k);
+  for (int k = 1; k < 10; ++k) y += fmt_alias(k);
   test::write_text(d.file("bomb.yaml"), y);
   const auto t0 = std::chrono::steady_clock::now();
   const auto r = run_dul({"config", d.file("bomb.yaml")});
@@ -134,7 +134,8 @@ TEST(Hardening, AnUnwritableRunFolderIsAClearError) {
   TempDir d;
   test::write_text(d.file("file"), "not a folder\n");
   // As root no permission stops a write, so the folder is made impossible: a path through a file.
-  const auto r = run_dul({"train", test::source_path("configs/base.yaml"), "run.output_dir=" + d.file("file") + "/runs"});
+  const auto r =
+      run_dul({"train", test::source_path("configs/base.yaml"), "run.output_dir=" + d.file("file") + "/runs"});
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_FALSE(has_text(r.err, "internal error")) << r.err;
 }

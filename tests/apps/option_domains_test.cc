@@ -21,12 +21,12 @@
 
 #include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/error.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
 #include "core/prior_kinds.h"
+#include "core/registry/build_context.h"
 #include "core/registry/registry.h"
 #include "core/train/hook.h"
 #include "datasets/cross_view_dataset.h"
@@ -199,7 +199,8 @@ TEST(OptionDomains, NonFiniteNumbersAreRejectedWhenTheConfigIsRead) {
       for (const KeyDoc& k : p->schema()) {
         if (k.type != "float") continue;
         for (const std::string v : {".inf", "-.inf", ".nan", "1e999"}) {
-          EXPECT_THROW(p->resolve(options_with(ConfigNode::map(), k.path, v), "opt"), ConfigError) << family_name << "/" << p->name << "." << k.path << "=" << v;
+          EXPECT_THROW(p->resolve(options_with(ConfigNode::map(), k.path, v), "opt"), ConfigError)
+              << family_name << "/" << p->name << "." << k.path << "=" << v;
           ++checked;
         }
       }
@@ -221,26 +222,29 @@ TEST(OptionDomains, ZeroAndMinusOneAreRejectedOrBuildCleanly) {
         if (k.type != "float" && k.type != "int") continue;
         for (const std::string v : {"0", "-1"}) {
           std::string what;
-          const int r = try_in_child(build.at(family_name), *p, options_with(base(family_name, p->name), k.path, v), what);
+          const int r =
+              try_in_child(build.at(family_name), *p, options_with(base(family_name, p->name), k.path, v), what);
           const std::string where = family_name + "/" + p->name + "." + k.path + "=" + v;
           if (r == 0) {
             ++rejected;
             const std::string leaf = k.path.substr(k.path.rfind('.') + 1);
-            if (what.find(leaf) == std::string::npos) failures.push_back(where + ": rejected for another reason: " + what);
-          }
-          else if (r == 1) {
+            if (what.find(leaf) == std::string::npos)
+              failures.push_back(where + ": rejected for another reason: " + what);
+          } else if (r == 1) {
             ++built;
             if (std::getenv("DUL_LIST_ACCEPTED")) std::printf("accepted %s\n", where.c_str());
-          }
-          else if (r == 2) ++refused_at_build;
-          else failures.push_back(where + ": " + what);
+          } else if (r == 2)
+            ++refused_at_build;
+          else
+            failures.push_back(where + ": " + what);
         }
       }
   }
   std::string all;
   for (const auto& f : failures) all += "\n  " + f;
   EXPECT_TRUE(failures.empty()) << failures.size() << " options crash or fail without a clear error:" << all;
-  std::printf("option domains: %d rejected when read, %d built, %d refused at build\n", rejected, built, refused_at_build);
+  std::printf("option domains: %d rejected when read, %d built, %d refused at build\n", rejected, built,
+              refused_at_build);
 }
 
 }  // namespace

@@ -4,18 +4,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <limits>
 
-#include <nlohmann/json.hpp>
 #include <torch/optim/adamw.h>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
-#include "core/io/checksum.h"
 #include "core/error.h"
-#include "core/optim/optimizer_state.h"
+#include "core/io/checksum.h"
 #include "core/io/tensor_io.h"
+#include "core/optim/optimizer_state.h"
 #include "core/train/checkpoint.h"
 #include "tests/test_util.h"
 
@@ -27,7 +27,8 @@ namespace {
 CheckpointContents integrity_contents(int64_t step) {
   CheckpointContents c;
   c.model = {{"w", torch::arange(64, torch::kFloat)}, {"b", torch::ones({3})}};
-  c.optimizer = {{"group0.param0.step", torch::tensor(step, torch::kInt64)}, {"group0.param0.exp_avg", torch::zeros({64})}};
+  c.optimizer = {{"group0.param0.step", torch::tensor(step, torch::kInt64)},
+                 {"group0.param0.exp_avg", torch::zeros({64})}};
   c.state = {{"train", {{"step", step}, {"epoch", 0}}}};
   return c;
 }
@@ -112,7 +113,9 @@ TEST(CheckpointIntegrity, OptimizerStateWithoutItsMomentsIsAnErrorNamingTheKey) 
     load_optimizer_state(opt, {{"group0.param0.step", torch::tensor(int64_t{3})}}, "opt.safetensors");
     ADD_FAILURE() << "expected an error";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("opt.safetensors: optimizer state 'group0.param0.exp_avg' is missing"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("opt.safetensors: optimizer state 'group0.param0.exp_avg' is missing"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -137,8 +140,11 @@ TEST(CheckpointIntegrity, AnotherOptimizersStateIsRefusedNamingTheFileAndTheOpti
     }
   };
   expect_refused([&] { load_optimizer_state(sgd, saved, "opt.safetensors"); }, "group0.param0.exp_avg");
-  expect_refused([&] { load_optimizer_state(sgd, {{"group0.param1.momentum_buffer", torch::zeros({8})}}, "opt.safetensors"); },
-                 "group0.param1.momentum_buffer");
+  expect_refused(
+      [&] {
+        load_optimizer_state(sgd, {{"group0.param1.momentum_buffer", torch::zeros({8})}}, "opt.safetensors");
+      },
+      "group0.param1.momentum_buffer");
 }
 
 // An optimizer type that registered no codec (a subclass counts as its own type): saving it is an

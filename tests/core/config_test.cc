@@ -83,10 +83,9 @@ TEST(ConfigNode, RejectsDuplicateKeysAndSyntaxErrors) {
 }
 
 TEST(Fields, ReadsEveryTypeAndFillsDefaults) {
-  Outer o = parse_options<Outer>(
-      parse("name: run1\nflag: true\nsmall: 7\nratio: 1e-3\nmode: exact\nsizes: [3, 4, 5]\n"
-            "mean: [0.1, 0.2, 0.3]\nlimit: 2.5\nlora: {rank: 16}\n"),
-      "");
+  Outer o = parse_options<Outer>(parse("name: run1\nflag: true\nsmall: 7\nratio: 1e-3\nmode: exact\nsizes: [3, 4, 5]\n"
+                                       "mean: [0.1, 0.2, 0.3]\nlimit: 2.5\nlora: {rank: 16}\n"),
+                                 "");
   EXPECT_EQ(o.name, "run1");
   EXPECT_TRUE(o.flag);
   EXPECT_EQ(o.small, 7);
@@ -144,8 +143,8 @@ TEST(Fields, DescribeListsEveryKeyWithDefaultAndDoc) {
   auto docs = describe_options<Outer>();
   std::vector<std::string> paths;
   for (const auto& d : docs) paths.push_back(d.path);
-  EXPECT_EQ(paths, (std::vector<std::string>{"name", "flag", "small", "ratio", "mode", "sizes", "mean", "limit",
-                                             "lora", "lora.rank", "lora.alpha"}));
+  EXPECT_EQ(paths, (std::vector<std::string>{"name", "flag", "small", "ratio", "mode", "sizes", "mean", "limit", "lora",
+                                             "lora.rank", "lora.alpha"}));
   EXPECT_EQ(docs[5].default_value, "[1, 2]");
   EXPECT_EQ(docs[9].doc, "adapter rank");
 }

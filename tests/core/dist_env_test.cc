@@ -24,8 +24,14 @@ class Env {
   }
 
  private:
-  static constexpr const char* kNames[] = {"WORLD_SIZE", "RANK", "LOCAL_RANK", "MASTER_ADDR", "MASTER_PORT",
-                                           "TORCHELASTIC_USE_AGENT_STORE", "TORCHELASTIC_RESTART_COUNT", "DUL_TORCHRUN_STORE"};
+  static constexpr const char* kNames[] = {"WORLD_SIZE",
+                                           "RANK",
+                                           "LOCAL_RANK",
+                                           "MASTER_ADDR",
+                                           "MASTER_PORT",
+                                           "TORCHELASTIC_USE_AGENT_STORE",
+                                           "TORCHELASTIC_RESTART_COUNT",
+                                           "DUL_TORCHRUN_STORE"};
 };
 
 TEST(DistEnv, ReadsTheLaunchersVariables) {
@@ -47,8 +53,12 @@ TEST(DistEnv, UnderTorchrunRankZeroServesItsOwnStoreOnePortAboveTheAgentsByDefau
 }
 
 TEST(DistEnv, UnderTorchrunTheAgentsStoreOnRequestWithTheAttemptsPrefix) {
-  Env e({{"WORLD_SIZE", "4"}, {"RANK", "2"}, {"MASTER_PORT", "29600"}, {"TORCHELASTIC_USE_AGENT_STORE", "True"},
-         {"TORCHELASTIC_RESTART_COUNT", "3"}, {"DUL_TORCHRUN_STORE", "agent"}});
+  Env e({{"WORLD_SIZE", "4"},
+         {"RANK", "2"},
+         {"MASTER_PORT", "29600"},
+         {"TORCHELASTIC_USE_AGENT_STORE", "True"},
+         {"TORCHELASTIC_RESTART_COUNT", "3"},
+         {"DUL_TORCHRUN_STORE", "agent"}});
   const DistEnv d = DistEnv::from_environment();
   EXPECT_EQ(d.master_port, 29600);
   EXPECT_EQ(d.agent_store_prefix, "/worker/attempt_3");

@@ -73,7 +73,8 @@ TEST(Colmap, TextModelRoundTripAndPoseMath) {
     colmap::read_text_model(d.path());
     FAIL();
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("cameras.txt:1: PINHOLE needs 4 parameters, found 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cameras.txt:1: PINHOLE needs 4 parameters, found 2"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -39,8 +39,10 @@ TEST(ImageHeader, TheBudgetRefusesByNameAndSize) {
     check_image_budget("x.jpg", big);
     ADD_FAILURE() << "expected an error";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("x.jpg: the jpeg header declares 30000 x 30000 pixels, over the budget of 16777216"),
-              std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("x.jpg: the jpeg header declares 30000 x 30000 pixels, over the budget of 16777216"),
+        std::string::npos)
+        << e.what();
   }
   EXPECT_NO_THROW(check_image_budget("y.png", {"png", 4096, 4096}));
   EXPECT_THROW(check_image_budget("z.png", {"png", 0, 5}), FormatError);

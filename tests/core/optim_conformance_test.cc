@@ -10,10 +10,10 @@
 #include <set>
 #include <string>
 
-#include "core/registry/build_context.h"
 #include "core/optim/optimizer.h"
-#include "core/optim/scheduler.h"
 #include "core/optim/optimizer_state.h"
+#include "core/optim/scheduler.h"
+#include "core/registry/build_context.h"
 #include "core/train/checkpoint.h"
 #include "tests/test_util.h"
 

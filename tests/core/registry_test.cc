@@ -4,10 +4,10 @@
 
 #include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/scheduler.h"
+#include "core/registry/build_context.h"
 #include "core/registry/registry.h"
 
 namespace dul {
@@ -26,7 +26,9 @@ std::vector<std::string> errors_of(const std::function<void()>& register_them) {
 struct OtherOptions {
   int64_t k = 0;
   template <class V>
-  void visit(V& v) { v("k", k, "a key"); }
+  void visit(V& v) {
+    v("k", k, "a key");
+  }
 };
 
 TEST(Registry, DuplicateNamesAreErrorsNamingThem) {
@@ -47,7 +49,8 @@ TEST(Registry, AFactoryMustTakeItsSchemasOptionsAndHaveOne) {
     Registry<SchedulerFamily>::instance().add<OtherOptions>("test_no_schema", "y.cc", make);
   });
   ASSERT_EQ(errors.size(), 3u);
-  EXPECT_NE(errors[0].find("scheduler factory 'cosine' (x.cc) takes other options than its schema"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("scheduler factory 'cosine' (x.cc) takes other options than its schema"), std::string::npos)
+      << errors[0];
   EXPECT_EQ(errors[1], "duplicate scheduler factory 'cosine' (x.cc)");
   EXPECT_EQ(errors[2], "scheduler factory 'test_no_schema' (y.cc) has no schema");
   EXPECT_NO_THROW(verify_registries());  // every project plugin has its schema and its factory
@@ -58,8 +61,9 @@ TEST(Registry, UnknownNamesListWhatExists) {
     Registry<OptimizerFamily>::instance().get("adan");
     FAIL();
   } catch (const RegistryError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown optimizer 'adan' (did you mean 'adam'?); available: adam, adamw, sgd"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("unknown optimizer 'adan' (did you mean 'adam'?); available: adam, adamw, sgd"),
+        std::string::npos)
         << e.what();
   }
   EXPECT_THROW(family_or_throw("modul"), RegistryError);
@@ -83,7 +87,8 @@ TEST(Schedulers, FactorsFollowTheirFormulas) {
   BuildContext ctx;
   ctx.provide(TrainingLength{110});
   ComponentConfig spec("scheduler", "cosine");
-  Field<ComponentConfig>::read(parse_yaml("warmup_steps: 10\nwarmup_start: 0.1\nmin_factor: 0.0\n", "t"), spec, "sched");
+  Field<ComponentConfig>::read(parse_yaml("warmup_steps: 10\nwarmup_start: 0.1\nmin_factor: 0.0\n", "t"), spec,
+                               "sched");
   auto s = build_component<SchedulerFamily>(spec, ctx);
   EXPECT_DOUBLE_EQ(s->factor(0), 0.1);
   EXPECT_DOUBLE_EQ(s->factor(5), 0.55);

@@ -98,7 +98,8 @@ TEST(Safetensors, LoadedTensorsViewTheMappingAndMayBeWritten) {
   {
     const SafetensorsFile f = SafetensorsFile::open(d.file("w.safetensors"));
     a = read_tensor(f, f.at("w"));
-    EXPECT_EQ(static_cast<const void*>(a.data_ptr()), static_cast<const void*>(f.data(f.at("w"))));  // a view, not a copy
+    EXPECT_EQ(static_cast<const void*>(a.data_ptr()),
+              static_cast<const void*>(f.data(f.at("w"))));  // a view, not a copy
   }
   EXPECT_TRUE(torch::equal(a, w));  // the mapping lives on with the tensor
   a.mul_(-1);
@@ -107,9 +108,11 @@ TEST(Safetensors, LoadedTensorsViewTheMappingAndMayBeWritten) {
   const auto again = load_safetensors(d.file("w.safetensors"));
   EXPECT_TRUE(torch::equal(again[0].second, w));
   // An in-memory image has no mapping to view: its tensors are copies.
-  const SafetensorsFile mem = SafetensorsFile::from_bytes(reinterpret_cast<const uint8_t*>(before.data()), before.size(), "mem");
+  const SafetensorsFile mem =
+      SafetensorsFile::from_bytes(reinterpret_cast<const uint8_t*>(before.data()), before.size(), "mem");
   EXPECT_TRUE(torch::equal(read_tensor(mem, mem.at("w")), w));
-  EXPECT_NE(static_cast<const void*>(read_tensor(mem, mem.at("w")).data_ptr()), static_cast<const void*>(mem.data(mem.at("w"))));
+  EXPECT_NE(static_cast<const void*>(read_tensor(mem, mem.at("w")).data_ptr()),
+            static_cast<const void*>(mem.data(mem.at("w"))));
 }
 
 struct Malformed {
@@ -127,7 +130,8 @@ TEST(Safetensors, RejectsMalformedFilesEachWithItsOwnMessage) {
       {"past_end", raw_file("{}", "", 1000), "runs past the end of the file"},
       {"not_json_start", raw_file("[1,2]", ""), "header does not start with '{'"},
       {"bad_json", hdr(R"({"a":{"dtype":"F32",)"), "header is not valid JSON"},
-      {"dup_name", hdr(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})"),
+      {"dup_name",
+       hdr(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})"),
        "duplicate tensor name 'a'"},
       {"unknown_dtype", hdr(R"({"a":{"dtype":"F8_E4M3","shape":[4],"data_offsets":[0,4]}})"),
        "tensor 'a': unsupported dtype 'F8_E4M3'"},
@@ -139,8 +143,10 @@ TEST(Safetensors, RejectsMalformedFilesEachWithItsOwnMessage) {
       {"outside", hdr(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})"),
        "tensor 'a': data_offsets [0, 8] lie outside the data buffer of 4 bytes"},
       {"reversed", hdr(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[4,0]}})"), "end before they begin"},
-      {"overlap", raw_file(R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})",
-                           std::string(8, '\0')),
+      {"overlap",
+       raw_file(
+           R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})",
+           std::string(8, '\0')),
        "overlaps tensor"},
       {"gap", raw_file(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})", std::string(8, '\0')),
        "4 bytes before tensor 'a' belong to no tensor"},
@@ -150,7 +156,8 @@ TEST(Safetensors, RejectsMalformedFilesEachWithItsOwnMessage) {
        "__metadata__ value of 'k' is not a string"},
       {"unknown_field", hdr(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4],"x":1}})"),
        "tensor 'a': unknown field 'x'"},
-      {"overflow", hdr(R"({"a":{"dtype":"F32","shape":[4294967296,4294967296],"data_offsets":[0,4]}})"), "is too large"},
+      {"overflow", hdr(R"({"a":{"dtype":"F32","shape":[4294967296,4294967296],"data_offsets":[0,4]}})"),
+       "is too large"},
       {"entry_not_object", hdr(R"({"a":[1,2]})"), "tensor 'a': header entry is not an object"},
       {"offsets_not_pair", hdr(R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0]}})"),
        "data_offsets must be [begin, end]"},

@@ -28,7 +28,8 @@ TEST(TorchCompat, OptimizerStateKeyFindsTheOptimizersOwnEntry) {
 // force, the input gradient matches float64's.
 TEST(TorchCompat, ConvolutionInputGradientsMatchFloat64) {
   const auto& check = compat::onednn_conv_check();
-  EXPECT_EQ(at::globalContext().userEnabledMkldnn(), check.available ? check.passed : at::globalContext().userEnabledMkldnn());
+  EXPECT_EQ(at::globalContext().userEnabledMkldnn(),
+            check.available ? check.passed : at::globalContext().userEnabledMkldnn());
   torch::manual_seed(0);
   for (const int64_t cout : {3, 4, 8, 32}) {
     const auto x = torch::randn({2, 32, 64, 64}, torch::requires_grad()), w = torch::randn({cout, 32, 3, 3}) * 0.1;

@@ -12,9 +12,9 @@
 #include <set>
 #include <string>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/data_check.h"
 #include "datasets/synthetic/world.h"
@@ -25,9 +25,11 @@ namespace fs = std::filesystem;
 namespace dul {
 namespace {
 
-std::shared_ptr<CrossViewDataset> make(const std::string& name, const std::string& root, const std::string& extra = "") {
+std::shared_ptr<CrossViewDataset> make(const std::string& name, const std::string& root,
+                                       const std::string& extra = "") {
   ComponentConfig spec("dataset", name);
-  Field<ComponentConfig>::read(parse_yaml("type: " + name + "\nroot: " + root + "\n" + extra, "test.yaml"), spec, "data");
+  Field<ComponentConfig>::read(parse_yaml("type: " + name + "\nroot: " + root + "\n" + extra, "test.yaml"), spec,
+                               "data");
   BuildContext ctx;
   return build_component<DatasetFamily>(spec, ctx);
 }

@@ -3,15 +3,15 @@
 #include <filesystem>
 #include <set>
 
+#include <torch/torch.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/io/image_io.h"
+#include "core/registry/build_context.h"
 #include "datasets/batch_loader.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/data_check.h"
@@ -134,7 +134,8 @@ TEST(University1652, HandMadeTreeWithOddCases) {
     make_dataset("root: " + d.path() + "\n")->train_pairs();
     FAIL() << "accepted a place without a satellite";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find((r / "train/drone/0009").string() + ": place 0009 has drone images but no satellite"),
+    EXPECT_NE(std::string(e.what()).find((r / "train/drone/0009").string() +
+                                         ": place 0009 has drone images but no satellite"),
               std::string::npos)
         << e.what();
   }
@@ -166,7 +167,8 @@ TEST(University1652, HandMadeTreeWithOddCases) {
   auto with_stray = make_dataset("root: " + d.path() + "\n");
   EXPECT_THROW(with_stray->train_pairs(), FormatError);  // place 0009 still lacks its satellite
   bool named = false;
-  for (const auto& m : with_stray->scan_issues().stray) named = named || m.find("train/drone/notes: not a place folder") != std::string::npos;
+  for (const auto& m : with_stray->scan_issues().stray)
+    named = named || m.find("train/drone/notes: not a place folder") != std::string::npos;
   EXPECT_TRUE(named);
 }
 
@@ -243,7 +245,8 @@ TEST(Transforms, ImageAndPriorsStayAligned) {
     EXPECT_EQ(s.prior_mask[1].item<float>(), 0.0f);  // the semantic prior is missing: masked
     EXPECT_EQ(s.prior_mask[0].item<float>(), 1.0f);
     auto nz = torch::nonzero(bright);
-    if (nz.size(0)) seen.insert(std::to_string(nz[0][0].item<int64_t>()) + "," + std::to_string(nz[0][1].item<int64_t>()));
+    if (nz.size(0))
+      seen.insert(std::to_string(nz[0][0].item<int64_t>()) + "," + std::to_string(nz[0][1].item<int64_t>()));
   }
   EXPECT_GT(seen.size(), 4u);  // the transforms really moved the square around
   // A prior of the wrong size is an error naming it.
@@ -252,7 +255,8 @@ TEST(Transforms, ImageAndPriorsStayAligned) {
     reader.drone(item, 0, true);
     FAIL();
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find((r / "img.edge.png").string() + ": prior is 32x32 but its image"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find((r / "img.edge.png").string() + ": prior is 32x32 but its image"),
+              std::string::npos);
   }
 }
 

@@ -59,7 +59,8 @@ TEST(Stage1Views, Sues200PerAltitude) {
   synth::write_world(o, d.path());
   synth::write_stage1_views(d.path(), 40, 2);
   for (int h : o.sues_altitudes)
-    EXPECT_TRUE(fs::exists(fs::path(d.path()) / "synthetic/0001" / std::to_string(h) / synth::stage1_views_folder(40) / "0.jpg"));
+    EXPECT_TRUE(fs::exists(fs::path(d.path()) / "synthetic/0001" / std::to_string(h) / synth::stage1_views_folder(40) /
+                           "0.jpg"));
 }
 
 TEST(Stage1Views, NoWorldIsAClearError) {

@@ -79,7 +79,8 @@ TEST(SyntheticWorld, University1652LayoutAndCounts) {
     EXPECT_EQ(id.size(), 4u);
   }
   for (const auto& id : ids.distractors) EXPECT_FALSE(fs::exists(r / "test/query_drone" / id));
-  const cv::Mat sat = read_image((r / "train/satellite" / ids.train[0] / (ids.train[0] + ".jpg")).string(), cv::IMREAD_COLOR);
+  const cv::Mat sat =
+      read_image((r / "train/satellite" / ids.train[0] / (ids.train[0] + ".jpg")).string(), cv::IMREAD_COLOR);
   EXPECT_EQ(sat.cols, o.satellite_size);
   const cv::Mat dr = read_image((r / "train/drone" / ids.train[0] / "image-01.jpeg").string(), cv::IMREAD_COLOR);
   EXPECT_EQ(dr.cols, o.drone_size);
@@ -131,8 +132,10 @@ TEST(SyntheticWorld, DepthPosesAndCloudAgree) {
   int checked = 0, close = 0;
   for (const auto& [id, im] : m.images) {
     const colmap::Camera& cam = m.cameras.at(im.camera_id);
-    const cv::Mat depth = read_image((gt / "depth" / (fs::path(im.name).stem().string() + ".png")).string(), cv::IMREAD_UNCHANGED);
-    const cv::Mat lab = read_image((gt / "semantics" / (fs::path(im.name).stem().string() + ".png")).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat depth =
+        read_image((gt / "depth" / (fs::path(im.name).stem().string() + ".png")).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat lab =
+        read_image((gt / "semantics" / (fs::path(im.name).stem().string() + ".png")).string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(depth.type(), CV_16U);
     const auto R = im.rotation();
     const auto C = im.center();

@@ -36,7 +36,8 @@ TEST(Contrastive, TrainsOnTheLoopResumesAndDescribesBothViews) {
   auto describer = load_contrastive_describer(rc.config, r.run_dir);
   BuildContext ctx;
   auto data = build_component<DatasetFamily>(rc.config.data, ctx);
-  const DatasetEvalResult res = score_sets(extract_sets(*describer, *data, data->eval_sets(), rc.config.eval), rc.config.eval);
+  const DatasetEvalResult res =
+      score_sets(extract_sets(*describer, *data, data->eval_sets(), rc.config.eval), rc.config.eval);
   const auto& set = res.sets.front();
   EXPECT_GT(set.drone.descriptors.size(1), 0);  // the encoder's pooled feature, one space for both views
   EXPECT_EQ(set.drone.descriptors.size(1), set.satellite.descriptors.size(1));

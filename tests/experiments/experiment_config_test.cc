@@ -54,8 +54,9 @@ TEST(Experiment, MisspelledKeyInAFileNamesFileLineAndKey) {
   write_text(d.file("bad.yaml"), text);
   int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));
   std::string e = error_of([&] { resolve_experiment(d.file("bad.yaml"), {}); });
-  EXPECT_NE(e.find(d.file("bad.yaml") + ":" + std::to_string(line) + ":3: unknown key 'run.sede' (did you mean 'seed'?)"),
-            std::string::npos)
+  EXPECT_NE(
+      e.find(d.file("bad.yaml") + ":" + std::to_string(line) + ":3: unknown key 'run.sede' (did you mean 'seed'?)"),
+      std::string::npos)
       << e;
 }
 
@@ -64,7 +65,8 @@ TEST(Components, UnknownTypeListsTheFamily) {
     ExperimentConfig c;
     read_options(parse("optim: {type: adamww}\n"), c, "");
   });
-  EXPECT_NE(e.find("test.yaml:1:15: optim.type: unknown optimizer 'adamww' (did you mean 'adamw'?); available: adam, adamw, sgd"),
+  EXPECT_NE(e.find("test.yaml:1:15: optim.type: unknown optimizer 'adamww' (did you mean 'adamw'?); available: adam, "
+                   "adamw, sgd"),
             std::string::npos)
       << e;
 }

@@ -4,12 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 
+#include <torch/torch.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <torch/torch.h>
 
 #include "core/registry/build_context.h"
 #include "core/train/checkpoint.h"
@@ -29,8 +29,9 @@ using test::run_dul;
 // A short run with one held-out place, validated every epoch; returns the run folder.
 std::string train_run(const test::TempDir& d) {
   test::write_text(d.file("train.yaml"), test::tiny_train_config(d.file("runs")));
-  auto r = run_dul({"train", d.file("train.yaml"), "data.val_places=1", "train.epochs=2",
-                    "hooks=[lr_schedule, {type: checkpoint, every_epochs: 1}, {type: logger, every_steps: 1}, validation]"});
+  auto r =
+      run_dul({"train", d.file("train.yaml"), "data.val_places=1", "train.epochs=2",
+               "hooks=[lr_schedule, {type: checkpoint, every_epochs: 1}, {type: logger, every_steps: 1}, validation]"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const std::string runs = d.file("runs/t");
   EXPECT_TRUE(fs::is_directory(runs));
@@ -104,11 +105,12 @@ TEST(Inference, ACheckpointScoresAsInTrainingAndItsDescriptorFilesAgree) {
   auto ds = run_dul({"descriptors", "--checkpoint", run, "--out", d.file("desc")});
   ASSERT_EQ(ds.exit_code, 0) << ds.err;
   const std::vector<std::pair<std::string, std::pair<std::string, std::string>>> dirs = {
-      {"drone_to_satellite", {"query_drone", "gallery_satellite"}}, {"satellite_to_drone", {"query_satellite", "gallery_drone"}}};
+      {"drone_to_satellite", {"query_drone", "gallery_satellite"}},
+      {"satellite_to_drone", {"query_satellite", "gallery_drone"}}};
   for (const auto& [dir, lists] : dirs) {
     const std::string q = d.file("desc/" + lists.first), g = d.file("desc/" + lists.second);
-    auto ed = run_dul({"eval-descriptors", "--query", q + ".npy", "--query-labels", q + "_labels.npy", "--gallery", g + ".npy",
-                       "--gallery-labels", g + "_labels.npy", "--json", d.file(dir + ".json")});
+    auto ed = run_dul({"eval-descriptors", "--query", q + ".npy", "--query-labels", q + "_labels.npy", "--gallery",
+                       g + ".npy", "--gallery-labels", g + "_labels.npy", "--json", d.file(dir + ".json")});
     ASSERT_EQ(ed.exit_code, 0) << ed.err;
     const nlohmann::json j = read_json(d.file(dir + ".json"));
     for (const char* k : {"R@1", "R@5", "R@10", "R@top1", "AP"})
@@ -142,11 +144,15 @@ TEST(Inference, BundlesGiveTheCheckpointsDescriptorsInCppAndLoadInPython) {
   }
   // A bundle that is not what it says it is: each defect an error naming the file and the key.
   const std::vector<std::pair<std::string, std::function<void(const std::string&)>>> defects = {
-      {"key 'format' is \"dul-bundle-9\"", [](const std::string& b) { edit_json(b + "/bundle.json", "format", "dul-bundle-9"); }},
-      {"but model.safetensors was written with \"separate\"", [](const std::string& b) { edit_json(b + "/bundle.json", "lora", "merged"); }},
+      {"key 'format' is \"dul-bundle-9\"",
+       [](const std::string& b) { edit_json(b + "/bundle.json", "format", "dul-bundle-9"); }},
+      {"but model.safetensors was written with \"separate\"",
+       [](const std::string& b) { edit_json(b + "/bundle.json", "lora", "merged"); }},
       {"key 't_star' is 12345", [](const std::string& b) { edit_json(b + "/bundle.json", "t_star", 12345); }},
-      {"key 'readout' is \"sideways\"", [](const std::string& b) { edit_json(b + "/bundle.json", "readout", "sideways"); }},
-      {"does not match its recorded checksum", [](const std::string& b) { test::flip_byte_from_end(b + "/model.safetensors", 3); }},
+      {"key 'readout' is \"sideways\"",
+       [](const std::string& b) { edit_json(b + "/bundle.json", "readout", "sideways"); }},
+      {"does not match its recorded checksum",
+       [](const std::string& b) { test::flip_byte_from_end(b + "/model.safetensors", 3); }},
       {"lora.safetensors: tensor", [](const std::string& b) { test::flip_byte_from_end(b + "/lora.safetensors", 3); }},
   };
   for (const auto& [what, damage] : defects) {
@@ -179,11 +185,14 @@ TEST(Inference, SelectTScoresEachStepOnTheHeldOutPlaces) {
   EXPECT_NE(std::find(steps.begin(), steps.end(), j.at("best_t").get<int64_t>()), steps.end());
   EXPECT_NE(r.out.find("set model.noise.t_star="), std::string::npos);
   // The t = 200 row is the validation split's evaluation at t* = 200.
-  auto e = run_dul({"eval", "--checkpoint", run, "--split", "val", "--no-report", "--json", d.file("val.json"), "model.noise.t_star=200"});
+  auto e = run_dul({"eval", "--checkpoint", run, "--split", "val", "--no-report", "--json", d.file("val.json"),
+                    "model.noise.t_star=200"});
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const nlohmann::json v = read_json(d.file("val.json"));
-  EXPECT_NEAR(j["steps"][1]["drone_to_satellite"]["R@1"].get<double>(), v["drone_to_satellite"]["R@1"].get<double>(), 1e-9);
-  EXPECT_NEAR(j["steps"][1]["satellite_to_drone"]["AP"].get<double>(), v["satellite_to_drone"]["AP"].get<double>(), 1e-9);
+  EXPECT_NEAR(j["steps"][1]["drone_to_satellite"]["R@1"].get<double>(), v["drone_to_satellite"]["R@1"].get<double>(),
+              1e-9);
+  EXPECT_NEAR(j["steps"][1]["satellite_to_drone"]["AP"].get<double>(), v["satellite_to_drone"]["AP"].get<double>(),
+              1e-9);
   // Without held-out places, --split val says what to set.
   auto bad = run_dul({"select-t", "--checkpoint", run, "data.val_places=0"});
   EXPECT_EQ(bad.exit_code, 1);

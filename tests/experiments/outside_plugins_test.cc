@@ -16,21 +16,21 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <torch/arg.h>
 #include <torch/torch.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "apps/cli_main.h"
 #include "apps/command.h"
-#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
 #include "core/io/image_io.h"
+#include "core/io/tensor_io.h"
 #include "core/optim/optimizer.h"
 #include "core/optim/optimizer_state.h"
 #include "core/optim/scheduler.h"
+#include "core/registry/build_context.h"
 #include "core/registry/registry.h"
-#include "core/io/tensor_io.h"
 #include "core/runtime/torch_compat.h"
 #include "core/train/checkpoint.h"
 #include "core/train/hook.h"
@@ -149,9 +149,11 @@ class Halving final : public LrSchedule {
  private:
   int64_t every_;
 };
-const Registration<SchedulerFamily, HalvingOptions> kHalving(
-    "test_halving", "test: halves the rate every `every` steps",
-    [](const HalvingOptions& o, BuildContext&) { return std::make_shared<Halving>(o.every); });
+const Registration<SchedulerFamily, HalvingOptions> kHalving("test_halving",
+                                                             "test: halves the rate every `every` steps",
+                                                             [](const HalvingOptions& o, BuildContext&) {
+                                                               return std::make_shared<Halving>(o.every);
+                                                             });
 
 // ---- hook: SIGTERM after a step, as a scheduler's preemption does ----
 struct PreemptOptions {
@@ -171,15 +173,21 @@ class Preempt final : public Hook {
  private:
   int64_t s_;
 };
-const Registration<HookFamily, PreemptOptions> kPreempt(
-    "test_preempt", "test: SIGTERM after a step", [](const PreemptOptions& o, BuildContext&) { return std::make_shared<Preempt>(o.step); });
+const Registration<HookFamily, PreemptOptions> kPreempt("test_preempt", "test: SIGTERM after a step",
+                                                        [](const PreemptOptions& o, BuildContext&) {
+                                                          return std::make_shared<Preempt>(o.step);
+                                                        });
 
 // ---- loss: L1 between the predicted and the target latent ----
 struct L1Latent final : Loss {
-  torch::Tensor forward(const LossInputs& in, LogValues&) override { return (in.pred_latent - in.target_latent).abs().mean(); }
+  torch::Tensor forward(const LossInputs& in, LogValues&) override {
+    return (in.pred_latent - in.target_latent).abs().mean();
+  }
 };
 const Registration<LossFamily, LossCommon> kL1Latent("test_l1_latent", "test: L1 of the latent",
-                                                     [](const LossCommon&, BuildContext&) { return std::make_shared<L1Latent>(); });
+                                                     [](const LossCommon&, BuildContext&) {
+                                                       return std::make_shared<L1Latent>();
+                                                     });
 
 // ---- dataset: University-1652's layout, the first views of each place only ----
 struct FirstViewsOptions : CrossViewOptions {
@@ -246,10 +254,10 @@ class LinearHead final : public LatentHeadRole {
   torch::Tensor forward(const torch::Tensor& mid) override {
     torch::Tensor z = conv_->forward(mid);
     if (upscale_ == 1) return z;
-    return torch::nn::functional::interpolate(
-        z, torch::nn::functional::InterpolateFuncOptions()
-               .scale_factor(std::vector<double>{double(upscale_), double(upscale_)})
-               .mode(torch::kNearest));
+    return torch::nn::functional::interpolate(z,
+                                              torch::nn::functional::InterpolateFuncOptions()
+                                                  .scale_factor(std::vector<double>{double(upscale_), double(upscale_)})
+                                                  .mode(torch::kNearest));
   }
 
  private:
@@ -291,7 +299,9 @@ class Flat final : public Renderer {
   int size_;
 };
 const Registration<RendererFamily, FlatOptions> kFlat("test_flat", "test: the mean colour of the images",
-                                                      [](const FlatOptions& o, BuildContext&) { return std::make_shared<Flat>(o.size); });
+                                                      [](const FlatOptions& o, BuildContext&) {
+                                                        return std::make_shared<Flat>(o.size);
+                                                      });
 
 // ---- prior: an edge map of one value ----
 struct ConstantEdgeOptions {
@@ -334,7 +344,9 @@ class TopOnly final : public RetrievalMetric {
   }
 };
 const Registration<MetricFamily, NoOptions> kTopOnly("test_top_only", "test: R@1 by the best match alone",
-                                                     [](const NoOptions&, BuildContext&) { return std::make_shared<TopOnly>(); });
+                                                     [](const NoOptions&, BuildContext&) {
+                                                       return std::make_shared<TopOnly>();
+                                                     });
 
 // ---- a command ----
 inline const apps::CommandDeclaration kHelloCommand({"test-hello", "test: prints a greeting", apps::kInspectGroup, ""});
@@ -365,7 +377,8 @@ TrainResult train(const test::TempDir& d, const std::vector<std::string>& overri
   clear_stop_request();
   const std::string path = d.file("train.yaml");
   if (!fs::exists(path))
-    test::write_text(path, test::tiny_train_config(d.file("runs")) + "sched: {_delete_: true, type: test_halving, every: 3}\n");
+    test::write_text(
+        path, test::tiny_train_config(d.file("runs")) + "sched: {_delete_: true, type: test_halving, every: 3}\n");
   TrainInvocation inv{path, overrides, "test", resume};
   return run_training(resolve_experiment(path, overrides), inv);
 }
@@ -383,7 +396,7 @@ const std::vector<std::string> kEveryTrainingPlugin = {"data.type=test_first_vie
 
 TEST(OutsidePlugins, EachIsListedWithItsDocAndKeys) {
   const std::map<std::string, std::string> plugin = {
-      {"optimizer", "test_signum"}, {"scheduler", "test_halving"}, {"hook", "test_preempt"},
+      {"optimizer", "test_signum"}, {"scheduler", "test_halving"},   {"hook", "test_preempt"},
       {"loss", "test_l1_latent"},   {"dataset", "test_first_views"}, {"module", "test_linear_head"},
       {"renderer", "test_flat"},    {"prior", "test_constant_edge"}, {"metric", "test_top_only"}};
   ASSERT_EQ(plugin.size(), family_docs().size());  // one of every family
@@ -463,7 +476,8 @@ TEST(OutsidePlugins, TrainTogetherAndResumeBitwise) {
   const std::string last = list_checkpoints(second.run_dir + "/checkpoints").back();
   std::map<std::string, torch::Tensor> got, want;
   for (auto& [n, t] : load_safetensors(last + "/model.safetensors")) got[n] = t;
-  for (auto& [n, t] : load_safetensors(list_checkpoints(full.run_dir + "/checkpoints").back() + "/model.safetensors")) want[n] = t;
+  for (auto& [n, t] : load_safetensors(list_checkpoints(full.run_dir + "/checkpoints").back() + "/model.safetensors"))
+    want[n] = t;
   ASSERT_EQ(got.size(), want.size());
   for (const auto& [n, t] : want) EXPECT_TRUE(torch::equal(t, got.at(n))) << n;
   std::string names;

@@ -57,13 +57,13 @@ TEST(PaperConfigs, ResolveToThePapersSettings) {
     EXPECT_EQ(at(r, "render.finish.crop_fraction"), "0.2");
     EXPECT_EQ(at(r, "render.finish.inpaint"), "torchscript");  // Sec. III-A: LaMa (r71)
     if (at(r, "render.type") == "ortho_layered") {
-      EXPECT_EQ(at(r, "render.center"), "bbox");                // Eq. 3: the bounding box's origin
-      EXPECT_EQ(at(r, "render.plane.up_from"), "heights");      // after Eq. 2
-      EXPECT_EQ(at(r, "render.plane.lower_fraction"), "1");     // Eq. 1: RANSAC on the point set
-      EXPECT_EQ(at(r, "render.colmap.dense"), "on");            // "sparse and dense reconstructions"
+      EXPECT_EQ(at(r, "render.center"), "bbox");             // Eq. 3: the bounding box's origin
+      EXPECT_EQ(at(r, "render.plane.up_from"), "heights");   // after Eq. 2
+      EXPECT_EQ(at(r, "render.plane.lower_fraction"), "1");  // Eq. 1: RANSAC on the point set
+      EXPECT_EQ(at(r, "render.colmap.dense"), "on");         // "sparse and dense reconstructions"
       EXPECT_EQ(at(r, "render.raster.ground_band_m"), "0.12");
       EXPECT_EQ(at(r, "render.ground_band_sigmas"), "0");  // b as given, not widened
-      EXPECT_EQ(at(r, "render.ground_fill"), "false");      // holes go to the inpainter alone
+      EXPECT_EQ(at(r, "render.ground_fill"), "false");     // holes go to the inpainter alone
     }
     EXPECT_EQ(at(r, "model.cond_encoder.presence_planes"), "false");
     // Sec. III-C: a frozen ControlNet checkpoint (its trained hint embedding takes C), its outputs read.
@@ -75,8 +75,7 @@ TEST(PaperConfigs, ResolveToThePapersSettings) {
       EXPECT_EQ(at(r, "model.projector.kind"), "mlp");  // Eq. 7: tokens from the global feature
       EXPECT_EQ(at(r, "model.projector.tokens"), "77");
     }
-    if (!no_wavelet)
-      EXPECT_EQ(at(r, "losses.swt.level_weights"), "1, 0.5, 0.1");  // Eq. 17: levels 1-2 emphasised
+    if (!no_wavelet) EXPECT_EQ(at(r, "losses.swt.level_weights"), "1, 0.5, 0.1");  // Eq. 17: levels 1-2 emphasised
   }
 }
 
@@ -95,7 +94,8 @@ TEST(PaperConfigs, AnUncertaintyTermThatIsSwitchedOffIsAnErrorNamingFileAndLine)
 }
 
 TEST(PaperConfigs, DulImprovementsUndoEachDeparture) {
-  const ConfigNode r = resolve_experiment(test::source_path("configs/university1652/dul_improvements.yaml"), {}).resolved();
+  const ConfigNode r =
+      resolve_experiment(test::source_path("configs/university1652/dul_improvements.yaml"), {}).resolved();
   EXPECT_EQ(at(r, "model.projector.kind"), "query");
   EXPECT_EQ(at(r, "losses.latent.kind"), "infonce");
   EXPECT_EQ(at(r, "losses.uncertainty.terms"), "");

@@ -10,9 +10,9 @@
 #include <map>
 #include <set>
 
+#include <torch/torch.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <torch/torch.h>
 
 #include "core/io/tensor_io.h"
 #include "core/train/tensorboard.h"
@@ -45,15 +45,17 @@ TEST(PypiParity, MergedExportEqualsPeftMergeAndUnload) {
     GTEST_SKIP() << test::reference_python() << " lacks diffusers or peft (scripts/parity.sh installs them)";
   test::TempDir d;
   // alpha / rank = 2, so that peft's scaling is part of the comparison.
-  const std::string run = parity_train_run(d, {"train.max_steps=3", "model.lora.rank=4", "model.lora.alpha=8",
-                                        "hooks=[lr_schedule, {type: checkpoint, every_steps: 3, every_epochs: 0}]"});
+  const std::string run =
+      parity_train_run(d, {"train.max_steps=3", "model.lora.rank=4", "model.lora.alpha=8",
+                           "hooks=[lr_schedule, {type: checkpoint, every_steps: 3, every_epochs: 0}]"});
   for (const bool merge : {false, true}) {
     std::vector<std::string> args{"export", run, "--out", d.file(merge ? "merged" : "separate")};
     if (merge) args.push_back("--merge-lora");
     auto r = run_dul(args);
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
-  parity::write_json(d.file("config.json"), parity::diffusers_controlnet_config(ControlNetConfig::preset(Preset::Tiny)));
+  parity::write_json(d.file("config.json"),
+                     parity::diffusers_controlnet_config(ControlNetConfig::preset(Preset::Tiny)));
   parity::write_json(d.file("lora.json"),
                      {{"r", 4}, {"lora_alpha", 8.0}, {"target_modules", {"to_q", "to_k", "to_v", "to_out.0"}}});
   ASSERT_EQ(parity::run_case("peft_merge", d.path(), {d.file("separate")}), 0);
@@ -80,11 +82,13 @@ TEST(PypiParity, MergedExportEqualsPeftMergeAndUnload) {
 }
 
 TEST(PypiParity, TensorBoardEventAccumulatorReadsEveryScalarAndImage) {
-  if (!test::python_can_import("tensorboard")) GTEST_SKIP() << test::reference_python() << " lacks tensorboard (scripts/parity.sh installs it)";
+  if (!test::python_can_import("tensorboard"))
+    GTEST_SKIP() << test::reference_python() << " lacks tensorboard (scripts/parity.sh installs it)";
   test::TempDir d;
   // 1. A file written here with values that test the encoding: exact float32 values come back.
   fs::create_directories(d.file("direct"));
-  const std::vector<std::pair<int64_t, double>> values = {{0, 0.0}, {1, -3.5}, {7, 1e-30}, {1000000, 6.02e23}, {3, 0.1}};
+  const std::vector<std::pair<int64_t, double>> values = {
+      {0, 0.0}, {1, -3.5}, {7, 1e-30}, {1000000, 6.02e23}, {3, 0.1}};
   cv::Mat colour(19, 37, CV_8UC3), grey(5, 3, CV_8UC1);
   for (int y = 0; y < colour.rows; ++y)
     for (int x = 0; x < colour.cols; ++x) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(x * 7, y * 13, (x * y) % 251);
@@ -102,9 +106,11 @@ TEST(PypiParity, TensorBoardEventAccumulatorReadsEveryScalarAndImage) {
   ASSERT_EQ(direct["scalars"]["a/value"].size(), values.size());
   for (size_t i = 0; i < values.size(); ++i) {
     EXPECT_EQ(direct["scalars"]["a/value"][i][0].get<int64_t>(), values[i].first);
-    EXPECT_EQ(direct["scalars"]["a/value"][i][1].get<double>(), static_cast<double>(static_cast<float>(values[i].second)));
+    EXPECT_EQ(direct["scalars"]["a/value"][i][1].get<double>(),
+              static_cast<double>(static_cast<float>(values[i].second)));
   }
-  for (const auto& [tag, src] : std::vector<std::pair<std::string, cv::Mat>>{{"img/colour", colour}, {"img/grey", grey}}) {
+  for (const auto& [tag, src] :
+       std::vector<std::pair<std::string, cv::Mat>>{{"img/colour", colour}, {"img/grey", grey}}) {
     ASSERT_EQ(direct["images"][tag].size(), 1u) << tag;
     const auto& row = direct["images"][tag][0];
     EXPECT_EQ(row[1].get<int>(), src.cols);
@@ -115,8 +121,9 @@ TEST(PypiParity, TensorBoardEventAccumulatorReadsEveryScalarAndImage) {
   }
 
   // 2. A training run: every step's scalars (metrics.jsonl has the same values) and its images.
-  const std::string run = parity_train_run(d, {"train.max_steps=4", "hooks=[lr_schedule, {type: logger, every_steps: 1}, "
-                                                           "{type: tensorboard, every_steps: 1, image_every_steps: 2}]"});
+  const std::string run = parity_train_run(d, {"train.max_steps=4",
+                                               "hooks=[lr_schedule, {type: logger, every_steps: 1}, "
+                                               "{type: tensorboard, every_steps: 1, image_every_steps: 2}]"});
   fs::create_directories(d.file("run_out"));
   ASSERT_EQ(parity::run_case("tensorboard", d.file("run_out"), {run + "/tensorboard"}), 0);
   const nlohmann::json tb = parity_read_json(d.file("run_out/tensorboard.json"));

@@ -10,11 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/formats/colmap_model.h"
+#include "core/registry/build_context.h"
 #include "datasets/cross_view_dataset.h"
 #include "datasets/synthetic/simulated_reconstruction.h"
 #include "datasets/synthetic/world.h"
@@ -35,15 +35,17 @@ synth::SynthOptions frame_free_world() {
   return o;
 }
 
-RenderDatasetSummary render(const std::string& root, const std::string& out, GeometrySource source, bool flight_log = false,
-                            const std::string& extra = "") {
+RenderDatasetSummary render(const std::string& root, const std::string& out, GeometrySource source,
+                            bool flight_log = false, const std::string& extra = "") {
   ComponentConfig data("dataset", "university1652");
   Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + root + "\n", "t"), data, "data");
   ComponentConfig renderer("renderer", "ortho_layered");
   Field<ComponentConfig>::read(
-      parse_yaml(std::string("type: ortho_layered\nassumed_altitude_m: 97.5\nfinish: {output_size: 64}\nheading_from_flight_log: ") +
-                     (flight_log ? "true" : "false") + "\n" + extra,
-                 "t"),
+      parse_yaml(
+          std::string(
+              "type: ortho_layered\nassumed_altitude_m: 97.5\nfinish: {output_size: 64}\nheading_from_flight_log: ") +
+              (flight_log ? "true" : "false") + "\n" + extra,
+          "t"),
       renderer, "render");
   RenderDatasetOptions ro;
   ro.out = out;
@@ -52,7 +54,9 @@ RenderDatasetSummary render(const std::string& root, const std::string& out, Geo
   return render_dataset(data, renderer, ro);
 }
 
-double turn_of(const nlohmann::json& f) { return std::abs(std::remainder(f.at("frame").at("turn_deg").get<double>(), 360.0)); }
+double turn_of(const nlohmann::json& f) {
+  return std::abs(std::remainder(f.at("frame").at("turn_deg").get<double>(), 360.0));
+}
 
 TEST(ReconstructionFrame, OrbitsStartAtTheirOwnHeadingAndAltitude) {
   const auto o = frame_free_world();
@@ -94,7 +98,8 @@ TEST(ReconstructionFrame, SimulatedModelKeepsTheCamerasUpToASimilarityAndTheConf
   EXPECT_NEAR(f.rotation_error_deg, 0, 1e-4);
   EXPECT_NEAR(f.scale, 1 / sim.scale, 1e-9 / sim.scale);
   // The same seed gives the same frame; another seed another one.
-  EXPECT_EQ(synth::simulate_reconstruction(truth, exact, 7).model.images.begin()->second.q, sim.model.images.begin()->second.q);
+  EXPECT_EQ(synth::simulate_reconstruction(truth, exact, 7).model.images.begin()->second.q,
+            sim.model.images.begin()->second.q);
   EXPECT_NE(synth::simulate_reconstruction(truth, exact, 8).scale, sim.scale);
   synth::ReconstructionSimOptions noisy;
   noisy.severity_sigma = 0;
@@ -135,11 +140,12 @@ TEST(ReconstructionFrame, DefaultSourceTurnsAndScalesThePromptsWhereTheTruthWoul
 TEST(ReconstructionFrame, PerImagePromptsAreWrittenForEveryImageAndReadBack) {
   test::TempDir dir;
   synth::write_world(frame_free_world(), dir.file("world"));
-  const RenderDatasetSummary s = render(dir.file("world"), dir.file("p"), GeometrySource::Auto, false, "per_image: true\n");
+  const RenderDatasetSummary s =
+      render(dir.file("world"), dir.file("p"), GeometrySource::Auto, false, "per_image: true\n");
   EXPECT_EQ(s.failed, 0);
   ComponentConfig spec("dataset", "university1652");
-  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + dir.file("world") + "\nprompts_root: " + dir.file("p") +
-                                              "\nprompts_per_image: true\n",
+  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + dir.file("world") +
+                                              "\nprompts_root: " + dir.file("p") + "\nprompts_per_image: true\n",
                                           "t"),
                                spec, "data");
   BuildContext ctx;

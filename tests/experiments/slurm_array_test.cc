@@ -26,7 +26,8 @@ std::map<std::string, std::string> shard_files(const std::string& root) {
     if (it->is_directory() && it->path().filename() == ".work") it.disable_recursion_pending();
     if (!it->is_regular_file()) continue;
     const std::string name = it->path().filename().string();
-    if (name.rfind(".dul", 0) == 0 && it->path().extension() == ".lock") continue;  // the writers' locks name their holders
+    if (name.rfind(".dul", 0) == 0 && it->path().extension() == ".lock")
+      continue;  // the writers' locks name their holders
     std::string bytes = test::read_text(it->path().string());
     if (it->path().extension() == ".json") {  // a stage-1 sidecar's step timings differ from run to run
       nlohmann::json j = nlohmann::json::parse(bytes);
@@ -40,8 +41,9 @@ std::map<std::string, std::string> shard_files(const std::string& root) {
 
 int run_array_task(const std::string& step, const std::string& out, int i, int n, const std::string& extra) {
   const std::string cmd = "SLURM_ARRAY_TASK_ID=" + std::to_string(i) + " SLURM_ARRAY_TASK_COUNT=" + std::to_string(n) +
-                          " SLURM_CPUS_PER_TASK=2 DUL=" + DUL_EXE + " bash " + test::source_path("scripts/slurm/stage1-array.sbatch") +
-                          " " + step + " " + test::tiny_world().root + " " + out + " " + extra + " >/dev/null 2>&1";
+                          " SLURM_CPUS_PER_TASK=2 DUL=" + DUL_EXE + " bash " +
+                          test::source_path("scripts/slurm/stage1-array.sbatch") + " " + step + " " +
+                          test::tiny_world().root + " " + out + " " + extra + " >/dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
@@ -63,8 +65,8 @@ TEST(SlurmArray, ThreeShardsWriteWhatOneRunWrites) {
     }
   }
   // Outside an array the script says so.
-  const std::string cmd =
-      "env -u SLURM_ARRAY_TASK_ID bash " + test::source_path("scripts/slurm/stage1-array.sbatch") + " priors x y 2>/dev/null";
+  const std::string cmd = "env -u SLURM_ARRAY_TASK_ID bash " + test::source_path("scripts/slurm/stage1-array.sbatch") +
+                          " priors x y 2>/dev/null";
   const int status = std::system(cmd.c_str());
   EXPECT_NE(WEXITSTATUS(status), 0);
 }

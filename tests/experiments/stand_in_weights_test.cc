@@ -13,8 +13,8 @@
 #include "core/io/tensor_io.h"
 #include "core/train/signals.h"
 #include "experiments/inference.h"
-#include "experiments/synthetic_data.h"
 #include "experiments/stand_in_weights.h"
+#include "experiments/synthetic_data.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"
 
@@ -30,7 +30,8 @@ ExperimentConfig stand_in_config(const test::TempDir& d, const std::vector<std::
 
 TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
   test::TempDir d;
-  const std::vector<std::string> on = {"vae_pretrain.steps=40", "vae_pretrain.batch_size=8", "vae_pretrain.scale_samples=16"};
+  const std::vector<std::string> on = {"vae_pretrain.steps=40", "vae_pretrain.batch_size=8",
+                                       "vae_pretrain.scale_samples=16"};
   const ExperimentConfig cfg = stand_in_config(d, on);
   const VaePretrainResult r = pretrain_vae(cfg, cfg.vae_pretrain, d.file("vae"));
   EXPECT_FALSE(r.reused);
@@ -48,13 +49,14 @@ TEST(VaePretrain, LearnsToReconstructAndTheModelLoadsIt) {
   EXPECT_NEAR(m->vae->config().scaling_factor, r.scaling_factor, 1e-5 * r.scaling_factor);
   for (const auto& [name, t] : load_safetensors(r.weights))
     EXPECT_TRUE(torch::equal(m->vae->named_parameters(true).contains(name) ? m->vae->named_parameters(true)[name]
-                                                                            : m->vae->named_buffers(true)[name],
+                                                                           : m->vae->named_buffers(true)[name],
                              t))
         << name;
 
   // Same settings: reused. Other settings: trained again.
   EXPECT_TRUE(pretrain_vae(cfg, cfg.vae_pretrain, d.file("vae")).reused);
-  const ExperimentConfig other = stand_in_config(d, {"vae_pretrain.steps=2", "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=2"});
+  const ExperimentConfig other =
+      stand_in_config(d, {"vae_pretrain.steps=2", "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=2"});
   EXPECT_FALSE(pretrain_vae(other, other.vae_pretrain, d.file("vae")).reused);
   // Off, or VAE weights of the config's own: no stand-in.
   EXPECT_TRUE(synthetic_vae_overrides(stand_in_config(d, {}), d.file("vae")).empty());
@@ -140,7 +142,8 @@ TEST(StandIns, AnInterruptedPreTrainingResumesBitForBit) {
   const PromptEncoderPretrainResult enc = pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_whole"));
   torch::manual_seed(0);
   interrupted([&] { pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_parts")); });
-  const PromptEncoderPretrainResult enc_resumed = pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_parts"));
+  const PromptEncoderPretrainResult enc_resumed =
+      pretrain_prompt_encoder(pe, pe.prompt_encoder_pretrain, d.file("enc_parts"));
   EXPECT_EQ(enc_resumed.mse_last, enc.mse_last);
   EXPECT_EQ(enc_resumed.heldout_r1, enc.heldout_r1);
   expect_same_file(enc.weights, enc_resumed.weights);

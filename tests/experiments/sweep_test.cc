@@ -5,9 +5,9 @@
 
 #include <filesystem>
 
+#include <torch/torch.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <torch/torch.h>
 
 #include "core/config/loader.h"
 #include "core/io/tensor_io.h"
@@ -39,16 +39,19 @@ TEST(Sweep, TrainsEachVariantTabulatesAndSkipsFinishedOnes) {
                    std::string("name: tiny_ablation\n"
                                "config: builtin:configs/demo/train.yaml\n"
                                "synthetic_world: builtin:configs/synth/tiny.yaml\n"
-                               "output_dir: ") + d.file("sweeps") + "\n" + kQuick +
+                               "output_dir: ") +
+                       d.file("sweeps") + "\n" + kQuick +
                        "variants:\n"
                        "  - {name: full, note: the method}\n"
                        "  - {name: no_wavelet, overrides: [losses.swt=none], note: without L_swt}\n"
-                       "  - {name: perspective_only, overrides: [render._delete_=true, render.type=perspective], note: perspective prompts}\n");
+                       "  - {name: perspective_only, overrides: [render._delete_=true, render.type=perspective], note: "
+                       "perspective prompts}\n");
   auto r = run_dul({"sweep", d.file("ablation.yaml")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string out = d.file("sweeps/tiny_ablation");
   const std::string md = test::read_text(out + "/results.md");
-  for (const char* v : {"| full |", "| no_wavelet |", "| perspective_only |", "without L_swt"}) EXPECT_TRUE(contains(md, v)) << v << "\n" << md;
+  for (const char* v : {"| full |", "| no_wavelet |", "| perspective_only |", "without L_swt"})
+    EXPECT_TRUE(contains(md, v)) << v << "\n" << md;
   EXPECT_TRUE(contains(md, "| Method | D->S R@1 | D->S AP | S->D R@1 | S->D AP |"));
   const std::string csv = test::read_text(out + "/results.csv");
   EXPECT_TRUE(contains(csv, "variant,set,direction,R@1,R@5,R@10,AP\n"));
@@ -82,12 +85,14 @@ TEST(Sweep, TrainsEachVariantTabulatesAndSkipsFinishedOnes) {
 
 TEST(Sweep, BadFilesAreErrorsNamingFileAndKey) {
   test::TempDir d;
-  test::write_text(d.file("s.yaml"), "name: x\nconfig: builtin:configs/demo/train.yaml\nvariants:\n  - {name: a, overides: []}\n");
+  test::write_text(d.file("s.yaml"),
+                   "name: x\nconfig: builtin:configs/demo/train.yaml\nvariants:\n  - {name: a, overides: []}\n");
   auto r = run_dul({"sweep", d.file("s.yaml")});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, d.file("s.yaml") + ":4:")) << r.err;
   EXPECT_TRUE(contains(r.err, "unknown key 'variants.0.overides'")) << r.err;
-  test::write_text(d.file("t.yaml"), "name: x\nconfig: builtin:configs/demo/train.yaml\nvariants: [{name: a}, {name: a}]\n");
+  test::write_text(d.file("t.yaml"),
+                   "name: x\nconfig: builtin:configs/demo/train.yaml\nvariants: [{name: a}, {name: a}]\n");
   auto t = run_dul({"sweep", d.file("t.yaml")});
   EXPECT_EQ(t.exit_code, 1);
   EXPECT_TRUE(contains(t.err, "'a' appears twice")) << t.err;
@@ -96,9 +101,13 @@ TEST(Sweep, BadFilesAreErrorsNamingFileAndKey) {
 
 TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   test::TempDir d;
-  const std::vector<std::string> quick = {"train.max_steps=3", "train.loader.batch_size=4", "vae_pretrain.steps=3",
-                                          "vae_pretrain.batch_size=2", "vae_pretrain.scale_samples=4",
-                                          "prompt_encoder_pretrain.steps=2", "prompt_encoder_pretrain.batch_size=2"};
+  const std::vector<std::string> quick = {"train.max_steps=3",
+                                          "train.loader.batch_size=4",
+                                          "vae_pretrain.steps=3",
+                                          "vae_pretrain.batch_size=2",
+                                          "vae_pretrain.scale_samples=4",
+                                          "prompt_encoder_pretrain.steps=2",
+                                          "prompt_encoder_pretrain.batch_size=2"};
   std::vector<std::string> args = {"demo", "--out", d.file("demo"), "--synth", "builtin:configs/synth/tiny.yaml"};
   args.insert(args.end(), quick.begin(), quick.end());
   auto r = run_dul(args);
@@ -107,17 +116,18 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   // Stage 1's own output against the satellite (the prompt rows) stands beside the UAV baselines.
   // Stage 1's prompt lies in a reconstruction's own frame: every row that compares it with the
   // satellite meets it at the best of the config's 24 turns.
-  const std::vector<std::string> rows = {"dul (trained, tiny; satellite at the best of 24 turns)",
-                                         "visual prompt, raw-pixel cosine (8 px), best of 24 turns and mirrors",
-                                         "visual prompt, raw-pixel cosine (16 px), best of 24 turns and mirrors",
-                                         "visual prompt, mean-centred raw-pixel cosine (8 px), best of 24 turns and mirrors",
-                                         "visual prompt, raw-pixel cosine (8 px), each view minus its mean, best of 24 turns and mirrors",
-                                         "visual prompt, VAE latent, satellite at the best of 24 turns",
-                                         "prompt encoder alone (its pre-training probe), satellite at the best of 24 turns",
-                                         "untrained model",
-                                         "VAE latents of the UAV image",
-                                         "UAV image, raw-pixel cosine (32 px)",
-                                         "contrastive retrieval model (Sample4Geo's recipe, ResNet-18, UAV image <-> satellite)"};
+  const std::vector<std::string> rows = {
+      "dul (trained, tiny; satellite at the best of 24 turns)",
+      "visual prompt, raw-pixel cosine (8 px), best of 24 turns and mirrors",
+      "visual prompt, raw-pixel cosine (16 px), best of 24 turns and mirrors",
+      "visual prompt, mean-centred raw-pixel cosine (8 px), best of 24 turns and mirrors",
+      "visual prompt, raw-pixel cosine (8 px), each view minus its mean, best of 24 turns and mirrors",
+      "visual prompt, VAE latent, satellite at the best of 24 turns",
+      "prompt encoder alone (its pre-training probe), satellite at the best of 24 turns",
+      "untrained model",
+      "VAE latents of the UAV image",
+      "UAV image, raw-pixel cosine (32 px)",
+      "contrastive retrieval model (Sample4Geo's recipe, ResNet-18, UAV image <-> satellite)"};
   for (const auto& m : rows) EXPECT_TRUE(contains(r.out, "| " + m + " |")) << m << "\n" << r.out;
   EXPECT_TRUE(contains(r.out, "R@1 over the best baseline"));
   const std::string stage1 = test::read_text(d.file("demo/stage1.md"));
@@ -129,10 +139,12 @@ TEST(Demo, RunsEveryStageAndSetsTheModelBesideTheBaselines) {
   int places = 0;
   for (const auto& [path, n] : j["stage1"]["places"].items()) places += n.get<int>();
   EXPECT_EQ(places, 9) << j["stage1"].dump();  // the tiny world: 4 training, 3 test, 2 distractor places
-  for (const char* a : {"dul, prompt blanked", "dul, priors absent", "dul, UAV image blanked"}) EXPECT_TRUE(j["diagnostics"].contains(a)) << a;
+  for (const char* a : {"dul, prompt blanked", "dul, priors absent", "dul, UAV image blanked"})
+    EXPECT_TRUE(j["diagnostics"].contains(a)) << a;
   // The other stage-1 conditions are reported, not counted: the world's own frame and the flight log.
   EXPECT_EQ(j["other_conditions"].size(), 4u) << j["other_conditions"].dump();
-  EXPECT_TRUE(j["other_conditions"].contains("dul, prompts in the world's own frame (upper bound), satellite as it is"));
+  EXPECT_TRUE(
+      j["other_conditions"].contains("dul, prompts in the world's own frame (upper bound), satellite as it is"));
   EXPECT_EQ(j["stage1"]["frames"].size(), 9u);
   EXPECT_EQ(j["beats_baselines"].get<bool>(), r.exit_code == 0);
   EXPECT_TRUE(fs::exists(d.file("demo/report/report.html")));
@@ -166,8 +178,9 @@ TEST(TextPrompt, TokensPerPlaceReplaceTheVisualPrompt) {
   for (const auto& p : places) tokens.emplace_back(p, torch::randn({77, 64}));
   save_safetensors(d.file("tokens.safetensors"), tokens);
   test::write_text(d.file("train.yaml"), test::tiny_train_config(d.file("runs")));
-  auto r = run_dul({"train", d.file("train.yaml"), "train.epochs=1", "data.text_prompts=" + d.file("tokens.safetensors"),
-                    "data.prompts_root=", "model.text_prompt=text_prompt"});
+  auto r =
+      run_dul({"train", d.file("train.yaml"), "train.epochs=1", "data.text_prompts=" + d.file("tokens.safetensors"),
+               "data.prompts_root=", "model.text_prompt=text_prompt"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(contains(r.err, "text_prompt")) << r.err;  // in the parameter table
   std::string run;
@@ -180,7 +193,8 @@ TEST(TextPrompt, TokensPerPlaceReplaceTheVisualPrompt) {
   for (const auto& [name, t] : tokens)
     if (name != missing) partial.emplace_back(name, t);
   save_safetensors(d.file("partial.safetensors"), partial);
-  auto bad = run_dul({"eval", "--checkpoint", run, "--no-report", "data.text_prompts=" + d.file("partial.safetensors")});
+  auto bad =
+      run_dul({"eval", "--checkpoint", run, "--no-report", "data.text_prompts=" + d.file("partial.safetensors")});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_TRUE(contains(bad.err, d.file("partial.safetensors") + ": no text tokens named '" + missing + "'")) << bad.err;
   auto shape = run_dul({"eval", "--checkpoint", run, "--no-report", "model.text_prompt.tokens=10"});
@@ -208,7 +222,8 @@ TEST(ShippedConfigs, EveryConfigAndSweepResolves) {
     const SweepOptions s = parse_options<SweepOptions>(load_config(p), "");
     for (const auto& v : s.variants) {
       const std::string cfg = v.config.empty() ? s.config : v.config;
-      const std::string path = cfg.rfind("builtin:", 0) == 0 ? cfg : (e.path().parent_path() / cfg).lexically_normal().string();
+      const std::string path =
+          cfg.rfind("builtin:", 0) == 0 ? cfg : (e.path().parent_path() / cfg).lexically_normal().string();
       std::vector<std::string> ov = s.overrides;
       ov.insert(ov.end(), v.overrides.begin(), v.overrides.end());
       EXPECT_NO_THROW(resolve_experiment(path, ov)) << p << ": " << v.name;

@@ -30,24 +30,35 @@ const TinyWorld& tiny_world() {
   PriorsRunOptions po;
   po.out = w.priors;
   run_priors(dataset_prior_jobs(data),
-             parse_options<PriorsConfig>(parse_yaml("semantic: ground_truth\ndepth: ground_truth\n", "t"), "priors"), po);
+             parse_options<PriorsConfig>(parse_yaml("semantic: ground_truth\ndepth: ground_truth\n", "t"), "priors"),
+             po);
   return w;
 }
 
 std::string tiny_train_config(const std::string& output_dir) {
   const TinyWorld& w = tiny_world();
-  std::string cfg = "_base_: builtin:configs/base.yaml\n"
-                    "run: {name: t, output_dir: " + output_dir + ", seed: 1, threads: 2}\n"
-                    "data:\n"
-                    "  type: university1652\n"
-                    "  root: " + w.root + "\n"
-                    "  prompts_root: " + w.prompts + "\n"
-                    "  priors_root: " + w.priors + "\n"
-                    "  transform: {drone: {size: 64}, satellite: {size: 64}, prompt: {size: 64}}\n"
-                    "optim: {type: adamw, lr: 2.0e-3}\n"
-                    "losses: {_delete_: true, latent: {kind: mse}, swt: {}}\n"
-                    "train: {epochs: 2, loader: {batch_size: 4, workers: 2}}\n"
-                    "hooks: [lr_schedule, {type: checkpoint, every_steps: 3, every_epochs: 0, keep_last: 10}, logger, tensorboard, timing]\n";
+  std::string cfg =
+      "_base_: builtin:configs/base.yaml\n"
+      "run: {name: t, output_dir: " +
+      output_dir +
+      ", seed: 1, threads: 2}\n"
+      "data:\n"
+      "  type: university1652\n"
+      "  root: " +
+      w.root +
+      "\n"
+      "  prompts_root: " +
+      w.prompts +
+      "\n"
+      "  priors_root: " +
+      w.priors +
+      "\n"
+      "  transform: {drone: {size: 64}, satellite: {size: 64}, prompt: {size: 64}}\n"
+      "optim: {type: adamw, lr: 2.0e-3}\n"
+      "losses: {_delete_: true, latent: {kind: mse}, swt: {}}\n"
+      "train: {epochs: 2, loader: {batch_size: 4, workers: 2}}\n"
+      "hooks: [lr_schedule, {type: checkpoint, every_steps: 3, every_epochs: 0, keep_last: 10}, logger, tensorboard, "
+      "timing]\n";
   return cfg;
 }
 

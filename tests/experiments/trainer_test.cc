@@ -10,19 +10,19 @@
 #include <fstream>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
 #include "core/train/checkpoint.h"
 #include "core/train/hook.h"
 #include "core/train/signals.h"
 #include "core/train/tensorboard.h"
 #include "experiments/inference.h"
 #include "experiments/trainer.h"
-#include "modules/weights.h"
 #include "losses/loss.h"
+#include "modules/weights.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"
 
@@ -50,16 +50,17 @@ class StopAfter final : public Hook {
   int64_t s_;
 };
 const Registration<HookFamily, StopAfterOptions> kStopAfter("test_stop_after", "test: SIGTERM after a step",
-                                                             [](const StopAfterOptions& o, BuildContext&) {
-                                                               return std::make_shared<StopAfter>(o.step);
-                                                             });
+                                                            [](const StopAfterOptions& o, BuildContext&) {
+                                                              return std::make_shared<StopAfter>(o.step);
+                                                            });
 struct NanLoss final : Loss {
   torch::Tensor forward(const LossInputs& in, LogValues&) override {
     return in.pred_latent.mean() * std::numeric_limits<float>::quiet_NaN();
   }
 };
-const Registration<LossFamily, LossCommon> kNan("test_nan", "test: always NaN",
-                                                [](const LossCommon&, BuildContext&) { return std::make_shared<NanLoss>(); });
+const Registration<LossFamily, LossCommon> kNan("test_nan", "test: always NaN", [](const LossCommon&, BuildContext&) {
+  return std::make_shared<NanLoss>();
+});
 
 ResolvedConfig config(const test::TempDir& d, const std::vector<std::string>& overrides) {
   const std::string path = d.file("train.yaml");
@@ -201,7 +202,8 @@ TEST(Trainer, ANanLossStopsNamingTheStepAndTheTermOrIsSkipped) {
     EXPECT_NE(std::string(e.what()).find("step 0: loss term 'bad' is nan"), std::string::npos) << e.what();
   }
   test::TempDir s;
-  const TrainResult r = train(s, {"losses.bad.type=test_nan", "train.max_steps=3", "train.on_nan=skip", "train.epochs=1"});
+  const TrainResult r =
+      train(s, {"losses.bad.type=test_nan", "train.max_steps=3", "train.on_nan=skip", "train.epochs=1"});
   EXPECT_EQ(r.state.step, 0);
   EXPECT_EQ(r.state.skipped_steps, 6);
 }
@@ -210,8 +212,8 @@ TEST(Trainer, ANanLossStopsNamingTheStepAndTheTermOrIsSkipped) {
 // weight x value to the total (configs/paper.yaml: the latent term at a fixed weight).
 TEST(Trainer, ATermOutsideTheUncertaintyWeightingAddsWeightTimesValue) {
   test::TempDir d;
-  const TrainResult r = train(d, {"losses.uncertainty.terms=[swt]", "losses.uncertainty.init_s=0.4", "losses.latent.weight=0.5",
-                                  "train.max_steps=1", "hooks.2.every_steps=1"});
+  const TrainResult r = train(d, {"losses.uncertainty.terms=[swt]", "losses.uncertainty.init_s=0.4",
+                                  "losses.latent.weight=0.5", "train.max_steps=1", "hooks.2.every_steps=1"});
   ASSERT_TRUE(r.completed);
   std::ifstream in(r.run_dir + "/metrics.jsonl");
   std::string line;
@@ -294,7 +296,8 @@ TEST(Trainer, SigkillLeavesALoadableCheckpointAndResumeAutoFinishes) {
   const pid_t again = spawn_train(d, {"train.epochs=4", "hooks.1.every_steps=1", "--resume", "auto"}, d.file("log2"));
   EXPECT_EQ(wait_exit(again), 0) << test::read_text(d.file("log2.err"));
   EXPECT_NE(test::read_text(d.file("log2.err")).find("resumed from"), std::string::npos);
-  EXPECT_NE(test::read_text(d.file("log2")).find("finished at step 24"), std::string::npos) << test::read_text(d.file("log2"));
+  EXPECT_NE(test::read_text(d.file("log2")).find("finished at step 24"), std::string::npos)
+      << test::read_text(d.file("log2"));
 }
 
 // 128 + 15, as a shell reports it: a scheduler tells the preempted run from a finished one.
@@ -312,7 +315,8 @@ TEST(Trainer, SigtermFinishesTheStepWritesACheckpointAndExits143) {
   std::string run;
   for (const auto& r : fs::directory_iterator(d.file("runs/t"))) run = r.path().string();
   const auto cps = list_checkpoints(run + "/checkpoints");
-  const int64_t last = nlohmann::json::parse(test::read_text(cps.back() + "/state.json"))["train"]["step"].get<int64_t>();
+  const int64_t last =
+      nlohmann::json::parse(test::read_text(cps.back() + "/state.json"))["train"]["step"].get<int64_t>();
   EXPECT_NE(out.find("stopped at step " + std::to_string(last)), std::string::npos) << out;
 }
 
@@ -323,9 +327,11 @@ TEST(Trainer, TwoGlooRanksStayIdenticalAndMatchOneRankWithTheSameGlobalBatch) {
   // Two ranks of batch 2 against one rank of batch 4: the same global batches, hence the same
   // averaged gradients. Plain SGD, so that float rounding in the all-reduce is not amplified
   // the way Adam's normalisation amplifies it for near-zero gradients.
-  const std::vector<std::string> common = {"train.epochs=1", "train.loader.shuffle=false", "hooks.1.every_steps=3",
-                                           "hooks.1.every_rank=true", "losses._delete_=true", "losses.latent.kind=mse",
-                                           "optim._delete_=true", "optim.type=sgd", "optim.lr=0.05", "optim.momentum=0"};
+  const std::vector<std::string> common = {"train.epochs=1",        "train.loader.shuffle=false",
+                                           "hooks.1.every_steps=3", "hooks.1.every_rank=true",
+                                           "losses._delete_=true",  "losses.latent.kind=mse",
+                                           "optim._delete_=true",   "optim.type=sgd",
+                                           "optim.lr=0.05",         "optim.momentum=0"};
   std::vector<std::string> a = common, b = common;
   a.push_back("train.loader.batch_size=4");
   b.push_back("train.loader.batch_size=2");

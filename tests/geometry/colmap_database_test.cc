@@ -40,8 +40,8 @@ TEST(ColmapDatabase, AFileThatIsNoDatabaseIsNamed) {
 
 TEST(ColmapDatabase, GroupsAreTheLargestFirstAndWeakPairsJoinNothing) {
   const std::vector<std::string> views = {"00", "01", "02", "03", "04", "05", "06"};
-  const std::vector<VerifiedPair> pairs = {{"00", "04", 600}, {"01", "03", 500}, {"03", "06", 40}, {"06", "01", 15},
-                                           {"02", "05", 14}};  // below 15: no edge
+  const std::vector<VerifiedPair> pairs = {
+      {"00", "04", 600}, {"01", "03", 500}, {"03", "06", 40}, {"06", "01", 15}, {"02", "05", 14}};  // below 15: no edge
   const Groups g = scene_groups(views, pairs, 15);
   EXPECT_EQ(g, (Groups{{"01", "03", "06"}, {"00", "04"}, {"02"}, {"05"}}));
   EXPECT_EQ(scene_groups(views, pairs, 16), (Groups{{"01", "03", "06"}, {"00", "04"}, {"02"}, {"05"}}));

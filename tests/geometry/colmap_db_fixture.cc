@@ -22,7 +22,9 @@ void write_colmap_database(const std::string& path, const std::vector<std::strin
     }
   };
   exec("CREATE TABLE images (image_id INTEGER PRIMARY KEY, name TEXT UNIQUE, camera_id INTEGER)");
-  exec("CREATE TABLE two_view_geometries (pair_id INTEGER PRIMARY KEY, rows INTEGER, cols INTEGER, data BLOB, config INTEGER)");
+  exec(
+      "CREATE TABLE two_view_geometries (pair_id INTEGER PRIMARY KEY, rows INTEGER, cols INTEGER, data BLOB, config "
+      "INTEGER)");
   std::map<std::string, long long> id;
   for (const auto& n : names) {
     id[n] = static_cast<long long>(id.size()) + 1;
@@ -30,8 +32,8 @@ void write_colmap_database(const std::string& path, const std::vector<std::strin
   }
   for (const auto& p : pairs) {
     const long long a = std::min(id.at(p.first), id.at(p.second)), b = std::max(id.at(p.first), id.at(p.second));
-    exec("INSERT INTO two_view_geometries VALUES (" + std::to_string(a * 2147483647LL + b) + ", " + std::to_string(p.inliers) +
-         ", 2, NULL, 2)");
+    exec("INSERT INTO two_view_geometries VALUES (" + std::to_string(a * 2147483647LL + b) + ", " +
+         std::to_string(p.inliers) + ", 2, NULL, 2)");
   }
   sqlite3_close(db);
 }

@@ -41,7 +41,8 @@ struct FakeColmap {
   std::vector<std::string> images;
 
   explicit FakeColmap(const std::map<int, int>& models) {
-    for (const auto& [seed, views] : models) colmap::write_text_model(d.file(fmt::format("fix/{}", seed)), model_of(views));
+    for (const auto& [seed, views] : models)
+      colmap::write_text_model(d.file(fmt::format("fix/{}", seed)), model_of(views));
     test::write_text(exe, fmt::format(R"sh(#!/bin/sh
 cmd=$1; shift
 [ "$cmd" = -h ] && {{ echo "COLMAP (without CUDA)"; exit 0; }}
@@ -55,7 +56,8 @@ done
 echo $seed >> {log}
 [ -d {fix}/$seed ] || exit 1
 cp -r {fix}/$seed "$out/0"
-)sh", fmt::arg("log", seeds_log), fmt::arg("fix", d.file("fix"))));
+)sh",
+                                      fmt::arg("log", seeds_log), fmt::arg("fix", d.file("fix"))));
     ::chmod(exe.c_str(), 0755);
     for (int k = 1; k <= 10; ++k) images.push_back(d.file(fmt::format("views/v{:02d}.jpg", k)));
   }
@@ -124,8 +126,12 @@ TEST(ColmapRunner, AMapperThatAlwaysFailsReportsItsLog) {
 // matches join (4 of 10 here), so its first model of 4 views ends the retries.
 TEST(ColmapRunner, TheRetriesAimAtTheLargestGroupOfMatchedViews) {
   FakeColmap f({{0, 4}, {1, 4}});
-  f.verified({{"v01.jpg", "v03.jpg", 500}, {"v03.jpg", "v06.jpg", 300}, {"v06.jpg", "v09.jpg", 90}, {"v02.jpg", "v05.jpg", 640},
-              {"v04.jpg", "v08.jpg", 700}, {"v07.jpg", "v10.jpg", 12}});
+  f.verified({{"v01.jpg", "v03.jpg", 500},
+              {"v03.jpg", "v06.jpg", 300},
+              {"v06.jpg", "v09.jpg", 90},
+              {"v02.jpg", "v05.jpg", 640},
+              {"v04.jpg", "v08.jpg", 700},
+              {"v07.jpg", "v10.jpg", 12}});
   const ColmapResult r = run_colmap(f.images, f.d.file("work"), options_for(f));
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(f.seeds(), "0\n");

@@ -32,7 +32,8 @@ void write_relative_prior(const std::string& depth_cm_png, const std::string& ou
   cv::Mat p(z.size(), CV_16U, cv::Scalar(0));
   for (int r = 0; r < z.rows; ++r)
     for (int c = 0; c < z.cols; ++c)
-      if (const uint16_t v = z.at<uint16_t>(r, c)) p.at<uint16_t>(r, c) = static_cast<uint16_t>(1 + (1.0 / v - lo) / (hi - lo) * 65534);
+      if (const uint16_t v = z.at<uint16_t>(r, c))
+        p.at<uint16_t>(r, c) = static_cast<uint16_t>(1 + (1.0 / v - lo) / (hi - lo) * 65534);
   write_image(out, p);
 }
 
@@ -57,7 +58,8 @@ TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
   for (int k = 1; k <= 16; ++k) {
     const std::string name = fmt::format("image-{:02d}", k);
     in.images.push_back((r / "train/drone" / id / (name + ".jpeg")).string());
-    write_relative_prior((r / "synthetic" / id / "depth" / (name + ".png")).string(), d.file("priors/" + name + ".depth.png"));
+    write_relative_prior((r / "synthetic" / id / "depth" / (name + ".png")).string(),
+                         d.file("priors/" + name + ".depth.png"));
     in.depth_maps.push_back(d.file("priors/" + name + ".depth.png"));
   }
   in.work_dir = d.file("work");

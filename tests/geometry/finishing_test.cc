@@ -37,8 +37,7 @@ TEST(Stage1, TorchScriptInpainterFillsOnlyTheHoles) {
 // with the stripes around it and leaves every known pixel as it was.
 TEST(Stage1, TheXphotoInpaintersFillTheHoleAndKeepTheRest) {
   cv::Mat img(48, 48, CV_8UC3), holes(48, 48, CV_8U, cv::Scalar(0));
-  for (int y = 0; y < img.rows; ++y)
-    img.row(y).setTo((y / 4) % 2 ? cv::Scalar(200, 60, 30) : cv::Scalar(30, 90, 220));
+  for (int y = 0; y < img.rows; ++y) img.row(y).setTo((y / 4) % 2 ? cv::Scalar(200, 60, 30) : cv::Scalar(30, 90, 220));
   const cv::Mat truth = img.clone();
   holes(cv::Rect(18, 18, 8, 8)).setTo(255);
   img.setTo(cv::Scalar(0, 0, 0), holes);
@@ -51,7 +50,7 @@ TEST(Stage1, TheXphotoInpaintersFillTheHoleAndKeepTheRest) {
     cv::Mat diff;
     cv::absdiff(out, truth, diff);
     EXPECT_EQ(cv::norm(diff, cv::NORM_INF, known), 0.0) << static_cast<int>(m);  // known pixels kept
-    EXPECT_LT(cv::mean(diff, holes)[0], 40.0) << static_cast<int>(m);               // the hole is no black square
+    EXPECT_LT(cv::mean(diff, holes)[0], 40.0) << static_cast<int>(m);            // the hole is no black square
   }
 }
 

@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <cstring>
-#include <tuple>
 #include <filesystem>
+#include <tuple>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -85,8 +85,8 @@ PointCloud tilted_scene(const Eigen::Vector3d& n, uint64_t seed, double sign = 1
   for (int k = 0; k < 20000; ++k) {
     const double u = rng.uniform(-50, 50), v = rng.uniform(-50, 50);
     double h = rng.uniform(-0.05, 0.05);
-    if (std::abs(u - 10) < 8 && std::abs(v + 5) < 8) h = 15 + rng.uniform(-0.1, 0.1);   // a roof
-    if (k % 50 == 0) h = rng.uniform(0, 30);                                          // clutter
+    if (std::abs(u - 10) < 8 && std::abs(v + 5) < 8) h = 15 + rng.uniform(-0.1, 0.1);  // a roof
+    if (k % 50 == 0) h = rng.uniform(0, 30);                                           // clutter
     const Eigen::Vector3d p = u * a + v * b + sign * h * nn + Eigen::Vector3d(3, -2, 7);
     c.add(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), 100, 100, 100);
   }
@@ -128,8 +128,8 @@ TEST(Stage1, BboxCenterFramesTheCloudsBoundingBox) {
   PointCloud c;
   Rng rng(3);
   for (int k = 0; k < 40000; ++k)
-    c.add(static_cast<float>(rng.uniform(0, 60)), static_cast<float>(rng.uniform(0, 30)), static_cast<float>(rng.uniform(-0.02, 0.02)),
-          static_cast<uint8_t>(rng.uniform(0, 255)), 120, 80);
+    c.add(static_cast<float>(rng.uniform(0, 60)), static_cast<float>(rng.uniform(0, 30)),
+          static_cast<float>(rng.uniform(-0.02, 0.02)), static_cast<uint8_t>(rng.uniform(0, 255)), 120, 80);
   const std::string ply = (fs::path(d.path()) / "c.ply").string();
   write_ply(ply, c);
   OrthoOptions o;
@@ -182,7 +182,7 @@ TEST(Stage1, ResolutionIsClippedAndBoundedByPMax) {
   for (int i = 0; i < 200; ++i)
     for (int j = 0; j < 200; ++j) dense.emplace_back(i * 0.1f, j * 0.1f);  // 100 points per m^2
   for (int i = 0; i < 20; ++i)
-    for (int j = 0; j < 20; ++j) sparse.emplace_back(i * 5.0f, j * 5.0f);   // one per 25 m^2
+    for (int j = 0; j < 20; ++j) sparse.emplace_back(i * 5.0f, j * 5.0f);  // one per 25 m^2
   ResolutionEstimate e = estimate_resolution(dense, 20, 20, o);
   EXPECT_NEAR(e.r_formula, 0.2, 0.03);  // sqrt(A / (N / rho)) = sqrt(400 / 10000)
   EXPECT_TRUE(e.clipped_min);
@@ -220,7 +220,8 @@ TEST(Stage1, RoofAndGroundLayersComposite) {
   const OrthoGrid grid = make_grid(0, 0, 40, 40, 0.5, 2);
   LayerImages L = rasterize_layers(uvh, rgb, grid, o, /*keep_layers=*/true);
   auto at = [&](double u, double v) {
-    const int x = static_cast<int>((u - grid.u_min()) / grid.res_m), y = static_cast<int>((grid.v_max() - v) / grid.res_m);
+    const int x = static_cast<int>((u - grid.u_min()) / grid.res_m),
+              y = static_cast<int>((grid.v_max() - v) / grid.res_m);
     return L.image.at<cv::Vec3b>(y, x);
   };
   const cv::Vec3b roof = at(0, 0), ground = at(12, 12), edge = at(4.8, 0);
@@ -287,7 +288,8 @@ TEST(Stage1, PerspectiveFallbackRectifiesAFlatGround) {
                cy = eye[1] + (target[1] - eye[1]) / dist * (70 / std::tan(meta.pitch_deg * M_PI / 180));
   for (int r = 0; r < expected.rows; ++r)
     for (int c = 0; c < expected.cols; ++c) {
-      const double x = cx + (c + 0.5 - expected.cols / 2.0) * o.gsd_m, y = cy + (expected.rows / 2.0 - r - 0.5) * o.gsd_m;
+      const double x = cx + (c + 0.5 - expected.cols / 2.0) * o.gsd_m,
+                   y = cy + (expected.rows / 2.0 - r - 0.5) * o.gsd_m;
       const cv::Vec3b rgb = synth::encode(synth::shade(texture(x, y), cv::Vec3f(0, 0, 1), true, light));
       expected.at<cv::Vec3b>(r, c) = cv::Vec3b(rgb[2], rgb[1], rgb[0]);
     }
@@ -307,7 +309,8 @@ TEST(Stage1, ASingleObliqueViewTakesTheFallbackAndSaysWhy) {
   OrthoOptions o;
   RenderResult r = render_ortho(in, o);
   EXPECT_EQ(r.sidecar["path"], "perspective");
-  EXPECT_NE(r.sidecar["reason"].get<std::string>().find("reconstruction failed"), std::string::npos) << r.sidecar.dump();
+  EXPECT_NE(r.sidecar["reason"].get<std::string>().find("reconstruction failed"), std::string::npos)
+      << r.sidecar.dump();
   EXPECT_EQ(r.image.cols, o.finish.output_size);
   // With its known pose, the view's pitch and altitude come from the pose.
   in.poses_dir = (fs::path(d.path()) / "synthetic" / id / "sparse").string();
@@ -352,8 +355,9 @@ TEST(Stage1, KnownPosesAndMetricDepthRenderThePlace) {
     const cv::Mat& im = each.per_image.at(f["image"].get<std::string>());
     EXPECT_EQ(im.size(), res.image.size());
     EXPECT_LT(f["hole_fraction"].get<double>(), 0.5);
-    spread = std::max(spread, std::hypot(f["center_uv_m"][0].get<double>() - each.sidecar["center_uv_m"][0].get<double>(),
-                                         f["center_uv_m"][1].get<double>() - each.sidecar["center_uv_m"][1].get<double>()));
+    spread =
+        std::max(spread, std::hypot(f["center_uv_m"][0].get<double>() - each.sidecar["center_uv_m"][0].get<double>(),
+                                    f["center_uv_m"][1].get<double>() - each.sidecar["center_uv_m"][1].get<double>()));
   }
   EXPECT_GT(spread, 0.0);  // the images look at points of their own
 }

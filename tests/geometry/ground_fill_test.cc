@@ -31,7 +31,7 @@ constexpr std::array<double, 9> kNadir = {1, 0, 0, 0, -1, 0, 0, 0, -1};
 
 struct Scene {
   test::TempDir d;
-  GroundPlane plane;  // z = 0, up: +z; u east, v north
+  GroundPlane plane;                                 // z = 0, up: +z; u east, v north
   OrthoGrid grid = make_grid(0, 0, 30, 30, 1.0, 1);  // 30 x 30 px of 1 m around the origin
   cv::Mat image = cv::Mat(30, 30, CV_8UC3, cv::Scalar(7, 7, 7));
   cv::Mat holes = cv::Mat(30, 30, CV_8U, cv::Scalar(255));
@@ -53,7 +53,8 @@ TEST(GroundFill, ANadirViewPaintsTheGroundUnderItAndLeavesTheRestToInpainting) {
   Scene s;
   s.write_view("down.png", {0, 0, 255}, {255, 0, 0});
   add_view(s.poses, 1, "down.png", kNadir, {0, 0, 10});  // from 10 m up it sees 20 x 20 m
-  const GroundFillReport r = fill_holes_from_ground_plane(s.image, s.holes, s.grid, s.plane, 1, 1, s.poses, s.files, 20);
+  const GroundFillReport r =
+      fill_holes_from_ground_plane(s.image, s.holes, s.grid, s.plane, 1, 1, s.poses, s.files, 20);
   EXPECT_EQ(r.views, 1);
   EXPECT_EQ(r.filled, 20 * 20);
   EXPECT_EQ(r.holes_left, 30 * 30 - 20 * 20);
@@ -97,7 +98,8 @@ TEST(GroundFill, AModelInOtherUnitsIsScaledBackToIt) {
   Scene s;
   s.write_view("down.png", {0, 0, 255}, {255, 0, 0});
   add_view(s.poses, 1, "down.png", kNadir, {0, 0, 1});  // the model in tenths: 1 unit = 10 m
-  const GroundFillReport r = fill_holes_from_ground_plane(s.image, s.holes, s.grid, s.plane, 10, 1, s.poses, s.files, 20);
+  const GroundFillReport r =
+      fill_holes_from_ground_plane(s.image, s.holes, s.grid, s.plane, 10, 1, s.poses, s.files, 20);
   EXPECT_EQ(r.filled, 20 * 20);
   EXPECT_EQ(s.image.at<cv::Vec3b>(15, 10), cv::Vec3b(0, 0, 255));
 }

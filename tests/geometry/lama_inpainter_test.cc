@@ -23,7 +23,8 @@ TEST(LamaInpainter, MatchesTheExportScriptsPredictConvention) {
   const int H = 30, W = 22;
   cv::Mat bgr(H, W, CV_8UC3), holes(H, W, CV_8U, cv::Scalar(0));
   for (int r = 0; r < H; ++r)
-    for (int c = 0; c < W; ++c) bgr.at<cv::Vec3b>(r, c) = cv::Vec3b((r * 7 + c) % 256, (r * 3 + c * 11) % 256, (r * c) % 256);
+    for (int c = 0; c < W; ++c)
+      bgr.at<cv::Vec3b>(r, c) = cv::Vec3b((r * 7 + c) % 256, (r * 3 + c * 11) % 256, (r * c) % 256);
   holes(cv::Rect(3, 5, 6, 7)).setTo(255);
   holes(cv::Rect(W - 4, H - 3, 4, 3)).setTo(255);  // a hole at the padded corner
   cv::Mat rgb;
@@ -32,7 +33,9 @@ TEST(LamaInpainter, MatchesTheExportScriptsPredictConvention) {
   std::vector<float> maskf(holes.data, holes.data + holes.total());
   write_npy_f32(d.file("image.npy"), rgbf.data(), {H, W, 3});
   write_npy_f32(d.file("mask.npy"), maskf.data(), {H, W});
-  ASSERT_EQ(test::run_python(script, {"--run", d.file("lama.pt"), d.file("image.npy"), d.file("mask.npy"), d.file("ref.npy")}), 0);
+  ASSERT_EQ(test::run_python(script,
+                             {"--run", d.file("lama.pt"), d.file("image.npy"), d.file("mask.npy"), d.file("ref.npy")}),
+            0);
   const NpyArray ref = read_npy(d.file("ref.npy"));
   ASSERT_EQ(ref.shape, (std::vector<int64_t>{H, W, 3}));
 

@@ -75,13 +75,15 @@ struct Lut {
 
 }  // namespace
 
-LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std::vector<std::array<uint8_t, 3>>& rgb,
-                             const OrthoGrid& grid, const RasterOptions& o) {
+LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh,
+                                       const std::vector<std::array<uint8_t, 3>>& rgb, const OrthoGrid& grid,
+                                       const RasterOptions& o) {
   const int W = grid.fine_width(), H = grid.fine_height();
   const double fr = grid.fine_res(), u0 = grid.u_min(), v1 = grid.v_max();
   const float b = static_cast<float>(o.ground_band_m), band = static_cast<float>(o.roof_band_m);
   const float tau = static_cast<float>(o.tau());
-  const float R = static_cast<float>(o.splat_radius_px), sigma = std::max(0.5f, R / 2), inv2s2 = 1.0f / (2 * sigma * sigma);
+  const float R = static_cast<float>(o.splat_radius_px), sigma = std::max(0.5f, R / 2),
+              inv2s2 = 1.0f / (2 * sigma * sigma);
   const int ri = static_cast<int>(std::ceil(R));
   const Lut kernel(R * R, 1024, [&](float d2) { return std::exp(-d2 * inv2s2); });
   const Lut roof_weight(band, 1024, [&](float dh) { return std::exp(-dh / tau); });
@@ -99,8 +101,10 @@ LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, 
     const bool in = px[i] >= -R && py[i] >= -R && px[i] < W + R && py[i] < H + R;
     const bool kind = std::abs(uvh[i][2]) <= b || uvh[i][2] > b;
     row[i] = in && kind ? std::clamp(static_cast<int>(std::floor(py[i])), 0, H - 1) : -1;
-    if (row[i] >= 0) ++start[static_cast<size_t>(row[i]) + 1];
-    else ++out.dropped_points;
+    if (row[i] >= 0)
+      ++start[static_cast<size_t>(row[i]) + 1];
+    else
+      ++out.dropped_points;
   }
   for (int y = 0; y < H; ++y) start[static_cast<size_t>(y) + 1] += start[static_cast<size_t>(y)];
   std::vector<size_t> order(start[static_cast<size_t>(H)]);
@@ -111,7 +115,8 @@ LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, 
   }
 
   cv::Mat zmax(H, W, CV_32F, cv::Scalar(-1e30f));
-  cv::Mat roof(H, W, CV_32FC3, cv::Scalar::all(0)), roof_w(H, W, CV_32F, cv::Scalar(0)), hits(H, W, CV_32S, cv::Scalar(0));
+  cv::Mat roof(H, W, CV_32FC3, cv::Scalar::all(0)), roof_w(H, W, CV_32F, cv::Scalar(0)),
+      hits(H, W, CV_32S, cv::Scalar(0));
   cv::Mat ground(H, W, CV_32FC3, cv::Scalar::all(0)), ground_w(H, W, CV_32F, cv::Scalar(0));
   std::vector<uint8_t> used(n, 0);
 
@@ -150,8 +155,10 @@ LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, 
       const float h = uvh[i][2];
       const bool is_ground = std::abs(h) <= b;
       const float c0 = rgb[i][2], c1 = rgb[i][1], c2 = rgb[i][0];  // BGR
-      const int x0 = std::max(0, static_cast<int>(std::floor(px[i] - R))), x1 = std::min(W - 1, static_cast<int>(std::floor(px[i] + R)));
-      const int y0 = std::max(y_lo, static_cast<int>(std::floor(py[i] - R))), y1 = std::min(y_hi - 1, static_cast<int>(std::floor(py[i] + R)));
+      const int x0 = std::max(0, static_cast<int>(std::floor(px[i] - R))),
+                x1 = std::min(W - 1, static_cast<int>(std::floor(px[i] + R)));
+      const int y0 = std::max(y_lo, static_cast<int>(std::floor(py[i] - R))),
+                y1 = std::min(y_hi - 1, static_cast<int>(std::floor(py[i] + R)));
       bool any = false;
       for (int y = y0; y <= y1; ++y) {
         const float dy = y + 0.5f - py[i];

@@ -6,7 +6,8 @@
 
 namespace dul::test {
 
-LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh, const std::vector<std::array<uint8_t, 3>>& rgb,
-                                       const OrthoGrid& grid, const RasterOptions& o);
+LayerImages reference_rasterize_layers(const std::vector<Eigen::Vector3f>& uvh,
+                                       const std::vector<std::array<uint8_t, 3>>& rgb, const OrthoGrid& grid,
+                                       const RasterOptions& o);
 
 }  // namespace dul::test

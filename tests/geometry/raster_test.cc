@@ -22,16 +22,19 @@ TEST(Raster, BandsMatchTheWholeGridReferenceBitForBit) {
     const float u = static_cast<float>(rng.uniform(-31, 31)), v = static_cast<float>(rng.uniform(-31, 31));
     if (std::abs(u + 12) < 5 && std::abs(v - 3) < 5) continue;  // a hole
     float h = static_cast<float>(rng.uniform(-0.08, 0.08));
-    if (std::fmod(std::abs(u), 17.0f) < 7 && std::fmod(std::abs(v), 13.0f) < 6) h = 6 + static_cast<float>(std::floor(std::abs(u) / 17)) * 3 + static_cast<float>(rng.uniform(0, 0.8));
+    if (std::fmod(std::abs(u), 17.0f) < 7 && std::fmod(std::abs(v), 13.0f) < 6)
+      h = 6 + static_cast<float>(std::floor(std::abs(u) / 17)) * 3 + static_cast<float>(rng.uniform(0, 0.8));
     if (i % 37 == 0) h = static_cast<float>(rng.uniform(-2, 20));  // walls, clutter, points below the ground
     uvh.emplace_back(u, v, h);
-    rgb.push_back({static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next())});
+    rgb.push_back(
+        {static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next()), static_cast<uint8_t>(rng.next())});
   }
   auto same = [](const cv::Mat& a, const cv::Mat& b) {
     return a.size() == b.size() && a.type() == b.type() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
   };
   const int threads = cv::getNumThreads();
-  for (const auto& [radius, supersample, res] : {std::tuple{2.0, 2, 0.25}, std::tuple{3.5, 1, 0.2}, std::tuple{0.7, 3, 0.5}}) {
+  for (const auto& [radius, supersample, res] :
+       {std::tuple{2.0, 2, 0.25}, std::tuple{3.5, 1, 0.2}, std::tuple{0.7, 3, 0.5}}) {
     RasterOptions o;
     o.splat_radius_px = radius;
     o.supersample = supersample;

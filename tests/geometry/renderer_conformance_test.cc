@@ -11,9 +11,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/error.h"
+#include "core/registry/build_context.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/renderer.h"
 #include "tests/test_util.h"
@@ -35,7 +35,8 @@ RenderInput a_place(const test::TempDir& d) {
   std::sort(in.images.begin(), in.images.end());
   const fs::path truth = fs::path(d.file("world")) / "synthetic" / place.filename();
   in.poses_dir = (truth / "sparse").string();
-  for (const auto& img : in.images) in.depth_maps.push_back((truth / "depth" / (fs::path(img).stem().string() + ".png")).string());
+  for (const auto& img : in.images)
+    in.depth_maps.push_back((truth / "depth" / (fs::path(img).stem().string() + ".png")).string());
   in.depth_png_scale_m = 0.01;
   return in;
 }

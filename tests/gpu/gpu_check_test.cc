@@ -12,12 +12,12 @@
 #include <fstream>
 #include <string>
 
-#include <nlohmann/json.hpp>
 #include <torch/cuda.h>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "core/runtime/torch_compat.h"
 #include "core/train/checkpoint.h"
 #include "core/train/distributed.h"
@@ -37,14 +37,15 @@ std::string check_device() {
 }
 bool on_cuda() { return check_device().rfind("cuda", 0) == 0; }
 
-#define DUL_REQUIRE_DEVICE()                                                          \
-  do {                                                                                \
+#define DUL_REQUIRE_DEVICE()                                                         \
+  do {                                                                               \
     if (on_cuda() && !torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device"; \
   } while (0)
 
 void record(const nlohmann::json& j) {
   std::cout << "[gpu-check] " << j.dump() << "\n";
-  if (const char* out = std::getenv("DUL_GPU_CHECK_OUT"); out && *out) std::ofstream(out, std::ios::app) << j.dump() << "\n";
+  if (const char* out = std::getenv("DUL_GPU_CHECK_OUT"); out && *out)
+    std::ofstream(out, std::ios::app) << j.dump() << "\n";
 }
 
 void sync() {
@@ -109,8 +110,9 @@ TEST(GpuCheck, Fp16AndBf16TrainingStepsOfTheTinyPreset) {
 // autocast; step time and the caching allocator's peak.
 TEST(GpuCheck, Sd15TrainingStepsAt256InFp32Fp16AndBf16) {
   DUL_REQUIRE_DEVICE();
-  const std::vector<std::string> sd15 = {"model.preset=sd15", "data.transform.drone.size=256", "data.transform.satellite.size=256",
-                                         "data.transform.prompt.size=256", "train.loader.batch_size=2"};
+  const std::vector<std::string> sd15 = {"model.preset=sd15", "data.transform.drone.size=256",
+                                         "data.transform.satellite.size=256", "data.transform.prompt.size=256",
+                                         "train.loader.batch_size=2"};
   for (const std::string precision : {"fp32", "fp16", "bf16"}) {
     auto j = train_two_steps(precision, sd15);
     j["check"] = "sd15_train_step_256";
@@ -146,7 +148,8 @@ TEST(GpuCheck, Sd15ControlNetAndHeadsForwardBackwardAt256) {
   const auto cond = torch::rand({1, 3, 256, 256}, opt), t = torch::tensor({300}, opt.dtype(torch::kLong));
   auto step = [&](bool backward) {
     const ControlNetOutput o = cn->forward(z, t, tokens, cond);
-    const auto loss = head->forward(o.mid_feature).square().mean() + dec->forward(o.mid_feature, o.down_features).square().mean();
+    const auto loss =
+        head->forward(o.mid_feature).square().mean() + dec->forward(o.mid_feature, o.down_features).square().mean();
     if (backward) loss.backward();
     sync();
   };
@@ -198,8 +201,12 @@ TEST(GpuCheck, TinyModelForwardAgreesOnCpuAndDevice) {
   const auto got = m->predict_latent(uav.to(dev), prompt.to(dev), priors.to(dev), mask.to(dev)).cpu();
   at::globalContext().setAllowTF32CuDNN(tf32);
   const double max_diff = (got - ref).abs().max().item<double>(), scale = ref.abs().max().item<double>();
-  EXPECT_LE(max_diff, 1e-4 * scale) << "max |cpu - " << check_device() << "| = " << max_diff << " of max |cpu| " << scale;
-  record({{"check", "tiny_forward_agreement"}, {"device", check_device()}, {"max_abs_diff", max_diff}, {"max_abs", scale},
+  EXPECT_LE(max_diff, 1e-4 * scale) << "max |cpu - " << check_device() << "| = " << max_diff << " of max |cpu| "
+                                    << scale;
+  record({{"check", "tiny_forward_agreement"},
+          {"device", check_device()},
+          {"max_abs_diff", max_diff},
+          {"max_abs", scale},
           {"tolerance", 1e-4 * scale}});
 }
 

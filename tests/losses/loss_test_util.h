@@ -4,9 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "core/registry/registry.h"
 #include "losses/loss.h"
 

@@ -90,7 +90,8 @@ TEST(MaskLoss, NormalisesEachMaskByItsArea) {
 TEST(MaskLoss, BringsMasksToTheImageSize) {
   LossInputs in = mask_inputs();
   in.priors = torch::nn::functional::interpolate(
-      in.priors, torch::nn::functional::InterpolateFuncOptions().size(std::vector<int64_t>{32, 32}).mode(torch::kNearest));
+      in.priors,
+      torch::nn::functional::InterpolateFuncOptions().size(std::vector<int64_t>{32, 32}).mode(torch::kNearest));
   in.pred_image.select(3, 8).fill_(0.5);
   auto l = make_loss("type: mask\nmasks: {edge: 1.0}\nedge_dilation: 0\n");
   LogValues log;
@@ -155,7 +156,8 @@ TEST(LatentLoss, L1MseAndCosineVariants) {
   LossInputs in = similarity_inputs();
   LogValues log;
   auto l1 = make_loss("type: latent\nkind: l1\n");
-  EXPECT_NEAR(l1->forward(in, log).item<double>(), (in.pred_latent - in.target_latent).abs().mean().item<double>(), 1e-6);
+  EXPECT_NEAR(l1->forward(in, log).item<double>(), (in.pred_latent - in.target_latent).abs().mean().item<double>(),
+              1e-6);
   auto mse = make_loss("type: latent\nkind: mse\n");
   const double m = (in.pred_latent - in.target_latent).pow(2).mean().item<double>();
   EXPECT_NEAR(mse->forward(in, log).item<double>(), m, 1e-6);

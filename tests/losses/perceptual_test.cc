@@ -41,10 +41,10 @@ TEST(Perceptual, NetworkHasTorchvisionNamesShapesAndIsFrozen) {
   }
   // Up to relu4_3 (features.22): the convs at 0, 2, 5, 7, 10, 12, 14, 17, 19, 21.
   const std::vector<std::string> want = {
-      "features.0.weight",  "features.0.bias",  "features.2.weight",  "features.2.bias",  "features.5.weight",
-      "features.5.bias",    "features.7.weight", "features.7.bias",   "features.10.weight", "features.10.bias",
-      "features.12.weight", "features.12.bias", "features.14.weight", "features.14.bias", "features.17.weight",
-      "features.17.bias",   "features.19.weight", "features.19.bias", "features.21.weight", "features.21.bias"};
+      "features.0.weight",  "features.0.bias",    "features.2.weight",  "features.2.bias",    "features.5.weight",
+      "features.5.bias",    "features.7.weight",  "features.7.bias",    "features.10.weight", "features.10.bias",
+      "features.12.weight", "features.12.bias",   "features.14.weight", "features.14.bias",   "features.17.weight",
+      "features.17.bias",   "features.19.weight", "features.19.bias",   "features.21.weight", "features.21.bias"};
   EXPECT_EQ(names, want);
   EXPECT_EQ(l->named_parameters()["features.21.weight"].sizes(), (std::vector<int64_t>{512, 512, 3, 3}));
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 
 #include <torch/torch.h>
 
@@ -105,7 +105,9 @@ double swt_detail_l1(const torch::Tensor& a, const torch::Tensor& b, int levels)
 double dwt_detail_l1(const torch::Tensor& a, const torch::Tensor& b, int levels) {
   const double s2 = 1.0 / std::sqrt(2.0);
   const auto lo = torch::tensor({s2, s2}, torch::kDouble), hi = torch::tensor({s2, -s2}, torch::kDouble);
-  const auto bank = torch::stack({torch::outer(lo, lo), torch::outer(hi, lo), torch::outer(lo, hi), torch::outer(hi, hi)}).unsqueeze(1);
+  const auto bank =
+      torch::stack({torch::outer(lo, lo), torch::outer(hi, lo), torch::outer(lo, hi), torch::outer(hi, hi)})
+          .unsqueeze(1);
   auto x = a - b;  // linear, like the SWT
   double s = 0;
   for (int j = 0; j < levels; ++j) {
@@ -163,7 +165,8 @@ TEST(Swt, LossMatchesItsFormulaAndLearnsPositiveLevelWeights) {
   for (int j = 0; j < 2; ++j) {
     const auto& p = c.details[static_cast<size_t>(j)];
     const auto& q = t.details[static_cast<size_t>(j)];
-    const double lj = ((p.lh - q.lh).abs().mean() + (p.hl - q.hl).abs().mean() + (p.hh - q.hh).abs().mean()).item<double>() / 3;
+    const double lj =
+        ((p.lh - q.lh).abs().mean() + (p.hl - q.hl).abs().mean() + (p.hh - q.hh).abs().mean()).item<double>() / 3;
     want += (j == 0 ? 0.5 : 2.0) * lj;
   }
   EXPECT_NEAR(v, want, 1e-5);
@@ -174,7 +177,8 @@ TEST(Swt, LossMatchesItsFormulaAndLearnsPositiveLevelWeights) {
   auto params = learned->named_parameters();
   ASSERT_EQ(params.size(), 1u);
   ASSERT_TRUE(params.contains("raw_level_weights"));
-  EXPECT_TRUE(torch::allclose(torch::softplus(params["raw_level_weights"]), torch::tensor({1.0f, 2.0f, 3.0f}), 1e-5, 1e-5));
+  EXPECT_TRUE(
+      torch::allclose(torch::softplus(params["raw_level_weights"]), torch::tensor({1.0f, 2.0f, 3.0f}), 1e-5, 1e-5));
   // Even a strongly negative raw value gives a positive weight.
   {
     torch::NoGradGuard g;

@@ -20,7 +20,8 @@ namespace {
 
 std::map<std::string, torch::Tensor> fixture() {
   std::map<std::string, torch::Tensor> out;
-  for (auto& [n, t] : load_safetensors(test::source_path("tests/data/diffusers_tiny_reference.safetensors"))) out[n] = t;
+  for (auto& [n, t] : load_safetensors(test::source_path("tests/data/diffusers_tiny_reference.safetensors")))
+    out[n] = t;
   return out;
 }
 
@@ -53,7 +54,8 @@ TEST(DiffusersParity, TinyControlNet) {
   EXPECT_EQ(r.loaded, 170);
   cn->eval();
   torch::NoGradGuard ng;
-  const ControlNetOutput o = cn->forward(ref.at("cn_in.sample"), ref.at("cn_in.timestep"), ref.at("cn_in.tokens"), ref.at("cn_in.cond"));
+  const ControlNetOutput o =
+      cn->forward(ref.at("cn_in.sample"), ref.at("cn_in.timestep"), ref.at("cn_in.tokens"), ref.at("cn_in.cond"));
   ASSERT_EQ(o.down_residuals.size(), 6u);
   for (size_t i = 0; i < 6; ++i)
     EXPECT_LT(rel_err(o.down_residuals[i], ref.at("cn_out.down." + std::to_string(i))), 1e-4) << "down " << i;

@@ -23,7 +23,8 @@ TEST(Keys, Sd15VaeMatchesDiffusers) {
 }
 
 TEST(Keys, Sd15ControlNetMatchesDiffusers) {
-  EXPECT_EQ(keys_of("controlnet", Preset::Sd15), test::read_text(test::source_path("tests/data/manifests/controlnet_sd15.tsv")));
+  EXPECT_EQ(keys_of("controlnet", Preset::Sd15),
+            test::read_text(test::source_path("tests/data/manifests/controlnet_sd15.tsv")));
 }
 
 TEST(Keys, PromptEncoderMatchesTorchvisionResNet18) {
@@ -33,8 +34,9 @@ TEST(Keys, PromptEncoderMatchesTorchvisionResNet18) {
 
 TEST(Keys, LoraUsesPeftNames) {
   const std::string k = keys_of("lora", Preset::Tiny);
-  EXPECT_NE(k.find("base_model.model.down_blocks.0.attentions.0.transformer_blocks.0.attn1.to_q.lora_A.weight\t[4, 32]"),
-            std::string::npos)
+  EXPECT_NE(
+      k.find("base_model.model.down_blocks.0.attentions.0.transformer_blocks.0.attn1.to_q.lora_A.weight\t[4, 32]"),
+      std::string::npos)
       << k.substr(0, 500);
   EXPECT_NE(k.find("attn2.to_out.0.lora_B.weight\t[32, 4]"), std::string::npos);
   EXPECT_EQ(k.find("ff.net"), std::string::npos);  // only the attention projections by default

@@ -11,10 +11,10 @@
 #include <set>
 #include <string>
 
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
 #include "modules/component_keys.h"
 #include "modules/model.h"
 #include "modules/weights.h"
@@ -174,13 +174,16 @@ TEST(ModuleConformance, EveryRegisteredModuleFillsItsRole) {
 
 // A slot given a plugin of another role says so, with the file and the slot.
 TEST(ModuleConformance, ASlotRefusesAPluginOfAnotherRole) {
-  const ModelConfig cfg = parse_options<ModelConfig>(parse_yaml("preset: tiny\nlatent_head: {type: cond_encoder}\n", "m.yaml"), "model");
+  const ModelConfig cfg =
+      parse_options<ModelConfig>(parse_yaml("preset: tiny\nlatent_head: {type: cond_encoder}\n", "m.yaml"), "model");
   BuildContext ctx;
   try {
     DiffusionUavLoc m(cfg, ctx);
     ADD_FAILURE() << "a cond_encoder was accepted as the latent_head";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("model.latent_head: type 'cond_encoder' is not a latent_head"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("model.latent_head: type 'cond_encoder' is not a latent_head"),
+              std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("m.yaml"), std::string::npos) << e.what();
   }
 }

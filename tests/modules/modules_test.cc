@@ -3,11 +3,11 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
-#include "core/runtime/op_shares.h"
 #include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
+#include "core/runtime/op_shares.h"
 #include "modules/component_keys.h"
 #include "modules/lora_layers.h"
 #include "modules/model.h"
@@ -31,8 +31,8 @@ struct Batch {
 
 Batch tiny_batch(int64_t b = 2, int64_t size = 64) {
   torch::manual_seed(5);
-  return {torch::rand({b, 3, size, size}) * 2 - 1, torch::rand({b, 3, size, size}) * 2 - 1, torch::rand({b, 3, size, size}),
-          torch::ones({b, 3}), torch::rand({b, 3, size, size}) * 2 - 1};
+  return {torch::rand({b, 3, size, size}) * 2 - 1, torch::rand({b, 3, size, size}) * 2 - 1,
+          torch::rand({b, 3, size, size}), torch::ones({b, 3}), torch::rand({b, 3, size, size}) * 2 - 1};
 }
 
 TEST(Model, TinyShapes) {
@@ -45,7 +45,8 @@ TEST(Model, TinyShapes) {
   EXPECT_LE(o.pred_image.abs().max().item<float>(), 1.0f);  // tanh
   EXPECT_EQ(m->predict_latent(x.uav, x.prompt, x.priors, x.mask).sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
   // The query latent does not depend on the batch it is computed in (fixed inference noise).
-  const auto one = m->predict_latent(x.uav.slice(0, 1, 2), x.prompt.slice(0, 1, 2), x.priors.slice(0, 1, 2), x.mask.slice(0, 1, 2));
+  const auto one =
+      m->predict_latent(x.uav.slice(0, 1, 2), x.prompt.slice(0, 1, 2), x.priors.slice(0, 1, 2), x.mask.slice(0, 1, 2));
   EXPECT_TRUE(torch::allclose(one[0], m->predict_latent(x.uav, x.prompt, x.priors, x.mask)[1], 1e-5, 1e-5));
 }
 
@@ -57,7 +58,7 @@ TEST(Model, ControlNetBlocksSetWhereTheMidFeatureLies) {
   EXPECT_EQ(o.pred_latent.sizes(), (std::vector<int64_t>{2, 4, 8, 8}));
   EXPECT_EQ(o.pred_image.sizes(), (std::vector<int64_t>{2, 3, 64, 64}));
   const ControlNetOutput f = m->controlnet->forward(torch::zeros({1, 4, 8, 8}), torch::zeros({1}, torch::kLong),
-                                           torch::zeros({1, 77, 64}), torch::zeros({1, 3, 64, 64}));
+                                                    torch::zeros({1, 77, 64}), torch::zeros({1, 3, 64, 64}));
   EXPECT_EQ(f.mid_feature.sizes(), (std::vector<int64_t>{1, 64, 4, 4}));
   EXPECT_THROW(tiny_model("controlnet: {block_out: [32, 60]}\n"), ConfigError);
 }
@@ -101,7 +102,8 @@ TEST(Model, PriorsReachTheControlNetAfterOneStep) {
   };
   auto cond_encoder_grad = [&] {
     double g = 0;
-    for (const auto& p : m->cond_encoder->parameters()) g += p.grad().defined() ? p.grad().abs().sum().item<double>() : 0.0;
+    for (const auto& p : m->cond_encoder->parameters())
+      g += p.grad().defined() ? p.grad().abs().sum().item<double>() : 0.0;
     return g;
   };
   step();
@@ -137,7 +139,8 @@ TEST(Model, CondEncoderReadsThePapersThreeChannelsWithoutPresencePlanes) {
   absent.index_put_({torch::indexing::Slice(), 1}, 0);
   torch::Tensor zeroed = x.priors.clone();
   zeroed.index_put_({torch::indexing::Slice(), 1}, 0);
-  EXPECT_TRUE(torch::equal(paper->cond_encoder->forward(x.priors, absent), paper->cond_encoder->forward(zeroed, x.mask)));
+  EXPECT_TRUE(
+      torch::equal(paper->cond_encoder->forward(x.priors, absent), paper->cond_encoder->forward(zeroed, x.mask)));
 }
 
 // controlnet.features: residuals hands the heads the zero convs' outputs (what diffusers'
@@ -234,7 +237,8 @@ TEST(Weights, SaveAndLoadThroughSafetensorsIsExact) {
     load_weights(*vae, d.file("m.safetensors"), LoadOptions{true, "controlnet.", {}});
     FAIL();
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find(d.file("m.safetensors") + ": does not fit the model"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(d.file("m.safetensors") + ": does not fit the model"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -257,7 +261,8 @@ TEST(Weights, VaeAcceptsLegacyAttentionNamesAndConvShapes) {
   }
   save_safetensors(d.file("legacy.safetensors"), legacy);
   ComponentConfig spec("module", "vae");
-  Field<ComponentConfig>::read(parse_yaml("preset: tiny\nweights: " + d.file("legacy.safetensors") + "\n", "t"), spec, "model.vae");
+  Field<ComponentConfig>::read(parse_yaml("preset: tiny\nweights: " + d.file("legacy.safetensors") + "\n", "t"), spec,
+                               "model.vae");
   BuildContext ctx;
   auto loaded = build_component<ModuleFamily>(spec, ctx);
   const auto sa = state_dict(*vae), sb = state_dict(*loaded);
@@ -274,7 +279,8 @@ TEST(ControlNet, InitialisesFromAUnetCheckpointAsFromUnet) {
   unet.emplace_back("up_blocks.0.resnets.0.conv1.weight", torch::zeros({4, 4, 3, 3}));  // a UNet has more
   save_safetensors(d.file("unet.safetensors"), unet);
   ComponentConfig spec("module", "controlnet");
-  Field<ComponentConfig>::read(parse_yaml("preset: tiny\ninit_from_unet: " + d.file("unet.safetensors") + "\n", "t"), spec, "c");
+  Field<ComponentConfig>::read(parse_yaml("preset: tiny\ninit_from_unet: " + d.file("unet.safetensors") + "\n", "t"),
+                               spec, "c");
   BuildContext ctx;
   auto cn = build_component<ModuleFamily>(spec, ctx);
   std::map<std::string, torch::Tensor> mine;
@@ -407,7 +413,8 @@ TEST(Wiring, AComponentWithoutItsProviderNamesWhatItNeeds) {
     build_component<ModuleFamily>(spec, ctx);
     FAIL() << "expected ConfigError";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("module 'projector' needs the ControlNet's dimensions"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("module 'projector' needs the ControlNet's dimensions"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -415,12 +422,14 @@ struct NoKeys {
   template <class V>
   void visit(V&) {}
 };
-const Registration<ModuleFamily, NoKeys> kUndeclaredNeed("test_undeclared_need", "test: reads the VAE's shape undeclared",
+const Registration<ModuleFamily, NoKeys> kUndeclaredNeed("test_undeclared_need",
+                                                         "test: reads the VAE's shape undeclared",
                                                          [](const NoKeys&, BuildContext& ctx) {
                                                            ctx.need<VaeShape>();
                                                            return std::make_shared<torch::nn::Module>();
                                                          });
-const Registration<ModuleFamily, NoKeys> kUndeclaredGift("test_undeclared_gift", "test: gives the VAE's shape undeclared",
+const Registration<ModuleFamily, NoKeys> kUndeclaredGift("test_undeclared_gift",
+                                                         "test: gives the VAE's shape undeclared",
                                                          [](const NoKeys&, BuildContext& ctx) {
                                                            ctx.provide(VaeShape{4, 8});
                                                            return std::make_shared<torch::nn::Module>();

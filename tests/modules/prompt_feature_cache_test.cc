@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "core/registry/build_context.h"
 #include "core/config/yaml_io.h"
+#include "core/registry/build_context.h"
 #include "modules/model.h"
 
 namespace dul {
@@ -63,7 +63,8 @@ TEST(PromptFeatureCache, OverItsBudgetItStillAnswersButKeepsNothingNew) {
 // The model with the cache gives what it gives without it, and the projector still trains.
 TEST(PromptFeatureCache, TheModelTrainsTheSameWithIt) {
   auto build = [](int64_t mb) {
-    ModelConfig cfg = parse_options<ModelConfig>(parse_yaml("preset: tiny\nprompt_cache_mb: " + std::to_string(mb) + "\n", "t.yaml"), "model");
+    ModelConfig cfg = parse_options<ModelConfig>(
+        parse_yaml("preset: tiny\nprompt_cache_mb: " + std::to_string(mb) + "\n", "t.yaml"), "model");
     BuildContext ctx;
     torch::manual_seed(11);
     return DiffusionUavLoc(cfg, ctx);
@@ -73,7 +74,8 @@ TEST(PromptFeatureCache, TheModelTrainsTheSameWithIt) {
   EXPECT_EQ(without->prompt_cache(), nullptr);
   torch::manual_seed(5);
   const torch::Tensor uav = torch::rand({2, 3, 64, 64}) * 2 - 1, prompt = torch::rand({2, 3, 64, 64}) * 2 - 1;
-  const torch::Tensor priors = torch::rand({2, 3, 64, 64}), mask = torch::ones({2, 3}), sat = torch::rand({2, 3, 64, 64}) * 2 - 1;
+  const torch::Tensor priors = torch::rand({2, 3, 64, 64}), mask = torch::ones({2, 3}),
+                      sat = torch::rand({2, 3, 64, 64}) * 2 - 1;
   for (int pass = 0; pass < 2; ++pass) {  // the second pass reads the cache
     const TrainOutputs a = with->forward_train(uav, prompt, priors, mask, sat, {1, 2});
     const TrainOutputs b = without->forward_train(uav, prompt, priors, mask, sat, {1, 2});

@@ -12,13 +12,13 @@
 #include <fstream>
 #include <map>
 
-#include <nlohmann/json.hpp>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
 #include "core/io/tensor_io.h"
+#include "core/registry/build_context.h"
 #include "modules/component_keys.h"
 #include "modules/controlnet.h"
 #include "modules/lora.h"
@@ -36,8 +36,8 @@ using parity::compare;
 using parity::run_case;
 using parity::tensor_map;
 
-#define SKIP_WITHOUT_REFERENCES()                                                                                  \
-  if (!test::python_can_import("diffusers, peft, safetensors"))                                                    \
+#define SKIP_WITHOUT_REFERENCES()                               \
+  if (!test::python_can_import("diffusers, peft, safetensors")) \
   GTEST_SKIP() << test::reference_python() << " lacks diffusers or peft (scripts/parity.sh installs them)"
 
 TEST(PypiParity, Sd15ControlNetResidualsAtTwoTimestepsWithAndWithoutLora) {
@@ -52,12 +52,14 @@ TEST(PypiParity, Sd15ControlNetResidualsAtTwoTimestepsWithAndWithoutLora) {
   // Two samples, each at its own timestep: t = 50 and t = 800.
   const torch::Tensor sample = torch::randn({2, 4, 32, 32}), t = torch::tensor({50, 800}, torch::kInt64);
   const torch::Tensor tokens = torch::randn({2, 77, 768}), cond = torch::rand({2, 3, 256, 256});
-  save_safetensors(d.file("inputs.safetensors"), {{"sample", sample}, {"timestep", t}, {"tokens", tokens}, {"cond", cond}});
+  save_safetensors(d.file("inputs.safetensors"),
+                   {{"sample", sample}, {"timestep", t}, {"tokens", tokens}, {"cond", cond}});
 
   torch::NoGradGuard ng;
   NamedTensors ours;
   const ControlNetOutput base = cn->forward(sample, t, tokens, cond);
-  for (size_t i = 0; i < base.down_residuals.size(); ++i) ours.emplace_back("down." + std::to_string(i), base.down_residuals[i]);
+  for (size_t i = 0; i < base.down_residuals.size(); ++i)
+    ours.emplace_back("down." + std::to_string(i), base.down_residuals[i]);
   ours.emplace_back("mid", base.mid_residual);
 
   // LoRA at the full config's rank and alpha scale 1; rank 8, alpha 16 here so that the scale
@@ -66,8 +68,9 @@ TEST(PypiParity, Sd15ControlNetResidualsAtTwoTimestepsWithAndWithoutLora) {
   LoraAdapterImpl lora(cn, {"to_q", "to_k", "to_v", "to_out.0"}, spec);
   for (auto& p : lora.adapter_parameters()) p.copy_(torch::randn_like(p) * 0.05);
   lora.save_adapter(d.file("lora.safetensors"));
-  parity::write_json(d.file("lora.json"), {{"r", spec.rank}, {"lora_alpha", spec.alpha},
-                                           {"target_modules", {"to_q", "to_k", "to_v", "to_out.0"}}});
+  parity::write_json(
+      d.file("lora.json"),
+      {{"r", spec.rank}, {"lora_alpha", spec.alpha}, {"target_modules", {"to_q", "to_k", "to_v", "to_out.0"}}});
   const ControlNetOutput adapted = cn->forward(sample, t, tokens, cond);
   for (size_t i = 0; i < adapted.down_residuals.size(); ++i)
     ours.emplace_back("lora.down." + std::to_string(i), adapted.down_residuals[i]);
@@ -77,7 +80,8 @@ TEST(PypiParity, Sd15ControlNetResidualsAtTwoTimestepsWithAndWithoutLora) {
             1e-2 * base.mid_residual.abs().max().item<double>());
   lora.merge();
   const std::map<std::string, torch::Tensor> merged = tensor_map(state_dict(*cn, false));
-  for (const auto& layer : lora.adapted()) ours.emplace_back("merged." + layer + ".weight", merged.at(layer + ".weight"));
+  for (const auto& layer : lora.adapted())
+    ours.emplace_back("merged." + layer + ".weight", merged.at(layer + ".weight"));
 
   ASSERT_EQ(run_case("controlnet", d.path()), 0);
   const auto ref = tensor_map(load_safetensors(d.file("reference.safetensors")));
@@ -94,8 +98,9 @@ TEST(PypiParity, Sd15ControlNetFromUnetCopiesWhatDiffusersCopies) {
   // The reference makes a random SD-1.5 UNet2DConditionModel and ControlNetModel.from_unet(unet).
   ASSERT_EQ(run_case("from_unet", d.path()), 0);
   ComponentConfig spec("module", "controlnet");
-  Field<ComponentConfig>::read(parse_yaml("type: controlnet\npreset: sd15\ninit_from_unet: " + d.file("unet.safetensors") + "\n", "t"),
-                               spec, "controlnet");
+  Field<ComponentConfig>::read(
+      parse_yaml("type: controlnet\npreset: sd15\ninit_from_unet: " + d.file("unet.safetensors") + "\n", "t"), spec,
+      "controlnet");
   BuildContext ctx;
   auto cn = build_component<ModuleFamily>(spec, ctx);
   const auto ours = tensor_map(state_dict(*cn));
@@ -106,7 +111,8 @@ TEST(PypiParity, Sd15ControlNetFromUnetCopiesWhatDiffusersCopies) {
     ASSERT_TRUE(ours.count(name)) << name;
     const torch::Tensor& mine = ours.at(name);
     ASSERT_EQ(mine.sizes(), theirs.sizes()) << name;
-    const bool zero_conv = name.rfind("controlnet_down_blocks.", 0) == 0 || name.rfind("controlnet_mid_block.", 0) == 0 ||
+    const bool zero_conv = name.rfind("controlnet_down_blocks.", 0) == 0 ||
+                           name.rfind("controlnet_mid_block.", 0) == 0 ||
                            name.rfind("controlnet_cond_embedding.conv_out.", 0) == 0;
     if (zero_conv) {
       // Zero-initialised in both (diffusers' zero_module).
@@ -120,7 +126,7 @@ TEST(PypiParity, Sd15ControlNetFromUnetCopiesWhatDiffusersCopies) {
       ++copied;
     }
   }
-  EXPECT_EQ(zero, 28);  // 12 down zero convs + the mid one, weight and bias each, + conv_out's
+  EXPECT_EQ(zero, 28);   // 12 down zero convs + the mid one, weight and bias each, + conv_out's
   EXPECT_EQ(fresh, 14);  // conv_in and the six blocks of the conditioning embedding, weight and bias
   EXPECT_EQ(copied, static_cast<int64_t>(ref.size()) - zero - fresh);
 }
@@ -156,7 +162,8 @@ TEST(PypiParity, DdpmAddNoiseAtSd15Betas) {
   const torch::Tensor x0 = torch::randn({3, 4, 32, 32}), noise = torch::randn({3, 4, 32, 32});
   const torch::Tensor t = torch::tensor({0, 200, 999}, torch::kInt64);
   save_safetensors(d.file("inputs.safetensors"), {{"x0", x0}, {"noise", noise}, {"timestep", t}});
-  NamedTensors ours = {{"noisy", sched->add_noise(x0, noise, t)}, {"alphas_cumprod", sched->alphas_cumprod().to(torch::kFloat32)},
+  NamedTensors ours = {{"noisy", sched->add_noise(x0, noise, t)},
+                       {"alphas_cumprod", sched->alphas_cumprod().to(torch::kFloat32)},
                        {"betas", sched->betas().to(torch::kFloat32)}};
   ASSERT_EQ(run_case("ddpm", d.path()), 0);
   const auto ref = tensor_map(load_safetensors(d.file("reference.safetensors")));

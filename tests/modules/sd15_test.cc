@@ -15,8 +15,8 @@ TEST(Sd15, ControlNetAndHeadsAt256) {
   ComponentConfig dummy;
   auto cn = std::dynamic_pointer_cast<ControlNetImpl>(build_component_alone("controlnet", Preset::Sd15));
   torch::NoGradGuard ng;
-  const ControlNetOutput o = cn->forward(torch::randn({1, 4, 32, 32}), torch::tensor({300}, torch::kLong), torch::randn({1, 77, 768}),
-                                         torch::rand({1, 3, 256, 256}));
+  const ControlNetOutput o = cn->forward(torch::randn({1, 4, 32, 32}), torch::tensor({300}, torch::kLong),
+                                         torch::randn({1, 77, 768}), torch::rand({1, 3, 256, 256}));
   const std::vector<std::vector<int64_t>> expected = {
       {1, 320, 32, 32}, {1, 320, 32, 32}, {1, 320, 32, 32}, {1, 320, 16, 16}, {1, 640, 16, 16}, {1, 640, 16, 16},
       {1, 640, 8, 8},   {1, 1280, 8, 8},  {1, 1280, 8, 8},  {1, 1280, 4, 4},  {1, 1280, 4, 4},  {1, 1280, 4, 4}};
@@ -43,7 +43,8 @@ TEST(Sd15, VaePromptEncoderProjectorCondEncoderAt256) {
   auto proj = std::dynamic_pointer_cast<ProjectorImpl>(build_component_alone("projector", Preset::Sd15));
   EXPECT_EQ(proj->forward(f).sizes(), (std::vector<int64_t>{1, 77, 768}));
   auto ce = std::dynamic_pointer_cast<CondEncoderImpl>(build_component_alone("cond_encoder", Preset::Sd15));
-  EXPECT_EQ(ce->forward(torch::rand({1, 3, 256, 256}), torch::ones({1, 3})).sizes(), (std::vector<int64_t>{1, 3, 256, 256}));
+  EXPECT_EQ(ce->forward(torch::rand({1, 3, 256, 256}), torch::ones({1, 3})).sizes(),
+            (std::vector<int64_t>{1, 3, 256, 256}));
 }
 
 }  // namespace

@@ -12,12 +12,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/error.h"
 #include "core/io/image_io.h"
-#include "core/registry/plugin_catalog.h"
 #include "core/prior_kinds.h"
+#include "core/registry/build_context.h"
+#include "core/registry/plugin_catalog.h"
 #include "datasets/synthetic/world.h"
 #include "priors/prior_source.h"
 #include "tests/test_util.h"

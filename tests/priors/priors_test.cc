@@ -2,17 +2,17 @@
 
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <torch/script.h>
 #include <torch/torch.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/error.h"
 #include "core/formats/npy.h"
 #include "core/io/image_io.h"
+#include "core/registry/build_context.h"
 #include "datasets/synthetic/world.h"
 #include "experiments/priors_run.h"
 #include "experiments/render_dataset.h"
@@ -39,7 +39,8 @@ PriorsConfig config(const std::string& yaml) {
 cv::Mat gradient_image(int w, int h) {
   cv::Mat img(h, w, CV_8UC3);
   for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c) img.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uint8_t>(c * 255 / w), 100, static_cast<uint8_t>(r * 255 / h));
+    for (int c = 0; c < w; ++c)
+      img.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uint8_t>(c * 255 / w), 100, static_cast<uint8_t>(r * 255 / h));
   return img;
 }
 
@@ -54,8 +55,9 @@ TEST(Priors, CannyFindsTheEdgesOfASquare) {
   for (int r = 0; r < 64; ++r)
     for (int c = 0; c < 64; ++c) {
       if (!e.at<uint8_t>(r, c)) continue;
-      const bool near = (std::abs(r - 16) <= 2 || std::abs(r - 47) <= 2 || std::abs(c - 16) <= 2 || std::abs(c - 47) <= 2) &&
-                        r >= 13 && r <= 50 && c >= 13 && c <= 50;
+      const bool near =
+          (std::abs(r - 16) <= 2 || std::abs(r - 47) <= 2 || std::abs(c - 16) <= 2 || std::abs(c - 47) <= 2) &&
+          r >= 13 && r <= 50 && c >= 13 && c <= 50;
       (near ? on_border : elsewhere)++;
     }
   EXPECT_GT(on_border, 100);
@@ -81,9 +83,10 @@ TEST(Priors, TorchScriptModelsRunEndToEnd) {
   seg.save(d.file("seg.pt"));
   write_image(d.file("in/a.png"), gradient_image(40, 30));
   write_image(d.file("in/sub/b.png"), gradient_image(28, 28));
-  const PriorsConfig cfg = config("edge: none\nsemantic: {type: torchscript, model: " + d.file("seg.pt") +
-                                  ", mean: [0, 0, 0], std: [1, 1, 1]}\ndepth: {type: torchscript, model: " +
-                                  d.file("depth.pt") + ", space: depth}\n");
+  const PriorsConfig cfg =
+      config("edge: none\nsemantic: {type: torchscript, model: " + d.file("seg.pt") +
+             ", mean: [0, 0, 0], std: [1, 1, 1]}\ndepth: {type: torchscript, model: " + d.file("depth.pt") +
+             ", space: depth}\n");
   PriorsRunOptions o;
   o.out = d.file("out");
   const PriorsSummary s = run_priors(folder_prior_jobs(d.file("in")), cfg, o);
@@ -127,9 +130,9 @@ TEST(Priors, InstanceMaskLogitsBecomeAnIdMapSmallestOnTop) {
   const cv::Mat& ids = out->map;
   ASSERT_EQ(ids.size(), cv::Size(32, 24));
   const int small = ids.at<uint8_t>(8, 8), left = ids.at<uint8_t>(20, 4), right = ids.at<uint8_t>(12, 28);
-  EXPECT_EQ(right, 0);      // no mask: no region
-  EXPECT_GE(left, 1);       // the larger mask (painted first, its duplicate over it)
-  EXPECT_GT(small, left);   // the smaller one stays on top
+  EXPECT_EQ(right, 0);     // no mask: no region
+  EXPECT_GE(left, 1);      // the larger mask (painted first, its duplicate over it)
+  EXPECT_GT(small, left);  // the smaller one stays on top
   EXPECT_EQ(out->meta["regions"].get<int>(), 3);
 }
 
@@ -145,8 +148,9 @@ TEST(Priors, ImportReadsPngAndNpyAndChecksSizes) {
   std::vector<float> depth(48);
   for (int i = 0; i < 48; ++i) depth[static_cast<size_t>(i)] = 1.0f + i;
   write_npy_f32(d.file("ext/x/a.depth.npy"), depth.data(), {6, 8});
-  const PriorsConfig cfg = config("edge: {type: import, root: " + d.file("ext") + "}\nsemantic: none\ndepth: {type: import, root: " +
-                                  d.file("ext") + ", space: depth}\n");
+  const PriorsConfig cfg =
+      config("edge: {type: import, root: " + d.file("ext") +
+             "}\nsemantic: none\ndepth: {type: import, root: " + d.file("ext") + ", space: depth}\n");
   PriorsRunOptions o;
   o.out = d.file("out");
   const PriorsSummary s = run_priors(folder_prior_jobs(d.file("img")), cfg, o);
@@ -230,14 +234,16 @@ TEST(Priors, GroundTruthAndGeometrySourcesOnASyntheticWorld) {
   ComponentConfig renderer("renderer", "ortho_layered");
   Field<ComponentConfig>::read(parse_yaml("type: ortho_layered\n", "t"), renderer, "render");
   ASSERT_EQ(render_dataset(data, renderer, ro).failed, 0);
-  const PriorsConfig cfg = config("edge: none\nsemantic: ground_truth\ndepth: {type: geometry, work_root: " + d.file("prompts/.work") + "}\n");
+  const PriorsConfig cfg = config(
+      "edge: none\nsemantic: ground_truth\ndepth: {type: geometry, work_root: " + d.file("prompts/.work") + "}\n");
   PriorsRunOptions o;
   o.out = d.file("priors");
   const PriorsSummary s = run_priors(dataset_prior_jobs(data), cfg, o);
   EXPECT_EQ(s.failed, 0);
   EXPECT_EQ(s.written[kPriorSemantic], 12);
   EXPECT_EQ(s.written[kPriorDepth], 12);
-  const cv::Mat dep = read_image(d.file("priors/train/drone/") + synth::world_ids(w).train[0] + "/image-01.depth.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat dep = read_image(d.file("priors/train/drone/") + synth::world_ids(w).train[0] + "/image-01.depth.png",
+                                 cv::IMREAD_UNCHANGED);
   EXPECT_GT(cv::countNonZero(dep), dep.rows * dep.cols / 2);
 }
 

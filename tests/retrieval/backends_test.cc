@@ -31,8 +31,14 @@ Problem make_problem(int64_t places, int64_t per_q, int64_t per_g, int64_t distr
   torch::Tensor c = torch::randn({places + distractors, d});
   std::vector<torch::Tensor> qs, gs;
   for (int64_t k = 0; k < places + distractors; ++k) {
-    for (int64_t i = 0; k < places && i < per_q; ++i) { qs.push_back(c[k] + torch::randn({d})); p.ql.push_back(k); }
-    for (int64_t i = 0; i < per_g; ++i) { gs.push_back(c[k] + torch::randn({d})); p.gl.push_back(k); }
+    for (int64_t i = 0; k < places && i < per_q; ++i) {
+      qs.push_back(c[k] + torch::randn({d}));
+      p.ql.push_back(k);
+    }
+    for (int64_t i = 0; i < per_g; ++i) {
+      gs.push_back(c[k] + torch::randn({d}));
+      p.gl.push_back(k);
+    }
   }
   p.q = torch::stack(qs);
   p.g = torch::stack(gs);
@@ -44,7 +50,8 @@ void expect_same_metrics(const RetrievalMetrics& a, const RetrievalMetrics& b, c
   for (size_t i = 0; i < a.cmc.size(); ++i) ASSERT_NEAR(a.cmc[i], b.cmc[i], 1e-9) << what << " CMC[" << i << "]";
   EXPECT_NEAR(a.ap, b.ap, 1e-9) << what;
   EXPECT_NEAR(a.r_top1, b.r_top1, 1e-9) << what;
-  for (size_t q = 0; q < a.per_query.size(); ++q) ASSERT_EQ(a.per_query[q].first, b.per_query[q].first) << what << " query " << q;
+  for (size_t q = 0; q < a.per_query.size(); ++q)
+    ASSERT_EQ(a.per_query[q].first, b.per_query[q].first) << what << " query " << q;
 }
 
 TEST(TopK, MatmulListsFollowTheRankingRuleAndGiveExactMetrics) {

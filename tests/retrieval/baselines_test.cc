@@ -25,7 +25,8 @@ TEST(Baselines, PromptRawPixelsDescribeThePromptNotTheUavImage) {
   EXPECT_TRUE(prompt.needs_prompt());
   const torch::Tensor want = F::adaptive_avg_pool2d(b.prompt, F::AdaptiveAvgPool2dFuncOptions({16, 16})).flatten(1);
   EXPECT_TRUE(torch::allclose(prompt.drone(b), want));
-  EXPECT_TRUE(torch::allclose(uav.drone(b), F::adaptive_avg_pool2d(b.image, F::AdaptiveAvgPool2dFuncOptions({16, 16})).flatten(1)));
+  EXPECT_TRUE(torch::allclose(uav.drone(b),
+                              F::adaptive_avg_pool2d(b.image, F::AdaptiveAvgPool2dFuncOptions({16, 16})).flatten(1)));
   SatelliteBatch s;
   s.image = b.image;
   s.label = b.label;
@@ -52,8 +53,11 @@ TEST(Baselines, CentringEachViewRemovesWhatTheViewShares) {
   SetDescriptors s;
   s.drone.descriptors = F::normalize(places, F::NormalizeFuncOptions().dim(1));
   // The satellites: the same places plus a large offset common to all of them.
-  s.satellite.descriptors = F::normalize(places + 4.0 * torch::ones({1, 16}) + 0.05 * torch::randn({4, 16}), F::NormalizeFuncOptions().dim(1));
-  const auto nearest = [](const SetDescriptors& x) { return x.drone.descriptors.mm(x.satellite.descriptors.t()).argmax(1); };
+  s.satellite.descriptors = F::normalize(places + 4.0 * torch::ones({1, 16}) + 0.05 * torch::randn({4, 16}),
+                                         F::NormalizeFuncOptions().dim(1));
+  const auto nearest = [](const SetDescriptors& x) {
+    return x.drone.descriptors.mm(x.satellite.descriptors.t()).argmax(1);
+  };
   const std::vector<SetDescriptors> centred = centre_each_view({s});
   ASSERT_EQ(centred.size(), 1U);
   EXPECT_TRUE(torch::equal(nearest(centred[0]), torch::arange(4)));

@@ -4,13 +4,13 @@
 
 #include <filesystem>
 
-#include <opencv2/core.hpp>
 #include <torch/torch.h>
+#include <opencv2/core.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/loader.h"
 #include "core/config/yaml_io.h"
 #include "core/io/image_io.h"
+#include "core/registry/build_context.h"
 #include "datasets/cross_view_dataset.h"
 #include "retrieval/dataset_eval.h"
 #include "retrieval/descriptors.h"
@@ -32,7 +32,7 @@ DescriptorSet one_hot(const std::vector<int64_t>& labels, int64_t dim) {
 
 TEST(DatasetEval, BothDirectionsFromOneSetAndThePapersColumnOrder) {
   SetDescriptors s;
-  s.drone = one_hot({0, 0, 1, 1, 2}, 4);       // the last drone image, place 2, only in the gallery
+  s.drone = one_hot({0, 0, 1, 1, 2}, 4);  // the last drone image, place 2, only in the gallery
   s.satellite = one_hot({0, 1, 2}, 4);
   s.query_drone = {0, 1, 2, 3};
   s.gallery_drone = {0, 1, 2, 3, 4};
@@ -107,13 +107,16 @@ TEST(DatasetEval, CopiesOfOneImageAreDescribedOnce) {
   img("test/gallery_drone/0003/image-01.jpeg", 120);
   fs::create_directories(r / "test/query_drone/0001");
   fs::copy_file(r / "test/gallery_drone/0001/image-01.jpeg", r / "test/query_drone/0001/image-01.jpeg");  // a copy
-  fs::create_hard_link(r / "test/gallery_drone/0001/image-02.jpeg", r / "test/query_drone/0001/image-02.jpeg");  // a link
-  for (const char* p : {"0001", "0002", "0003"}) img(std::string("test/gallery_satellite/") + p + "/" + p + ".jpg", 30 * std::stoi(p));
+  fs::create_hard_link(r / "test/gallery_drone/0001/image-02.jpeg",
+                       r / "test/query_drone/0001/image-02.jpeg");  // a link
+  for (const char* p : {"0001", "0002", "0003"})
+    img(std::string("test/gallery_satellite/") + p + "/" + p + ".jpg", 30 * std::stoi(p));
   fs::create_directories(r / "test/query_satellite/0001");
   fs::copy_file(r / "test/gallery_satellite/0001/0001.jpg", r / "test/query_satellite/0001/0001.jpg");
 
   ComponentConfig spec("dataset", "university1652");
-  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + r.string() + "\n", "test.yaml"), spec, "data");
+  Field<ComponentConfig>::read(parse_yaml("type: university1652\nroot: " + r.string() + "\n", "test.yaml"), spec,
+                               "data");
   BuildContext ctx;
   auto data = build_component<DatasetFamily>(spec, ctx);
   CountingDescriber c;
@@ -130,7 +133,8 @@ TEST(DatasetEval, CopiesOfOneImageAreDescribedOnce) {
     EXPECT_NE(s.drone.paths[q], s.drone.paths[g]);
     EXPECT_NE(s.drone.paths[q].find("query_drone"), std::string::npos) << s.drone.paths[q];
     EXPECT_EQ(s.drone.labels[q], s.drone.labels[g]);
-    EXPECT_TRUE(torch::equal(s.drone.descriptors[static_cast<int64_t>(q)], s.drone.descriptors[static_cast<int64_t>(g)]));
+    EXPECT_TRUE(
+        torch::equal(s.drone.descriptors[static_cast<int64_t>(q)], s.drone.descriptors[static_cast<int64_t>(g)]));
   }
   const DatasetEvalResult res = score_sets(sets, DatasetEvalOptions{});
   EXPECT_EQ(res.rows[0].report.metrics.queries, 2);

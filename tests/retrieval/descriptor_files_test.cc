@@ -31,7 +31,8 @@ TEST(DescriptorFiles, ASetHalfSwappedInIsRefused) {
   write_npy_f32(d.file("q.npy"), v.data(), {2, 4});
   EXPECT_EQ(load_descriptors(d.file("q.npy")).size(0), 2);
   test::write_text(d.file(kDescriptorSwapMarker), "swapping\n");
-  expect_refused_by_name([&] { load_descriptors(d.file("q.npy")); }, "was being replaced when `dul descriptors` stopped");
+  expect_refused_by_name([&] { load_descriptors(d.file("q.npy")); },
+                         "was being replaced when `dul descriptors` stopped");
 }
 
 TEST(DescriptorFiles, LabelFilesThatAreNotRegularFilesAreRefused) {

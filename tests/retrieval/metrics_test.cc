@@ -10,10 +10,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/registry/build_context.h"
 #include "core/config/component.h"
-#include "core/formats/npy.h"
 #include "core/config/yaml_io.h"
+#include "core/formats/npy.h"
+#include "core/registry/build_context.h"
 #include "core/registry/registry.h"
 #include "core/runtime/rng.h"
 #include "retrieval/evaluator.h"
@@ -27,8 +27,8 @@ namespace {
 // ---- the reference ---------------------------------------------------------------------------
 
 struct Reference {
-  std::vector<double> cmc;   // fractions
-  double ap = 0;             // percent
+  std::vector<double> cmc;  // fractions
+  double ap = 0;            // percent
   std::vector<double> ap_per_query;
   std::vector<int64_t> first_per_query;
 };
@@ -122,8 +122,8 @@ struct RankingProblem {
 // Places with queries and gallery items, distractor places (gallery only), query places without
 // gallery items (no positives), items labelled -1. integer: small integer coordinates (exact
 // scores without normalisation, many exact ties, duplicated gallery rows).
-RankingProblem make_ranking_problem(int64_t places, int64_t per_place_q, int64_t per_place_g, int64_t distractors, int64_t d,
-                     bool integer, uint64_t seed) {
+RankingProblem make_ranking_problem(int64_t places, int64_t per_place_q, int64_t per_place_g, int64_t distractors,
+                                    int64_t d, bool integer, uint64_t seed) {
   torch::manual_seed(seed);
   Rng rng(seed);
   RankingProblem p;
@@ -136,18 +136,33 @@ RankingProblem make_ranking_problem(int64_t places, int64_t per_place_q, int64_t
   };
   for (int64_t c = 0; c < places; ++c) {
     const int64_t nq = std::max<int64_t>(1, per_place_q + rng.range(-1, 1));
-    for (int64_t i = 0; i < nq; ++i) { qs.push_back(item(c)); p.ql.push_back(100 + c); }
+    for (int64_t i = 0; i < nq; ++i) {
+      qs.push_back(item(c));
+      p.ql.push_back(100 + c);
+    }
     const int64_t ng = std::max<int64_t>(1, per_place_g + rng.range(-1, 1));
-    for (int64_t i = 0; i < ng; ++i) { gs.push_back(item(c)); p.gl.push_back(100 + c); }
+    for (int64_t i = 0; i < ng; ++i) {
+      gs.push_back(item(c));
+      p.gl.push_back(100 + c);
+    }
   }
   for (int64_t c = places; c < places + distractors; ++c)
-    for (int64_t i = 0; i < per_place_g; ++i) { gs.push_back(item(c)); p.gl.push_back(100 + c); }
+    for (int64_t i = 0; i < per_place_g; ++i) {
+      gs.push_back(item(c));
+      p.gl.push_back(100 + c);
+    }
   // Queries of places with no gallery item, one query labelled -1 (no positives either).
-  for (int64_t c = places + distractors; c < total; ++c) { qs.push_back(item(c)); p.ql.push_back(100 + c); }
+  for (int64_t c = places + distractors; c < total; ++c) {
+    qs.push_back(item(c));
+    p.ql.push_back(100 + c);
+  }
   qs.push_back(item(0));
   p.ql.push_back(-1);
   // Junk items, a few of them close to real places.
-  for (int64_t i = 0; i < 1 + static_cast<int64_t>(gs.size()) / 10; ++i) { gs.push_back(item(rng.range(0, static_cast<int>(places) - 1))); p.gl.push_back(-1); }
+  for (int64_t i = 0; i < 1 + static_cast<int64_t>(gs.size()) / 10; ++i) {
+    gs.push_back(item(rng.range(0, static_cast<int>(places) - 1)));
+    p.gl.push_back(-1);
+  }
   if (integer) {
     // Exact duplicates of gallery rows (ties across labels too).
     const size_t ng = gs.size();
@@ -160,10 +175,14 @@ RankingProblem make_ranking_problem(int64_t places, int64_t per_place_q, int64_t
   // Shuffle the gallery so that labels are not in index order.
   std::vector<int64_t> perm(gs.size());
   std::iota(perm.begin(), perm.end(), 0);
-  for (size_t i = perm.size(); i > 1; --i) std::swap(perm[i - 1], perm[static_cast<size_t>(rng.range(0, static_cast<int>(i) - 1))]);
+  for (size_t i = perm.size(); i > 1; --i)
+    std::swap(perm[i - 1], perm[static_cast<size_t>(rng.range(0, static_cast<int>(i) - 1))]);
   std::vector<torch::Tensor> gs2;
   std::vector<int64_t> gl2;
-  for (int64_t i : perm) { gs2.push_back(gs[i]); gl2.push_back(p.gl[i]); }
+  for (int64_t i : perm) {
+    gs2.push_back(gs[i]);
+    gl2.push_back(p.gl[i]);
+  }
   p.g = torch::stack(gs2);
   p.gl = gl2;
   p.q = torch::stack(qs);
@@ -176,9 +195,13 @@ torch::Tensor reference_scores(const RankingProblem& p, bool normalize) {
 }
 
 TEST(Metrics, FastPathEqualsTheReferenceOnIntegerDescriptorsWithExactTies) {
-  struct Size { int64_t places, per_q, per_g, distractors, d; };
-  for (const Size& s : {Size{3, 2, 1, 1, 2}, Size{10, 5, 1, 4, 3}, Size{12, 1, 6, 5, 4}, Size{40, 6, 3, 15, 6}, Size{60, 3, 20, 20, 8}}) {
-    RankingProblem p = make_ranking_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/true, 7 + static_cast<uint64_t>(s.d));
+  struct Size {
+    int64_t places, per_q, per_g, distractors, d;
+  };
+  for (const Size& s : {Size{3, 2, 1, 1, 2}, Size{10, 5, 1, 4, 3}, Size{12, 1, 6, 5, 4}, Size{40, 6, 3, 15, 6},
+                        Size{60, 3, 20, 20, 8}}) {
+    RankingProblem p = make_ranking_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/true,
+                                            7 + static_cast<uint64_t>(s.d));
     const torch::Tensor S = reference_scores(p, false);
     // The problem must really hold ties between good and other items.
     for (Protocol protocol : {Protocol::official, Protocol::sample4geo}) {
@@ -190,8 +213,9 @@ TEST(Metrics, FastPathEqualsTheReferenceOnIntegerDescriptorsWithExactTies) {
           o.scoring.chunk_queries = chunk;
           o.scoring.threads = threads;
           const EvalReport r = evaluate(p.q, p.ql, p.g, p.gl, protocol, o);
-          expect_matches(r.metrics, ref, fmt::format("{} gallery {} chunk {} threads {}", protocol_name(protocol),
-                                                     p.g.size(0), chunk, threads));
+          expect_matches(
+              r.metrics, ref,
+              fmt::format("{} gallery {} chunk {} threads {}", protocol_name(protocol), p.g.size(0), chunk, threads));
         }
       }
     }
@@ -210,9 +234,13 @@ TEST(Metrics, IntegerProblemsReallyHoldExactTies) {
 }
 
 TEST(Metrics, FastPathEqualsTheReferenceOnNormalisedFloatDescriptors) {
-  struct Size { int64_t places, per_q, per_g, distractors, d; };
-  for (const Size& s : {Size{5, 3, 1, 2, 8}, Size{50, 10, 1, 18, 32}, Size{30, 1, 30, 10, 16}, Size{100, 4, 5, 30, 64}}) {
-    RankingProblem p = make_ranking_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/false, 100 + static_cast<uint64_t>(s.places));
+  struct Size {
+    int64_t places, per_q, per_g, distractors, d;
+  };
+  for (const Size& s :
+       {Size{5, 3, 1, 2, 8}, Size{50, 10, 1, 18, 32}, Size{30, 1, 30, 10, 16}, Size{100, 4, 5, 30, 64}}) {
+    RankingProblem p = make_ranking_problem(s.places, s.per_q, s.per_g, s.distractors, s.d, /*integer=*/false,
+                                            100 + static_cast<uint64_t>(s.places));
     const torch::Tensor S = reference_scores(p, true);
     for (Protocol protocol : {Protocol::official, Protocol::sample4geo}) {
       const Reference ref = reference_eval(S, p.ql, p.gl, protocol);
@@ -221,7 +249,8 @@ TEST(Metrics, FastPathEqualsTheReferenceOnNormalisedFloatDescriptors) {
         o.scoring.memory_mib = memory_mib;
         o.scoring.threads = 2;
         const EvalReport r = evaluate(p.q, p.ql, p.g, p.gl, protocol, o);
-        expect_matches(r.metrics, ref, fmt::format("{} gallery {} mib {}", protocol_name(protocol), p.g.size(0), memory_mib));
+        expect_matches(r.metrics, ref,
+                       fmt::format("{} gallery {} mib {}", protocol_name(protocol), p.g.size(0), memory_mib));
       }
     }
   }
@@ -231,7 +260,8 @@ TEST(Metrics, Float64InputsAndLabelTensorsGoThroughTheMetricPlugins) {
   RankingProblem p = make_ranking_problem(20, 3, 2, 6, 16, false, 5);
   for (const char* name : {"official", "sample4geo"}) {
     ComponentConfig spec("metric", "official");
-    Field<ComponentConfig>::read(parse_yaml(std::string("type: ") + name + "\nmemory_mib: 1\nthreads: 2\n", "t.yaml"), spec, "metric");
+    Field<ComponentConfig>::read(parse_yaml(std::string("type: ") + name + "\nmemory_mib: 1\nthreads: 2\n", "t.yaml"),
+                                 spec, "metric");
     BuildContext ctx;
     auto metric = build_component<MetricFamily>(spec, ctx);
     EXPECT_EQ(protocol_name(metric->protocol()), std::string(name));
@@ -255,11 +285,23 @@ TEST(Metrics, EqualsUniversity1652sPythonCode) {
   std::vector<torch::Tensor> qs, gs;
   std::vector<int64_t> ql, gl;
   for (int64_t p = 0; p < places + distractors + 2; ++p) {
-    for (int64_t i = 0; p < places && i < 4; ++i) { qs.push_back(c[p] + torch::randn({d})); ql.push_back(p); }
-    for (int64_t i = 0; p < places + distractors && i < (p < places ? 5 : 4); ++i) { gs.push_back(c[p] + torch::randn({d})); gl.push_back(p); }
-    if (p >= places + distractors) { qs.push_back(c[p] + torch::randn({d})); ql.push_back(p); }  // no positives
+    for (int64_t i = 0; p < places && i < 4; ++i) {
+      qs.push_back(c[p] + torch::randn({d}));
+      ql.push_back(p);
+    }
+    for (int64_t i = 0; p < places + distractors && i < (p < places ? 5 : 4); ++i) {
+      gs.push_back(c[p] + torch::randn({d}));
+      gl.push_back(p);
+    }
+    if (p >= places + distractors) {
+      qs.push_back(c[p] + torch::randn({d}));
+      ql.push_back(p);
+    }  // no positives
   }
-  for (int64_t i = 0; i < 10; ++i) { gs.push_back(c[i] + torch::randn({d})); gl.push_back(-1); }
+  for (int64_t i = 0; i < 10; ++i) {
+    gs.push_back(c[i] + torch::randn({d}));
+    gl.push_back(-1);
+  }
   const torch::Tensor q = torch::stack(qs).contiguous(), g = torch::stack(gs).contiguous();
   ASSERT_EQ(g.size(0), 250);  // R@top1% reads CMC[round(2.5)] = CMC[2]
   test::TempDir dir;

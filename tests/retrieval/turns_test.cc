@@ -2,8 +2,8 @@
 // (retrieval/pooled_scoring.h).
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
+#include <opencv2/imgproc.hpp>
 
 #include "datasets/image_turns.h"
 #include "retrieval/evaluator.h"

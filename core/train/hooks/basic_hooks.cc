@@ -1,16 +1,16 @@
 // The built-in hooks: lr_schedule, checkpoint, logger (console and JSONL), tensorboard, timing.
 #include <chrono>
-#include "core/registry/build_context.h"
-#include "core/train/hooks/basic_hooks_options.h"
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include "core/registry/build_context.h"
+#include "core/train/hooks/basic_hooks_options.h"
 
 #include <fmt/format.h>
 
 #include "core/io/atomic_file.h"
-#include "core/runtime/log.h"
 #include "core/optim/scheduler.h"
+#include "core/runtime/log.h"
 #include "core/runtime/progress.h"
 #include "core/train/checkpoint.h"
 #include "core/train/hook.h"
@@ -41,7 +41,8 @@ class CheckpointHook final : public Hook {
       if (best_.empty() || (o_.best_is_max ? v > best_value_ : v < best_value_)) {
         best_value_ = v;
         best_ = fs::path(last_saved_.empty() ? save(h) : last_saved_).filename().string();
-        if (h.is_main()) write_file_atomic(h.run_dir() + "/checkpoints/best.txt", best_ + " " + std::to_string(v) + "\n");
+        if (h.is_main())
+          write_file_atomic(h.run_dir() + "/checkpoints/best.txt", best_ + " " + std::to_string(v) + "\n");
       }
     }
   }
@@ -55,7 +56,9 @@ class CheckpointHook final : public Hook {
     if (saved_at_ == h.state().step) return last_saved_;
     last_saved_ = h.save_checkpoint(fmt::format("step-{:08d}", h.state().step), o_.every_rank);
     saved_at_ = h.state().step;
-    if (h.is_main()) prune_checkpoints(h.run_dir() + "/checkpoints", o_.keep_last, best_.empty() ? std::vector<std::string>{} : std::vector<std::string>{best_});
+    if (h.is_main())
+      prune_checkpoints(h.run_dir() + "/checkpoints", o_.keep_last,
+                        best_.empty() ? std::vector<std::string>{} : std::vector<std::string>{best_});
     return last_saved_;
   }
   CheckpointOptions o_;
@@ -70,7 +73,8 @@ class LoggerHook final : public Hook {
   void before_train(TrainerHost& h) override {
     if (!h.is_main()) return;
     jsonl_.open(h.run_dir() + "/metrics.jsonl", std::ios::app);
-    if (o_.progress) bar_ = std::make_unique<Progress>(h.task_name(), h.total_steps(), ProgressOptions{10.0, 0.2, 24, "step"});
+    if (o_.progress)
+      bar_ = std::make_unique<Progress>(h.task_name(), h.total_steps(), ProgressOptions{10.0, 0.2, 24, "step"});
     if (bar_) bar_->advance(h.state().step);
   }
   void after_step(TrainerHost& h, const StepStats& s) override {
@@ -84,8 +88,8 @@ class LoggerHook final : public Hook {
       bar_->advance(1);
     }
     if (h.state().step % o_.every_steps != 0) return;
-    nlohmann::json j{{"step", h.state().step}, {"epoch", h.state().epoch}, {"loss", s.loss}, {"lr", s.lr},
-                     {"data_s", s.data_s}, {"compute_s", s.compute_s}, {"skipped", s.skipped}};
+    nlohmann::json j{{"step", h.state().step}, {"epoch", h.state().epoch}, {"loss", s.loss},      {"lr", s.lr},
+                     {"data_s", s.data_s},     {"compute_s", s.compute_s}, {"skipped", s.skipped}};
     for (const auto& [k, v] : s.terms) j["terms"][k] = v;
     jsonl_ << j.dump() << "\n";
     jsonl_.flush();
@@ -172,11 +176,23 @@ class TimingHook final : public Hook {
   int64_t steps_ = 0;
 };
 
-const Registration<HookFamily, NoOptions> kLr(kLrSchema, [](const NoOptions&, BuildContext&) { return std::make_shared<LrScheduleHook>(); });
-const Registration<HookFamily, CheckpointOptions> kCheckpoint(kCheckpointSchema, [](const CheckpointOptions& o, BuildContext&) { return std::make_shared<CheckpointHook>(o); });
-const Registration<HookFamily, LoggerOptions> kLogger(kLoggerSchema, [](const LoggerOptions& o, BuildContext&) { return std::make_shared<LoggerHook>(o); });
-const Registration<HookFamily, TensorBoardOptions> kTensorBoard(kTensorBoardSchema, [](const TensorBoardOptions& o, BuildContext&) { return std::make_shared<TensorBoardHook>(o); });
-const Registration<HookFamily, NoOptions> kTiming(kTimingSchema, [](const NoOptions&, BuildContext&) { return std::make_shared<TimingHook>(); });
+const Registration<HookFamily, NoOptions> kLr(kLrSchema, [](const NoOptions&, BuildContext&) {
+  return std::make_shared<LrScheduleHook>();
+});
+const Registration<HookFamily, CheckpointOptions> kCheckpoint(kCheckpointSchema,
+                                                              [](const CheckpointOptions& o, BuildContext&) {
+                                                                return std::make_shared<CheckpointHook>(o);
+                                                              });
+const Registration<HookFamily, LoggerOptions> kLogger(kLoggerSchema, [](const LoggerOptions& o, BuildContext&) {
+  return std::make_shared<LoggerHook>(o);
+});
+const Registration<HookFamily, TensorBoardOptions> kTensorBoard(kTensorBoardSchema,
+                                                                [](const TensorBoardOptions& o, BuildContext&) {
+                                                                  return std::make_shared<TensorBoardHook>(o);
+                                                                });
+const Registration<HookFamily, NoOptions> kTiming(kTimingSchema, [](const NoOptions&, BuildContext&) {
+  return std::make_shared<TimingHook>();
+});
 
 }  // namespace
 }  // namespace dul

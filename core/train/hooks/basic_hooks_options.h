@@ -15,10 +15,10 @@ struct CheckpointOptions {
   int64_t every_steps = 0;   // 0: off
   int64_t every_epochs = 1;  // 0: off
   int keep_last = 3;
-  std::string best_metric;   // e.g. "val/drone->satellite/R@1": keep the best checkpoint by it
+  std::string best_metric;  // e.g. "val/drone->satellite/R@1": keep the best checkpoint by it
   bool best_is_max = true;
-  bool final = true;         // a checkpoint when training ends (also on a signal)
-  bool every_rank = false;   // distributed runs: every rank saves its own (for consistency checks)
+  bool final = true;        // a checkpoint when training ends (also on a signal)
+  bool every_rank = false;  // distributed runs: every rank saves its own (for consistency checks)
   template <class V>
   void visit(V& v) {
     v("every_steps", every_steps, "save every N optimizer steps (0: off)");
@@ -61,10 +61,15 @@ struct TensorBoardOptions {
   }
 };
 
-inline const PluginSchema<NoOptions> kLrSchema("hook", "lr_schedule", "sets each param group's learning rate from the schedule before every step");
-inline const PluginSchema<CheckpointOptions> kCheckpointSchema("hook", "checkpoint", "atomic checkpoints every N steps or epochs; keeps the last K and the best by a metric");
-inline const PluginSchema<LoggerOptions> kLoggerSchema("hook", "logger", "console progress bar with the loss terms and it/s; metrics.jsonl");
-inline const PluginSchema<TensorBoardOptions> kTensorBoardSchema("hook", "tensorboard", "TensorBoard event files: every loss term, the lr, the uncertainty weights, images");
-inline const PluginSchema<NoOptions> kTimingSchema("hook", "timing", "data wait against compute time, per epoch and in total");
+inline const PluginSchema<NoOptions> kLrSchema(
+    "hook", "lr_schedule", "sets each param group's learning rate from the schedule before every step");
+inline const PluginSchema<CheckpointOptions> kCheckpointSchema(
+    "hook", "checkpoint", "atomic checkpoints every N steps or epochs; keeps the last K and the best by a metric");
+inline const PluginSchema<LoggerOptions> kLoggerSchema(
+    "hook", "logger", "console progress bar with the loss terms and it/s; metrics.jsonl");
+inline const PluginSchema<TensorBoardOptions> kTensorBoardSchema(
+    "hook", "tensorboard", "TensorBoard event files: every loss term, the lr, the uncertainty weights, images");
+inline const PluginSchema<NoOptions> kTimingSchema("hook", "timing",
+                                                   "data wait against compute time, per epoch and in total");
 
 }  // namespace dul
