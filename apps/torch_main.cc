@@ -2,9 +2,8 @@
 // `dul` (apps/router_main.cc) hands it every command line that dul-lite (apps/lite_main.cc)
 // does not run.
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "apps/cli_main.h"
@@ -22,9 +21,10 @@ int main(int argc, char** argv) {
     spdlog::debug("{}", runtime_summary());  // what this process runs on (--log-level debug)
     // DUL_OP_SHARES=1: where the command's time went, per LibTorch operator, printed at the end;
     // DUL_OP_SHARES=shapes: per operator and input shapes.
-    const char* v = std::getenv("DUL_OP_SHARES");
-    const bool shapes = v && std::strcmp(v, "shapes") == 0;
-    if (!shapes && !env_switch_on_default_off("DUL_OP_SHARES")) return {};
+    const std::string v = env_choice("DUL_OP_SHARES", {"0", "off", "false", "1", "on", "true", "shapes"}, "0",
+                                     "0, off or false (off), 1, on or true (per operator), or shapes");
+    const bool shapes = v == "shapes";
+    if (!shapes && v != "1" && v != "on" && v != "true") return {};
     auto shares = std::make_shared<OpShares>(shapes ? OpShares::By::Shape : OpShares::By::Name);
     return [shares] { spdlog::info("self time per LibTorch operator (DUL_OP_SHARES):\n{}", shares->table(25)); };
   };

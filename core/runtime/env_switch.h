@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <string>
 
 #include "core/error.h"
@@ -58,6 +59,17 @@ inline int64_t env_integer(const char* name, int64_t fallback, int64_t lo, int64
     throw ConfigError(std::string("environment variable ") + name + "='" + v + "': expected an integer in [" +
                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return static_cast<int64_t>(x);
+}
+
+// A variable that takes one of `choices`: `fallback` when unset or empty; any other value is a
+// ConfigError naming the variable, its value and `expected` (what the choices mean).
+inline std::string env_choice(const char* name, std::initializer_list<const char*> choices, const char* fallback,
+                              const char* expected) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  for (const char* c : choices)
+    if (std::strcmp(v, c) == 0) return v;
+  throw ConfigError(std::string("environment variable ") + name + "='" + v + "': expected " + expected);
 }
 
 }  // namespace dul

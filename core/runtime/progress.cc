@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include <fmt/format.h>
 
+#include "core/runtime/env_switch.h"
 #include "core/runtime/log.h"
 
 namespace dul {
@@ -19,19 +21,19 @@ std::string format_duration(double s) {
   return h ? fmt::format("{}:{:02}:{:02}", h, m, sec) : fmt::format("{:02}:{:02}", m, sec);
 }
 
-void check_progress_env() {
-  const char* env = std::getenv("DUL_PROGRESS");
-  if (env && *env && std::string(env) != "0" && std::string(env) != "1")
-    throw ConfigError(std::string("environment variable DUL_PROGRESS='") + env +
-                      "': expected 0 (log lines) or 1 (a redrawn bar)");
-}
+namespace {
+// "" when unset: the bar where stderr is a terminal.
+std::string progress_env() { return env_choice("DUL_PROGRESS", {"0", "1"}, "", "0 (log lines) or 1 (a redrawn bar)"); }
+}  // namespace
+
+void check_progress_env() { progress_env(); }
 
 Progress::Progress(std::string label, int64_t total, ProgressOptions opts)
     : label_(std::move(label)), total_(total), opts_(std::move(opts)) {
   if (opts_.terminal >= 0) {
     tty_ = opts_.terminal == 1;
-  } else if (const char* env = std::getenv("DUL_PROGRESS"); env && *env) {
-    tty_ = std::string(env) == "1";  // other values: refused by check_progress_env at the start
+  } else if (const std::string env = progress_env(); !env.empty()) {
+    tty_ = env == "1";  // checked by check_progress_env when the command started
   } else {
     tty_ = stderr_is_tty();
   }

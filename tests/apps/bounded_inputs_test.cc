@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "core/io/folder_lock.h"
 #include "tests/test_util.h"
@@ -191,6 +193,23 @@ TEST(BoundedInputs, NumbersOutOfRangeNameTheirOption) {
   const auto budget = data_check(w);
   ::unsetenv("DUL_MAX_IMAGE_PIXELS");
   expect_refused(budget, "DUL_MAX_IMAGE_PIXELS='-3'");
+}
+
+// The variables that take one of a few words go through the same parser (env_choice): a value
+// outside them names the variable and what it takes, in dul-lite and dul-torch alike.
+TEST(BoundedInputs, ChoiceVariablesNameWhatTheyTake) {
+  const std::vector<std::tuple<const char*, const char*, std::vector<std::string>>> cases = {
+      {"DUL_PROGRESS", "2", {"plugins"}},
+      {"DUL_LOG_LEVEL", "loud", {"plugins"}},
+      {"DUL_OP_SHARES", "shape", {"synth", "--preset", "tiny", "--out", "/nonexistent/never-written"}},
+  };
+  for (const auto& [name, value, args] : cases) {
+    SCOPED_TRACE(std::string(name) + "=" + value);
+    ::setenv(name, value, 1);
+    const auto r = run_dul(args);
+    ::unsetenv(name);
+    expect_refused(r, std::string(name) + "='" + value + "': expected ");
+  }
 }
 
 TEST(OneWriter, ASecondWriterOfAnOutFolderFailsAtOnceNamingTheHolder) {
