@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/registry/build_context.h"
+#include "core/registry/registry.h"
 #include "retrieval/metrics.h"
 #include "tests/test_util.h"
 
