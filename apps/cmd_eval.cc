@@ -1,8 +1,8 @@
 // dul eval [CFG.yaml] [key=value ...] --checkpoint CKPT | --bundle DIR [--json OUT] [--out DIR]
-//   [--protocol official|sample4geo] [--split eval|val] [--no-report]
+//   [--metric NAME] [--split eval|val] [--no-report]
 // Descriptors of the dataset's evaluation sets (both directions; SUES-200 per altitude), the
-// protocol's metrics, metrics.json and metrics.md (the paper's column order) and the visual
-// report in --out (default: <run>/eval/<checkpoint>/, or <bundle>/eval/).
+// metric plugin's numbers (eval.metric: official by default), metrics.json and metrics.md (the
+// paper's column order) and the visual report in --out (default: <run>/eval/<checkpoint>/, or <bundle>/eval/).
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -25,7 +25,7 @@ namespace dul::apps {
 Runner setup_eval(CLI::App& sub) {
   struct Args {
     ModelSourceArgs src;
-    std::string json, out, protocol, split = "eval";
+    std::string json, out, metric, split = "eval";
     bool no_report = false;
     int64_t report_queries = 8;
   };
@@ -33,7 +33,10 @@ Runner setup_eval(CLI::App& sub) {
   add_model_source(sub, a->src);
   sub.add_option("--json", a->json, "also write the metrics JSON here");
   sub.add_option("--out", a->out, "output folder (default: <run>/eval/<checkpoint>, or <bundle>/eval)");
-  sub.add_option("--protocol", a->protocol, "official or sample4geo (default: the config's eval.protocol)");
+  sub.add_option(
+      "--metric,--protocol", a->metric,
+      "the metric plugin, with its defaults: official, sample4geo or any `dul plugins --family metric` lists "
+      "(default: the config's eval.metric; its keys: eval.metric.KEY=VALUE)");
   sub.add_option("--split", a->split,
                  "eval (the benchmark's evaluation sets) or val (the held-out places, data.val_places)")
       ->capture_default_str();
@@ -41,13 +44,14 @@ Runner setup_eval(CLI::App& sub) {
   sub.add_option("--report-queries", a->report_queries, "queries in the visual report")->capture_default_str();
   return [a] {
     install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
-    LoadedModel m = load_model_source(a->src);
-    DatasetEvalOptions o = m.config.config.eval;
-    if (!a->protocol.empty()) o.protocol = parse_protocol(a->protocol);
+    ModelSourceArgs src = a->src;
+    if (!a->metric.empty()) src.positional.push_back("eval.metric=" + a->metric);  // checked as the config is
+    LoadedModel m = load_model_source(src);
+    const DatasetEvalOptions& o = m.config.config.eval;
     auto data = dataset_of(m.config.config);
     const auto& sets = sets_of_split(*data, a->split);
     // The output folder is made (and locked) before the work: one that cannot be made fails now.
-    const std::string out = a->out.empty() ? default_output_dir(a->src, m, "eval") : a->out;
+    const std::string out = a->out.empty() ? default_output_dir(src, m, "eval") : a->out;
     const FolderLock lock = FolderLock::acquire(out, "dul eval");
     // A contrastive baseline's run (task: contrastive) is scored through its own describer.
     const bool contrastive = m.config.config.task == TaskKind::Contrastive;
@@ -63,7 +67,7 @@ Runner setup_eval(CLI::App& sub) {
     if (!a->no_report && !contrastive) {  // the report shows the method's own maps
       ReportOptions ro;
       ro.queries = a->report_queries;
-      ro.title = "dul eval: " + (a->src.bundle.empty() ? m.checkpoint : a->src.bundle);
+      ro.title = "dul eval: " + (src.bundle.empty() ? m.checkpoint : src.bundle);
       const std::string html = write_report((fs::path(out) / "report").string(), r, m.model, *data, sets, ro);
       fmt::print("report: {}\n", html);
     }

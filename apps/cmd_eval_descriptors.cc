@@ -1,45 +1,65 @@
 // dul eval-descriptors --query Q.npy --query-labels QL --gallery G.npy --gallery-labels GL
-//   [--protocol official|sample4geo] [--backend matmul|faiss_flat|faiss_ivf|faiss_hnsw] [--json OUT]
+//   [--metric NAME] [--backend matmul|faiss_flat|faiss_ivf|faiss_hnsw] [--json OUT]
 // The benchmarks' metrics (R@1, R@5, R@10, R@top1%, AP) from descriptor files
-// (docs/evaluation.md). --threads (a global option) sets the CPU threads.
+// (docs/evaluation.md), by a `metric` plugin (official by default). The scoring flags become
+// that metric's keys, so a metric that takes none of them names the one given.
+// --threads (a global option) sets the CPU threads.
 #include <fmt/format.h>
 #include <torch/torch.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "apps/cmd_eval_descriptors.h"
+#include "core/config/component.h"
+#include "core/config/node.h"
 #include "core/error.h"
 #include "core/io/atomic_file.h"
+#include "core/registry/build_context.h"
+#include "core/registry/registry.h"
 #include "core/runtime/runtime.h"
 #include "retrieval/descriptor_io.h"
 #include "retrieval/evaluator.h"
+#include "retrieval/metric_family.h"
 
 namespace dul::apps {
 namespace {
 
 struct Args {
   std::string query, query_labels, gallery, gallery_labels, json;
-  std::string protocol = "official";
-  std::string backend = "matmul";
-  std::string beyond_k = "rescore";
+  std::string metric = "official";
   std::string device = "cpu";
-  bool no_normalize = false;
-  bool no_index_recall = false;
-  EvalOptions o;
+  // The scoring flags on the command line: the flag, the metric's key it sets, the value.
+  struct Key {
+    std::string flag, key, value;
+  };
+  std::vector<Key> keys;
 };
 
-int run(const Args& a) {
-  EvalOptions o = a.o;
-  o.backend = parse_backend(a.backend);
-  o.beyond_k = a.beyond_k == "truncate" ? BeyondK::truncate : BeyondK::rescore;
-  o.scoring.normalize = !a.no_normalize;
-  o.index_recall = !a.no_index_recall;
-  try {
-    o.validate();
-  } catch (const OptionError& e) {
-    throw Error(std::string("eval-descriptors: ") + e.what());
+// The metric the command line names, its keys from the flags given (checked against its schema
+// as a config's are: a wrong one is named).
+std::shared_ptr<RetrievalMetric> metric_of(const Args& a) {
+  const SourceLoc where{"--metric " + a.metric, 0, 0};
+  ConfigNode node = ConfigNode::map(where);
+  node.set("type", ConfigNode::scalar(a.metric, false, where), where);
+  for (const Args::Key& k : a.keys) {
+    const SourceLoc flag{k.flag + (k.value == "false" ? "" : " " + k.value), 0, 0};
+    ConfigNode* section = &node;
+    std::string key = k.key;
+    if (const auto dot = key.find('.'); dot != std::string::npos) {
+      section = node.find(key.substr(0, dot));
+      if (!section) section = &node.set(key.substr(0, dot), ConfigNode::map(flag), flag);
+      key = key.substr(dot + 1);
+    }
+    section->set(key, ConfigNode::scalar(k.value, false, flag), flag);
   }
-  const Protocol protocol = parse_protocol(a.protocol);
+  ComponentConfig spec("metric", "official");
+  Field<ComponentConfig>::read(node, spec, "metric");
+  BuildContext ctx;
+  return build_component<MetricFamily>(spec, ctx);
+}
+
+int run(const Args& a) {
+  const std::shared_ptr<RetrievalMetric> metric = metric_of(a);
 
   torch::Tensor q = load_descriptors(a.query);
   torch::Tensor g = load_descriptors(a.gallery);
@@ -60,8 +80,8 @@ int run(const Args& a) {
     q = q.to(device);
     g = g.to(device);
   }
-  o.check_finite = false;  // load_descriptors checked, naming the file
-  const EvalReport r = evaluate(q, ql, g, gl, protocol, o);
+  EvalReport r = metric->evaluate(q, ql, g, gl);
+  r.metrics.protocol = a.metric;
   fmt::print("{}", report_table(r));
   if (!a.json.empty()) {
     nlohmann::json j = report_json(r);
@@ -86,30 +106,54 @@ Runner setup_eval_descriptors(CLI::App& sub) {
       ->required();
   sub.add_option("--gallery", a->gallery, "gallery descriptors: .npy, float32 (or float64) [M, D]")->required();
   sub.add_option("--gallery-labels", a->gallery_labels, "gallery labels (-1: junk), as --query-labels")->required();
-  sub.add_option("--protocol", a->protocol, "official (junk: label -1) or sample4geo (also labels without a query)")
-      ->check(CLI::IsMember({"official", "sample4geo"}))
-      ->capture_default_str();
-  sub.add_option("--backend", a->backend, "matmul (exact), faiss_flat (exact), faiss_ivf or faiss_hnsw (approximate)")
-      ->check(CLI::IsMember({"matmul", "faiss_flat", "faiss_ivf", "faiss_hnsw"}))
+  sub.add_option("--metric,--protocol", a->metric,
+                 "the metric plugin: official (junk: label -1), sample4geo (also labels without a query), or any "
+                 "`dul plugins --family metric` lists")
       ->capture_default_str();
   sub.add_option("--json", a->json, "also write the metrics as JSON to this file");
   sub.add_option("--device", a->device, "where scores are computed: cpu, cuda, cuda:N or auto")->capture_default_str();
-  sub.add_flag("--no-normalize", a->no_normalize, "score raw inner products (the descriptors are not L2-normalised)");
-  sub.add_option("--memory-mib", a->o.scoring.memory_mib, "MiB of scores computed at a time")->capture_default_str();
-  sub.add_option("--chunk-queries", a->o.scoring.chunk_queries, "queries per scoring chunk (0: from --memory-mib)")
-      ->capture_default_str();
-  sub.add_option("--k", a->o.k, "FAISS backends: list length per query (0: automatic)")->capture_default_str();
-  sub.add_option("--beyond-k", a->beyond_k,
-                 "FAISS backends, positives beyond k: rescore (exact) or truncate (approximate)")
-      ->check(CLI::IsMember({"rescore", "truncate"}))
-      ->capture_default_str();
-  sub.add_option("--nlist", a->o.faiss.nlist, "faiss_ivf: cells (0: automatic)")->capture_default_str();
-  sub.add_option("--nprobe", a->o.faiss.nprobe, "faiss_ivf: cells visited per query")->capture_default_str();
-  sub.add_option("--hnsw-m", a->o.faiss.hnsw_m, "faiss_hnsw: links per node")->capture_default_str();
-  sub.add_option("--ef-search", a->o.faiss.ef_search, "faiss_hnsw: search beam width")->capture_default_str();
-  sub.add_option("--ef-construction", a->o.faiss.ef_construction, "faiss_hnsw: build beam width")
-      ->capture_default_str();
-  sub.add_flag("--no-index-recall", a->no_index_recall, "approximate backends: skip the recall@k against exact search");
+  // The scoring flags: each one given becomes the metric's key (the defaults are the metric's).
+  const EvalOptions d;
+  const auto key = [&sub, a](const std::string& flag, const std::string& name, const std::string& help) {
+    return sub.add_option_function<std::string>(
+        flag,
+        [a, flag, name](const std::string& v) {
+          a->keys.push_back({flag, name, v});
+        },
+        help);
+  };
+  const auto switch_off = [&sub, a](const std::string& flag, const std::string& name, const std::string& help) {
+    return sub.add_flag_callback(
+        flag,
+        [a, flag, name] {
+          a->keys.push_back({flag, name, "false"});
+        },
+        help);
+  };
+  key("--backend", "backend", "matmul (exact; the default), faiss_flat (exact), faiss_ivf or faiss_hnsw (approximate)")
+      ->check(CLI::IsMember({"matmul", "faiss_flat", "faiss_ivf", "faiss_hnsw"}));
+  switch_off("--no-normalize", "normalize", "score raw inner products (the descriptors are not L2-normalised)");
+  key("--memory-mib", "memory_mib",
+      fmt::format("MiB of scores computed at a time (official's default {})", d.scoring.memory_mib))
+      ->type_name("INT");
+  key("--chunk-queries", "chunk_queries", "queries per scoring chunk (0: from --memory-mib; official's default)")
+      ->type_name("INT");
+  key("--k", "k", "FAISS backends: list length per query (0: automatic; official's default)")->type_name("INT");
+  key("--beyond-k", "beyond_k", "FAISS backends, positives beyond k: rescore (exact; the default) or truncate")
+      ->check(CLI::IsMember({"rescore", "truncate"}));
+  key("--nlist", "faiss.nlist", "faiss_ivf: cells (0: automatic; official's default)")->type_name("INT");
+  key("--nprobe", "faiss.nprobe",
+      fmt::format("faiss_ivf: cells visited per query (official's default {})", d.faiss.nprobe))
+      ->type_name("INT");
+  key("--hnsw-m", "faiss.hnsw_m", fmt::format("faiss_hnsw: links per node (official's default {})", d.faiss.hnsw_m))
+      ->type_name("INT");
+  key("--ef-search", "faiss.ef_search",
+      fmt::format("faiss_hnsw: search beam width (official's default {})", d.faiss.ef_search))
+      ->type_name("INT");
+  key("--ef-construction", "faiss.ef_construction",
+      fmt::format("faiss_hnsw: build beam width (official's default {})", d.faiss.ef_construction))
+      ->type_name("INT");
+  switch_off("--no-index-recall", "index_recall", "approximate backends: skip the recall@k against exact search");
   return [a] { return run(*a); };
 }
 

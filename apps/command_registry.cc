@@ -1,3 +1,4 @@
+// Lite too: dul-lite compiles this file, without LibTorch (cmake/front_end.cmake).
 // The command declarations and setups that registered themselves (apps/command.h). Torch-free
 // and needing no other source of ours (core/error.h is a header): the router links it.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Lite too: dul-lite compiles this file, without LibTorch (cmake/front_end.cmake).
 // dul-lite: the commands that need no tensors (plugins, config, data check, weights inspect and
 // diff, the help), built from the same sources as dul-torch but without LibTorch
 // (cmake/front_end.cmake picks them). The router `dul` (apps/router_main.cc) sends those

@@ -5,9 +5,9 @@
 # torch-free: it links no LibTorch, so a torch symbol is a link error here, and
 # FrontEnd.LinksNoLibTorch checks its libraries.
 #
-# Nothing here lists a plugin or a command: the schemas are every *_options.h, the command
-# declarations every apps/cmd_*.h, and the sources that register a dataset or a dul-lite setup
-# are found by what they register (dul_sources_registering below).
+# Nothing here lists a source: the schemas are every *_options.h, the command declarations every
+# apps/cmd_*.h, the sources that register a dataset or a dul-lite setup are found by what they
+# register, and the torch-free infrastructure they use by its first line (dul_sources_registering).
 
 # `out`: the .cc files under `folder` whose text holds `marker` (re-read when they change).
 function(dul_sources_registering out folder marker)
@@ -46,15 +46,14 @@ dul_generate_includes(${CMAKE_BINARY_DIR}/generated/all_command_declarations.cc
 
 dul_sources_registering(DUL_LITE_COMMANDS apps "Reach::LiteToo")
 dul_sources_registering(DUL_LITE_DATASETS datasets "Registration<DatasetFamily")
-# What those need: the config system, the catalog, image and file I/O, the dataset scanner.
-set(DUL_FRONT_SOURCES
-    apps/lite_main.cc apps/cli_main.cc apps/command_registry.cc
-    core/config/embedded.cc core/config/fields.cc core/config/loader.cc core/config/node.cc core/config/yaml_io.cc
-    core/registry/plugin_catalog.cc core/runtime/log.cc core/io/paths.cc core/io/safetensors.cc core/io/mapped_file.cc core/io/atomic_file.cc
-    core/io/image_io.cc core/io/image_header.cc core/io/bounded_read.cc core/runtime/parallel.cc core/runtime/progress.cc
-    datasets/cross_view_dataset.cc datasets/data_check.cc datasets/folder_scan.cc datasets/transforms.cc
-    experiments/experiment_config.cc
-    ${DUL_LITE_COMMANDS} ${DUL_LITE_DATASETS})
+# What those need (the config system, the catalog, image and file I/O, the dataset scanner) says
+# so in its first line: "// Lite too: dul-lite compiles this file".
+set(DUL_LITE_INFRA "")
+foreach(_folder IN ITEMS apps core datasets experiments geometry losses modules priors retrieval)
+  dul_sources_registering(_found ${_folder} "^// Lite too: dul-lite compiles this file")
+  list(APPEND DUL_LITE_INFRA ${_found})
+endforeach()
+set(DUL_FRONT_SOURCES ${DUL_LITE_INFRA} ${DUL_LITE_COMMANDS} ${DUL_LITE_DATASETS})
 list(REMOVE_DUPLICATES DUL_FRONT_SOURCES)
 list(TRANSFORM DUL_FRONT_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
 add_executable(dul-lite ${DUL_FRONT_SOURCES} ${CMAKE_BINARY_DIR}/generated/all_plugin_schemas.cc

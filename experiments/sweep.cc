@@ -69,7 +69,7 @@ struct Finished {
 // The rows of a result, and back (the table of a rerun reads the finished variants' files).
 nlohmann::json rows_json(const DatasetEvalResult& r) {
   nlohmann::json j;
-  j["protocol"] = protocol_name(r.protocol);
+  j["protocol"] = r.metric;
   for (const auto& row : r.rows) {
     const auto& m = row.report.metrics;
     j["rows"].push_back({{"set", row.set},
@@ -85,8 +85,7 @@ nlohmann::json rows_json(const DatasetEvalResult& r) {
 
 DatasetEvalResult result_of(const nlohmann::json& j) {
   DatasetEvalResult r;
-  r.protocol = j.at("protocol").get<std::string>() == protocol_name(Protocol::sample4geo) ? Protocol::sample4geo
-                                                                                          : Protocol::official;
+  r.metric = j.at("protocol").get<std::string>();
   for (const auto& row : j.at("rows")) {
     DirectionResult d;
     d.set = row.at("set").get<std::string>();

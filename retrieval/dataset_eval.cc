@@ -1,5 +1,5 @@
 #include "retrieval/dataset_eval.h"
-#include "retrieval/pooled_scoring.h"
+#include "retrieval/metric_family.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include "core/error.h"
 #include "core/io/file_identity.h"
 #include "core/runtime/log.h"
 
@@ -74,13 +75,21 @@ DescriptorSet describe_once(const std::vector<Item>& items, Describe describe, b
   return out;
 }
 
-EvalReport score(const DescriptorSet& qs, const std::vector<size_t>& qr, const DescriptorSet& gs,
-                 const std::vector<size_t>& gr, const DatasetEvalOptions& o) {
+EvalReport score(const RetrievalMetric& metric, const std::string& name, const DescriptorSet& qs,
+                 const std::vector<size_t>& qr, const DescriptorSet& gs, const std::vector<size_t>& gr) {
   const DescriptorSet q = pick_rows(qs, qr), g = pick_rows(gs, gr);
-  if (q.variants > 1 || g.variants > 1)
-    return evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels, o.protocol,
-                           o.scoring.scoring);
-  return evaluate(q.descriptors, q.labels, g.descriptors, g.labels, o.protocol, o.scoring);
+  EvalReport r;
+  if (q.variants > 1 || g.variants > 1) {
+    try {
+      r = metric.evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels);
+    } catch (const Error& e) {
+      throw Error("eval.metric '" + name + "': " + e.what());
+    }
+  } else {
+    r = metric.evaluate(q.descriptors, q.labels, g.descriptors, g.labels);
+  }
+  r.metrics.protocol = name;  // a report names the plugin that scored it
+  return r;
 }
 
 }  // namespace
@@ -99,10 +108,13 @@ DescriptorSet pick_rows(const DescriptorSet& s, const std::vector<size_t>& rows)
 
 DatasetEvalResult score_sets(std::vector<SetDescriptors> sets, const DatasetEvalOptions& o) {
   DatasetEvalResult r;
-  r.protocol = o.protocol;
+  r.metric = o.metric.type;
+  const std::shared_ptr<RetrievalMetric> metric = build_metric(o);
   for (const auto& s : sets) {
-    r.rows.push_back({s.name, "drone->satellite", score(s.drone, s.query_drone, s.satellite, s.gallery_satellite, o)});
-    r.rows.push_back({s.name, "satellite->drone", score(s.satellite, s.query_satellite, s.drone, s.gallery_drone, o)});
+    r.rows.push_back({s.name, "drone->satellite",
+                      score(*metric, r.metric, s.drone, s.query_drone, s.satellite, s.gallery_satellite)});
+    r.rows.push_back({s.name, "satellite->drone",
+                      score(*metric, r.metric, s.satellite, s.query_satellite, s.drone, s.gallery_drone)});
   }
   r.sets = std::move(sets);
   return r;
@@ -122,6 +134,7 @@ std::vector<SetDescriptors> extract_sets(DiffusionUavLoc& model, CrossViewDatase
 std::vector<SetDescriptors> extract_sets(Describer& describer, CrossViewDataset& data,
                                          const std::vector<EvalSet>& eval_sets, const DatasetEvalOptions& o,
                                          const std::vector<SetDescriptors>* reuse) {
+  build_metric(o);  // a metric that cannot score these descriptors fails now, not after them
   const SampleReader reader(data.options().transform, BadSamplePolicy::Error, nullptr, describer.needs_prompt(),
                             data.text_prompts());
   std::vector<SetDescriptors> sets;
@@ -172,7 +185,7 @@ std::map<std::string, double> DatasetEvalResult::flat(const std::string& prefix)
 
 nlohmann::json DatasetEvalResult::json() const {
   nlohmann::json j;
-  j["protocol"] = protocol_name(protocol);
+  j["protocol"] = metric;
   for (const auto& row : rows) {
     nlohmann::json r = report_json(row.report);
     if (!row.set.empty()) r["altitude"] = row.set;
@@ -195,7 +208,7 @@ std::string markdown_table(const std::vector<std::pair<std::string, const Datase
   // The paper's column order: drone -> satellite R@1, AP, then satellite -> drone R@1, AP.
   if (methods.empty()) return "";
   const bool sets_named = !methods.front().second->rows.empty() && !methods.front().second->rows.front().set.empty();
-  std::string s = fmt::format("Protocol: {}\n\n", protocol_name(methods.front().second->protocol));
+  std::string s = fmt::format("Protocol: {}\n\n", methods.front().second->metric);
   s += sets_named ? "| Method | Set |" : "| Method |";
   s += " D->S R@1 | D->S AP | S->D R@1 | S->D AP | D->S R@5 | D->S R@10 | D->S R@top1 | S->D R@5 | S->D R@10 | S->D "
        "R@top1 |\n";

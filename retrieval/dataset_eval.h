@@ -33,7 +33,7 @@ struct DatasetEvalResult;
 std::string markdown_table(const std::vector<std::pair<std::string, const DatasetEvalResult*>>& methods);
 
 struct DatasetEvalResult {
-  Protocol protocol = Protocol::official;
+  std::string metric = "official";  // the metric plugin that scored it (reports say "protocol")
   std::vector<DirectionResult> rows;
   std::vector<SetDescriptors> sets;
   // "<prefix><set/>drone->satellite/R@1" -> percent, for hooks and loggers.
@@ -59,7 +59,8 @@ DatasetEvalResult evaluate_model(DiffusionUavLoc& model, CrossViewDataset& data,
 DatasetEvalResult evaluate_model(DiffusionUavLoc& model, CrossViewDataset& data, const std::vector<EvalSet>& sets,
                                  const DatasetEvalOptions& o);
 
-// Metrics of precomputed descriptor sets (baselines use it with their own descriptors).
+// Metrics of precomputed descriptor sets (baselines use it with their own descriptors), by the
+// metric plugin o.metric names.
 DatasetEvalResult score_sets(std::vector<SetDescriptors> sets, const DatasetEvalOptions& o);
 
 }  // namespace dul

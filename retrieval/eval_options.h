@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config/component.h"
 #include "core/config/fields.h"
 #include "core/registry/plugin_catalog.h"
 
@@ -150,14 +151,16 @@ struct DescriptorOptions {
 
 struct DatasetEvalOptions {
   DescriptorOptions descriptors;
-  EvalOptions scoring;
-  Protocol protocol = Protocol::official;
+  // The `metric` plugin that scores the descriptors, with its own keys: the two protocols take
+  // the evaluation settings (backend, memory_mib, FAISS parameters; EvalOptions).
+  ComponentConfig metric{"metric", "official"};
   int64_t max_queries = 0;  // > 0: an evenly spaced subset of the drone queries (quick validation)
   template <class V>
   void visit(V& v) {
     v("descriptors", descriptors, "descriptor extraction");
-    v("scoring", scoring, "scoring backend and settings");
-    v("protocol", protocol, "official (the benchmarks' code) or sample4geo (gallery places without queries are junk)");
+    v("metric", metric,
+      "the metric plugin and its keys: official (the benchmarks' code), sample4geo (gallery places without queries "
+      "are junk), or another registered one");
     v("max_queries", max_queries, "evaluate an evenly spaced subset of this many drone queries (0: all)");
   }
   void validate() const { require(max_queries >= 0, "max_queries", "must be >= 0 (0: all), got {}", max_queries); }

@@ -128,8 +128,8 @@ nlohmann::json report_json(const EvalReport& r) {
   j["R@10"] = m.r10;
   j["R@top1"] = m.r_top1;
   j["AP"] = m.ap;
-  j["protocol"] = protocol_name(m.protocol);
-  j["backend"] = backend_name(r.backend);
+  j["protocol"] = m.protocol;
+  j["backend"] = r.own_scoring ? "the metric's own" : backend_name(r.backend);
   j["queries"] = m.queries;
   j["queries_with_positives"] = m.valid_queries;
   j["gallery"] = m.gallery;
@@ -140,7 +140,7 @@ nlohmann::json report_json(const EvalReport& r) {
   j["tie_rule"] = "descending score, ties by ascending gallery index";
   j["threads"] = r.threads;
   j["device"] = r.device;
-  if (r.backend != Backend::matmul) {
+  if (!r.own_scoring && r.backend != Backend::matmul) {
     j["k"] = r.k;
     j["incomplete_queries"] = r.incomplete_queries;
     j["rescored_queries"] = r.rescored_queries;
@@ -158,10 +158,10 @@ nlohmann::json report_json(const EvalReport& r) {
 std::string report_table(const EvalReport& r) {
   const RetrievalMetrics& m = r.metrics;
   std::string s;
-  s += fmt::format("protocol {} ({}), backend {}", protocol_name(m.protocol),
-                   m.protocol == Protocol::official ? "junk: label -1" : "junk: label -1 and labels without a query",
-                   backend_name(r.backend));
-  if (r.backend != Backend::matmul) s += fmt::format(", k {}", r.k);
+  s += fmt::format("protocol {}{}, backend {}", m.protocol, m.junk_rule.empty() ? "" : " (" + m.junk_rule + ")",
+                   r.own_scoring ? "the metric's own" : backend_name(r.backend));
+  const bool faiss = !r.own_scoring && r.backend != Backend::matmul;
+  if (faiss) s += fmt::format(", k {}", r.k);
   s += "\n";
   s += fmt::format("queries {} ({} with a positive), gallery {} ({} junk), dim {}\n", m.queries, m.valid_queries,
                    m.gallery, m.gallery_junk, r.dim);
@@ -169,7 +169,7 @@ std::string report_table(const EvalReport& r) {
   s += fmt::format("{:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f}\n", m.r1, m.r5, m.r10, m.r_top1, m.ap);
   s += fmt::format("R@top1% reads CMC[{}] (recall@{} of a {}-item gallery)\n", m.top1_index, m.top1_index + 1,
                    m.gallery);
-  if (r.backend != Backend::matmul) {
+  if (faiss) {
     if (r.incomplete_queries == 0)
       s += fmt::format("every query's positives were within its top {}\n", r.k);
     else

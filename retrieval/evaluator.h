@@ -34,6 +34,7 @@ Backend parse_backend(const std::string& name);  // throws Error naming the choi
 struct EvalReport {
   RetrievalMetrics metrics;
   Backend backend = Backend::matmul;
+  bool own_scoring = false;  // a metric plugin that scores by its own means: `backend` does not apply
   int64_t dim = 0;
   int threads = 0;
   int64_t k = 0;                   // FAISS backends

@@ -79,7 +79,8 @@ double RetrievalMetrics::recall_at(int64_t k) const {
 
 RetrievalMetrics reduce_results(std::vector<QueryResult> per_query, const LabelIndex& labels, Protocol protocol) {
   RetrievalMetrics m;
-  m.protocol = protocol;
+  m.protocol = protocol_name(protocol);
+  m.junk_rule = protocol == Protocol::official ? "junk: label -1" : "junk: label -1 and labels without a query";
   m.queries = static_cast<int64_t>(per_query.size());
   m.gallery = labels.gallery_size;
   m.gallery_junk = labels.junk();

@@ -11,7 +11,7 @@
 //
 // This header holds what every backend shares: the label bookkeeping, the per-query result
 // (first good position and AP, from the ascending positions of the good items) and the
-// reduction to the reported numbers. It also defines the `metric` plugin family's product.
+// reduction to the reported numbers. The `metric` plugin family is retrieval/metric_family.h.
 #pragma once
 
 #include <cstdint>
@@ -64,7 +64,10 @@ struct QueryResult {
 QueryResult query_result(const std::vector<int64_t>& rows_good);
 
 struct RetrievalMetrics {
-  Protocol protocol = Protocol::official;
+  // The metric that computed these (a `metric` plugin's name; reports carry it as "protocol"),
+  // and its junk rule in words ("" where it has none to state).
+  std::string protocol = "official";
+  std::string junk_rule;
   int64_t queries = 0;        // the denominator: every query, with or without a good item
   int64_t valid_queries = 0;  // queries with at least one good item
   int64_t gallery = 0;        // original gallery length
@@ -85,26 +88,5 @@ RetrievalMetrics reduce_results(std::vector<QueryResult> per_query, const LabelI
 
 // Labels of a 1-D (or N x 1) integer tensor as int64 (throws for floating or complex tensors).
 std::vector<int64_t> labels_from_tensor(const torch::Tensor& labels, const std::string& what);
-
-// ---- the `metric` plugin family --------------------------------------------------------------
-// A protocol with its evaluation settings (backend, normalisation, chunking): metrics from
-// query and gallery descriptors ([N, D], any float dtype, CPU or CUDA) and their labels.
-class RetrievalMetric {
- public:
-  virtual ~RetrievalMetric() = default;
-  virtual Protocol protocol() const = 0;
-  virtual RetrievalMetrics compute(const torch::Tensor& query, const std::vector<int64_t>& query_labels,
-                                   const torch::Tensor& gallery, const std::vector<int64_t>& gallery_labels) const = 0;
-  RetrievalMetrics compute(const torch::Tensor& query, const torch::Tensor& query_labels, const torch::Tensor& gallery,
-                           const torch::Tensor& gallery_labels) const {
-    return compute(query, labels_from_tensor(query_labels, "query labels"), gallery,
-                   labels_from_tensor(gallery_labels, "gallery labels"));
-  }
-};
-
-struct MetricFamily {
-  using Product = RetrievalMetric;
-  static constexpr const char* name = "metric";
-};
 
 }  // namespace dul

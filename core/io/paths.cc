@@ -1,3 +1,4 @@
+// Lite too: dul-lite compiles this file, without LibTorch (cmake/front_end.cmake).
 #include "core/io/paths.h"
 
 #include <filesystem>

@@ -35,6 +35,7 @@
 #include "losses/loss.h"
 #include "modules/module_family.h"
 #include "priors/prior_source.h"
+#include "retrieval/metric_family.h"
 #include "retrieval/metrics.h"
 #include "tests/test_util.h"
 

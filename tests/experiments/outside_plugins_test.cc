@@ -18,12 +18,14 @@
 
 #include <torch/arg.h>
 #include <torch/torch.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/cli_main.h"
 #include "apps/command.h"
 #include "core/config/component.h"
 #include "core/config/yaml_io.h"
+#include "core/formats/npy.h"
 #include "core/io/image_io.h"
 #include "core/io/tensor_io.h"
 #include "core/optim/optimizer.h"
@@ -45,6 +47,9 @@
 #include "modules/provisions.h"
 #include "modules/roles.h"
 #include "priors/prior_source.h"
+#include "retrieval/dataset_eval.h"
+#include "retrieval/evaluator.h"
+#include "retrieval/metric_family.h"
 #include "retrieval/metrics.h"
 #include "tests/experiments/train_fixture.h"
 #include "tests/test_util.h"
@@ -331,7 +336,6 @@ const Registration<PriorFamily, ConstantEdgeOptions> kConstantEdge(
 // ---- metric: the official protocol's R@1 alone, through the shared reduction ----
 class TopOnly final : public RetrievalMetric {
  public:
-  Protocol protocol() const override { return Protocol::official; }
   RetrievalMetrics compute(const torch::Tensor& q, const std::vector<int64_t>& ql, const torch::Tensor& g,
                            const std::vector<int64_t>& gl) const override {
     const torch::Tensor best = torch::matmul(q, g.t()).argmax(1);
@@ -455,6 +459,66 @@ TEST(OutsidePlugins, ThePriorMetricAndRendererWorkWhereThePipelineUsesThem) {
   const torch::Tensor q = torch::eye(3), g = torch::eye(3);
   const RetrievalMetrics m = metric->compute(q, std::vector<int64_t>{0, 1, 2}, g, std::vector<int64_t>{0, 1, 5});
   EXPECT_NEAR(m.r1, 200.0 / 3, 1e-9);
+}
+
+// `eval.metric` picks it for dul eval (score_sets is what dul eval, select-t and the validation
+// hook score with), and `--metric` for dul eval-descriptors; a scoring flag it does not take is
+// named; a metric that cannot pool turns is refused before any descriptor is computed.
+TEST(OutsidePlugins, TheMetricIsPickedByEvalMetricAndEvalDescriptors) {
+  SetDescriptors set;
+  set.name = "";
+  for (DescriptorSet* d : {&set.drone, &set.satellite}) {
+    d->descriptors = torch::eye(3);
+    d->labels = {0, 1, 2};
+    d->paths = {"a", "b", "c"};
+  }
+  set.satellite.labels = {0, 1, 5};
+  set.query_drone = set.gallery_drone = set.query_satellite = set.gallery_satellite = {0, 1, 2};
+  DatasetEvalOptions o;
+  Field<ComponentConfig>::read(parse_yaml("test_top_only", "t.yaml"), o.metric, "eval.metric");
+  const DatasetEvalResult r = score_sets({set}, o);
+  ASSERT_EQ(r.rows.size(), 2u);
+  EXPECT_NEAR(r.rows[0].report.metrics.r1, 200.0 / 3, 1e-9);
+  EXPECT_EQ(r.json()["protocol"], "test_top_only");
+  EXPECT_EQ(r.rows[0].report.metrics.protocol, "test_top_only");
+  EXPECT_EQ(report_json(r.rows[0].report)["backend"], "the metric's own");
+  EXPECT_NE(r.markdown().find("Protocol: test_top_only"), std::string::npos) << r.markdown();
+
+  o.descriptors.satellite_turns = 4;
+  try {
+    build_metric(o);
+    ADD_FAILURE() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("satellite_turns is 4"), std::string::npos) << e.what();
+  }
+
+  test::TempDir d;
+  const std::vector<float> q = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const std::vector<int64_t> ql = {0, 1, 2}, gl = {0, 1, 5};
+  write_npy_f32(d.file("q.npy"), q.data(), {3, 3});
+  write_npy_i64(d.file("ql.npy"), ql.data(), {3});
+  write_npy_i64(d.file("gl.npy"), gl.data(), {3});
+  const std::vector<apps::Command> commands = apps::linked_commands(/*lite=*/false);
+  const auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {
+        "dul",       "eval-descriptors", "--query",          d.file("q.npy"),  "--query-labels", d.file("ql.npy"),
+        "--gallery", d.file("q.npy"),    "--gallery-labels", d.file("gl.npy"), "--metric",       "test_top_only",
+        "--json",    d.file("m.json")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    return apps::run_cli(static_cast<int>(argv.size()), argv.data(), commands, {});
+  };
+  ASSERT_EQ(run({}), 0);
+  const auto j = nlohmann::json::parse(test::read_text(d.file("m.json")));
+  EXPECT_EQ(j["protocol"], "test_top_only");
+  EXPECT_NEAR(j["R@1"].get<double>(), 200.0 / 3, 1e-9);
+  ::testing::internal::CaptureStderr();
+  const int code = run({"--backend", "faiss_flat"});
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(code, 0);
+  EXPECT_NE(err.find("--backend faiss_flat"), std::string::npos) << err;
+  EXPECT_NE(err.find("backend"), std::string::npos) << err;
 }
 
 // The optimizer, schedule, hook, loss, dataset and module in one run, stopped at step 3 and

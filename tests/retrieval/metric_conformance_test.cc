@@ -12,6 +12,7 @@
 
 #include "core/registry/build_context.h"
 #include "core/registry/registry.h"
+#include "retrieval/metric_family.h"
 #include "retrieval/metrics.h"
 #include "tests/test_util.h"
 

@@ -17,6 +17,7 @@
 #include "core/registry/registry.h"
 #include "core/runtime/rng.h"
 #include "retrieval/evaluator.h"
+#include "retrieval/metric_family.h"
 #include "retrieval/metrics.h"
 #include "retrieval/scoring.h"
 #include "tests/test_util.h"
@@ -264,10 +265,9 @@ TEST(Metrics, Float64InputsAndLabelTensorsGoThroughTheMetricPlugins) {
                                  spec, "metric");
     BuildContext ctx;
     auto metric = build_component<MetricFamily>(spec, ctx);
-    EXPECT_EQ(protocol_name(metric->protocol()), std::string(name));
     const RetrievalMetrics m = metric->compute(p.q.to(torch::kDouble), torch::tensor(p.ql, torch::kLong),
                                                p.g.to(torch::kDouble), torch::tensor(p.gl, torch::kInt));
-    const Reference ref = reference_eval(reference_scores(p, true), p.ql, p.gl, metric->protocol());
+    const Reference ref = reference_eval(reference_scores(p, true), p.ql, p.gl, parse_protocol(name));
     EXPECT_NEAR(m.ap, ref.ap, 1e-4) << name;  // float64 inputs are scored in float32
     EXPECT_NEAR(m.r1, 100 * ref.cmc[0], 1e-4) << name;
   }
