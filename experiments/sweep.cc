@@ -254,6 +254,7 @@ int run_sweep(const std::string& sweep_file, const SweepRunOptions& ro) {
   }
 
   std::vector<std::pair<std::string, const DatasetEvalResult*>> rows;
+  rows.reserve(done.size());
   for (const auto& f : done) rows.emplace_back(f.name, &f.result);
   std::string md =
       "# " + s.name + "\n\n" + (rows.empty() ? std::string("no finished variants\n") : markdown_table(rows));

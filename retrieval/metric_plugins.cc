@@ -52,7 +52,7 @@ namespace {
 
 class ProtocolMetric final : public RetrievalMetric {
  public:
-  ProtocolMetric(Protocol p, EvalOptions o) : protocol_(p), o_(std::move(o)) {}
+  ProtocolMetric(Protocol p, const EvalOptions& o) : protocol_(p), o_(o) {}
   RetrievalMetrics compute(const torch::Tensor& query, const std::vector<int64_t>& query_labels,
                            const torch::Tensor& gallery, const std::vector<int64_t>& gallery_labels) const override {
     return evaluate(query, query_labels, gallery, gallery_labels).metrics;
