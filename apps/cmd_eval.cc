@@ -3,6 +3,7 @@
 // Descriptors of the dataset's evaluation sets (both directions; SUES-200 per altitude), the
 // metric plugin's numbers (eval.metric: official by default), metrics.json and metrics.md (the
 // paper's column order) and the visual report in --out (default: <run>/eval/<checkpoint>/, or <bundle>/eval/).
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 
 #include "apps/cmd_eval.h"
 #include "apps/model_source.h"
+#include "apps/plugin_option.h"
 #include "core/io/atomic_file.h"
 #include "core/io/folder_lock.h"
 #include "core/runtime/log.h"
@@ -34,9 +36,10 @@ Runner setup_eval(CLI::App& sub) {
   sub.add_option("--json", a->json, "also write the metrics JSON here");
   sub.add_option("--out", a->out, "output folder (default: <run>/eval/<checkpoint>, or <bundle>/eval)");
   sub.add_option(
-      "--metric,--protocol", a->metric,
-      "the metric plugin, with its defaults: official, sample4geo or any `dul plugins --family metric` lists "
-      "(default: the config's eval.metric; its keys: eval.metric.KEY=VALUE)");
+         "--metric,--protocol", a->metric,
+         "the metric plugin, with its defaults: official, sample4geo or any `dul plugins --family metric` lists "
+         "(default: the config's eval.metric; its keys: eval.metric.KEY=VALUE)")
+      ->check(registered_plugin("metric"));
   sub.add_option("--split", a->split,
                  "eval (the benchmark's evaluation sets) or val (the held-out places, data.val_places)")
       ->capture_default_str();
@@ -44,8 +47,14 @@ Runner setup_eval(CLI::App& sub) {
   sub.add_option("--report-queries", a->report_queries, "queries in the visual report")->capture_default_str();
   return [a] {
     install_stop_handlers();  // a signal stops it between units of work: exit 128+N, what is done kept
+    // --metric replaces the config's metric (its keys back to the defaults), before the overrides
+    // typed after it, so that eval.metric.KEY=VALUE applies to the metric named.
     ModelSourceArgs src = a->src;
-    if (!a->metric.empty()) src.positional.push_back("eval.metric=" + a->metric);  // checked as the config is
+    if (!a->metric.empty()) {
+      const auto first_override = std::find_if(src.positional.begin(), src.positional.end(),
+                                               [](const std::string& p) { return p.find('=') != std::string::npos; });
+      src.positional.insert(first_override, "eval.metric=" + a->metric);
+    }
     LoadedModel m = load_model_source(src);
     const DatasetEvalOptions& o = m.config.config.eval;
     auto data = dataset_of(m.config.config);

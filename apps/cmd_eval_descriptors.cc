@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cmd_eval_descriptors.h"
+#include "apps/plugin_option.h"
 #include "core/config/component.h"
 #include "core/config/node.h"
 #include "core/error.h"
@@ -55,6 +56,7 @@ std::shared_ptr<RetrievalMetric> metric_of(const Args& a) {
   ComponentConfig spec("metric", "official");
   Field<ComponentConfig>::read(node, spec, "metric");
   BuildContext ctx;
+  ctx.provide(DescriptorsChecked{});  // load_descriptors checks them, naming the file
   return build_component<MetricFamily>(spec, ctx);
 }
 
@@ -109,6 +111,7 @@ Runner setup_eval_descriptors(CLI::App& sub) {
   sub.add_option("--metric,--protocol", a->metric,
                  "the metric plugin: official (junk: label -1), sample4geo (also labels without a query), or any "
                  "`dul plugins --family metric` lists")
+      ->check(registered_plugin("metric"))
       ->capture_default_str();
   sub.add_option("--json", a->json, "also write the metrics as JSON to this file");
   sub.add_option("--device", a->device, "where scores are computed: cpu, cuda, cuda:N or auto")->capture_default_str();
@@ -130,29 +133,33 @@ Runner setup_eval_descriptors(CLI::App& sub) {
         },
         help);
   };
+  // An integer flag: CLI11 checks the number (a usage error, exit 2), the metric's schema its range.
+  const auto int_key = [&sub, a](const std::string& flag, const std::string& name, const std::string& help) {
+    return sub.add_option_function<int64_t>(
+        flag,
+        [a, flag, name](int64_t v) {
+          a->keys.push_back({flag, name, std::to_string(v)});
+        },
+        help);
+  };
   key("--backend", "backend", "matmul (exact; the default), faiss_flat (exact), faiss_ivf or faiss_hnsw (approximate)")
       ->check(CLI::IsMember({"matmul", "faiss_flat", "faiss_ivf", "faiss_hnsw"}));
   switch_off("--no-normalize", "normalize", "score raw inner products (the descriptors are not L2-normalised)");
-  key("--memory-mib", "memory_mib",
-      fmt::format("MiB of scores computed at a time (official's default {})", d.scoring.memory_mib))
-      ->type_name("INT");
-  key("--chunk-queries", "chunk_queries", "queries per scoring chunk (0: from --memory-mib; official's default)")
-      ->type_name("INT");
-  key("--k", "k", "FAISS backends: list length per query (0: automatic; official's default)")->type_name("INT");
+  int_key("--memory-mib", "memory_mib",
+          fmt::format("MiB of scores computed at a time (official's default {})", d.scoring.memory_mib));
+  int_key("--chunk-queries", "chunk_queries", "queries per scoring chunk (0: from --memory-mib; official's default)");
+  int_key("--k", "k", "FAISS backends: list length per query (0: automatic; official's default)");
   key("--beyond-k", "beyond_k", "FAISS backends, positives beyond k: rescore (exact; the default) or truncate")
       ->check(CLI::IsMember({"rescore", "truncate"}));
-  key("--nlist", "faiss.nlist", "faiss_ivf: cells (0: automatic; official's default)")->type_name("INT");
-  key("--nprobe", "faiss.nprobe",
-      fmt::format("faiss_ivf: cells visited per query (official's default {})", d.faiss.nprobe))
-      ->type_name("INT");
-  key("--hnsw-m", "faiss.hnsw_m", fmt::format("faiss_hnsw: links per node (official's default {})", d.faiss.hnsw_m))
-      ->type_name("INT");
-  key("--ef-search", "faiss.ef_search",
-      fmt::format("faiss_hnsw: search beam width (official's default {})", d.faiss.ef_search))
-      ->type_name("INT");
-  key("--ef-construction", "faiss.ef_construction",
-      fmt::format("faiss_hnsw: build beam width (official's default {})", d.faiss.ef_construction))
-      ->type_name("INT");
+  int_key("--nlist", "faiss.nlist", "faiss_ivf: cells (0: automatic; official's default)");
+  int_key("--nprobe", "faiss.nprobe",
+          fmt::format("faiss_ivf: cells visited per query (official's default {})", d.faiss.nprobe));
+  int_key("--hnsw-m", "faiss.hnsw_m",
+          fmt::format("faiss_hnsw: links per node (official's default {})", d.faiss.hnsw_m));
+  int_key("--ef-search", "faiss.ef_search",
+          fmt::format("faiss_hnsw: search beam width (official's default {})", d.faiss.ef_search));
+  int_key("--ef-construction", "faiss.ef_construction",
+          fmt::format("faiss_hnsw: build beam width (official's default {})", d.faiss.ef_construction));
   switch_off("--no-index-recall", "index_recall", "approximate backends: skip the recall@k against exact search");
   return [a] { return run(*a); };
 }

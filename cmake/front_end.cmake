@@ -7,7 +7,7 @@
 #
 # Nothing here lists a source: the schemas are every *_options.h, the command declarations every
 # apps/cmd_*.h, the sources that register a dataset or a dul-lite setup are found by what they
-# register, and the torch-free infrastructure they use by its first line (dul_sources_registering).
+# register, and the torch-free infrastructure they use by its "Lite too" line (dul_sources_registering).
 
 # `out`: the .cc files under `folder` whose text holds `marker` (re-read when they change).
 function(dul_sources_registering out folder marker)
@@ -47,7 +47,7 @@ dul_generate_includes(${CMAKE_BINARY_DIR}/generated/all_command_declarations.cc
 dul_sources_registering(DUL_LITE_COMMANDS apps "Reach::LiteToo")
 dul_sources_registering(DUL_LITE_DATASETS datasets "Registration<DatasetFamily")
 # What those need (the config system, the catalog, image and file I/O, the dataset scanner) says
-# so in its first line: "// Lite too: dul-lite compiles this file".
+# so in a line of its own (the first, by convention): "// Lite too: dul-lite compiles this file".
 set(DUL_LITE_INFRA "")
 foreach(_folder IN ITEMS apps core datasets experiments geometry losses modules priors retrieval)
   dul_sources_registering(_found ${_folder} "^// Lite too: dul-lite compiles this file")

@@ -73,7 +73,7 @@ struct ExperimentConfig {
     v("train", train, "the training loop");
     v("losses", losses, "loss terms by name (type defaults to the name; `none` switches one off)");
     v("hooks", hooks, "trainer hooks, in order");
-    v("eval", eval, "evaluation: descriptors, protocol, scoring (dul eval, select-t, descriptors)");
+    v("eval", eval, "evaluation: descriptors and the metric (dul eval, select-t, descriptors)");
     v("vae_pretrain", vae_pretrain, "synthetic worlds: the self-supervised VAE stand-in for SD's pretrained VAE");
     v("prompt_encoder_pretrain", prompt_encoder_pretrain,
       "synthetic worlds: the stand-in for the prompt encoder's ImageNet weights");

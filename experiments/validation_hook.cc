@@ -12,13 +12,16 @@
 #include "core/train/task.h"
 #include "experiments/model_task.h"
 #include "retrieval/dataset_eval.h"
+#include "retrieval/metric_family.h"
 
 namespace dul {
 namespace {
 
 class ValidationHook final : public Hook {
  public:
-  explicit ValidationHook(ValidationOptions o) : o_(std::move(o)) {}
+  // The metric is built now, so that one that cannot score these descriptors stops the run before
+  // its first epoch rather than after it.
+  explicit ValidationHook(ValidationOptions o) : o_(std::move(o)) { build_metric(o_.eval); }
   void after_epoch(TrainerHost& h) override {
     if (h.state().epoch % o_.every_epochs != 0) return;
     auto* host = dynamic_cast<ModelTask*>(&h.task());

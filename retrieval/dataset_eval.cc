@@ -80,11 +80,10 @@ EvalReport score(const RetrievalMetric& metric, const std::string& name, const D
   const DescriptorSet q = pick_rows(qs, qr), g = pick_rows(gs, gr);
   EvalReport r;
   if (q.variants > 1 || g.variants > 1) {
-    try {
-      r = metric.evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels);
-    } catch (const Error& e) {
-      throw Error("eval.metric '" + name + "': " + e.what());
-    }
+    if (!metric.pools_variants())  // build_metric refuses it up front; a caller that did not gets this
+      throw ConfigError("eval.metric '" + name + "' scores one descriptor per item; these items have " +
+                        std::to_string(std::max(q.variants, g.variants)) + " (eval.descriptors.satellite_turns)");
+    r = metric.evaluate_pooled(q.descriptors, q.variants, q.labels, g.descriptors, g.variants, g.labels);
   } else {
     r = metric.evaluate(q.descriptors, q.labels, g.descriptors, g.labels);
   }

@@ -42,6 +42,14 @@ class RetrievalMetric {
                                      int64_t gallery_variants, const std::vector<int64_t>& gallery_labels) const;
 };
 
+// What a metric's host may tell every metric (no Wiring needed): the descriptors were checked
+// for NaN and infinities already (dul eval-descriptors does while loading, naming the file),
+// so the metric may skip that pass.
+struct DescriptorsChecked {
+  static constexpr const char* what = "descriptors checked for NaN and infinities by the host";
+  static constexpr bool from_host = true;
+};
+
 // The metric `o.metric` names, built; an Error before any descriptor is computed when the
 // descriptors will have variants (satellite_turns > 1) the metric cannot pool.
 std::shared_ptr<RetrievalMetric> build_metric(const DatasetEvalOptions& o);

@@ -76,13 +76,19 @@ class ProtocolMetric final : public RetrievalMetric {
   EvalOptions o_;
 };
 
-const Registration<MetricFamily, EvalOptions> kOfficial(kOfficialSchema, [](const EvalOptions& o, BuildContext&) {
-  return std::make_shared<ProtocolMetric>(Protocol::official, o);
+std::shared_ptr<RetrievalMetric> protocol_metric(Protocol p, EvalOptions o, const BuildContext& ctx) {
+  if (ctx.find<DescriptorsChecked>()) o.check_finite = false;
+  return std::make_shared<ProtocolMetric>(p, o);
+}
+
+const Registration<MetricFamily, EvalOptions> kOfficial(kOfficialSchema, [](const EvalOptions& o, BuildContext& ctx) {
+  return protocol_metric(Protocol::official, o, ctx);
 });
 
-const Registration<MetricFamily, EvalOptions> kSample4Geo(kSample4GeoSchema, [](const EvalOptions& o, BuildContext&) {
-  return std::make_shared<ProtocolMetric>(Protocol::sample4geo, o);
-});
+const Registration<MetricFamily, EvalOptions> kSample4Geo(kSample4GeoSchema,
+                                                          [](const EvalOptions& o, BuildContext& ctx) {
+                                                            return protocol_metric(Protocol::sample4geo, o, ctx);
+                                                          });
 
 }  // namespace
 }  // namespace dul

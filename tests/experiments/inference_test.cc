@@ -89,14 +89,15 @@ TEST(Inference, ACheckpointScoresAsInTrainingAndItsDescriptorFilesAgree) {
   for (const char* dir : {"drone_to_satellite", "satellite_to_drone"})
     EXPECT_EQ(read_json(d.file("byname/metrics.json"))[dir], ej[dir]) << dir;
   // --metric picks the metric plugin (with its defaults); eval.metric.KEY=VALUE sets its keys.
-  auto s4g = run_dul({"eval", "--checkpoint", run, "--no-report", "--metric", "sample4geo", "--out", d.file("s4g"),
-                      "eval.metric.memory_mib=1"});
+  auto s4g = run_dul({"eval", "--checkpoint", run, "--no-report", "eval.metric.threads=1", "--metric", "sample4geo",
+                      "--out", d.file("s4g")});
   ASSERT_EQ(s4g.exit_code, 0) << s4g.err;
   EXPECT_NE(s4g.out.find("Protocol: sample4geo"), std::string::npos) << s4g.out;
   EXPECT_EQ(read_json(d.file("s4g/metrics.json"))["protocol"], "sample4geo");
   EXPECT_EQ(read_json(d.file("s4g/metrics.json"))["results"][0]["metrics"]["protocol"], "sample4geo");
+  EXPECT_EQ(read_json(d.file("s4g/metrics.json"))["results"][0]["metrics"]["threads"], 1);  // the override applied
   auto nosuch = run_dul({"eval", "--checkpoint", run, "--no-report", "--metric", "oficial", "--out", d.file("x")});
-  EXPECT_EQ(nosuch.exit_code, 1);
+  EXPECT_EQ(nosuch.exit_code, 2);  // a usage error, as an option out of its range
   EXPECT_NE(nosuch.err.find("oficial"), std::string::npos) << nosuch.err;
   EXPECT_NE(nosuch.err.find("sample4geo"), std::string::npos) << nosuch.err;  // the choices are listed
   auto badkey = run_dul({"eval", "--checkpoint", run, "--no-report", "eval.metric.memory_mb=1", "--out", d.file("x")});
