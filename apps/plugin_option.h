@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/error.h"
 #include "core/registry/plugin_catalog.h"
 
 namespace dul::apps {
@@ -14,12 +15,14 @@ namespace dul::apps {
 inline CLI::Validator registered_plugin(const std::string& family) {
   return CLI::Validator(
       [family](std::string& name) -> std::string {
-        const PluginFamily* f = find_family(family);
-        if (f && f->find(name)) return "";
-        std::string choices;
-        if (f)
-          for (const std::string& n : f->names()) choices += (choices.empty() ? "" : ", ") + n;
-        return "unknown " + family + " '" + name + "'; registered: " + choices;
+        const PluginFamily* f = family_or_throw(family);
+        if (f->find(name)) return "";
+        try {
+          f->unknown(name, "");  // the catalog's message: a guess and the registered names
+        } catch (const RegistryError& e) {
+          return e.what();
+        }
+        return "";
       },
       family + " plugin");
 }
