@@ -1,6 +1,7 @@
 #include "geometry/colmap_database.h"
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 #include <numeric>
 
@@ -44,6 +45,23 @@ struct Database {
   }
 };
 
+std::map<long long, std::string> image_names(const Database& d) {
+  std::map<long long, std::string> names;
+  d.each_row("SELECT image_id, name FROM images", [&](sqlite3_stmt* st) {
+    names[sqlite3_column_int64(st, 0)] = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
+  });
+  return names;
+}
+
+// The two image names of a pair_id, checked against the images table.
+std::pair<std::string, std::string> pair_names(const Database& d, const std::map<long long, std::string>& names,
+                                               long long pair_id) {
+  const long long second = pair_id % kMaxImageId, first = pair_id / kMaxImageId;
+  if (!names.count(first) || !names.count(second))
+    throw FormatError(d.path + ": pair " + std::to_string(pair_id) + " names an image the database does not hold");
+  return {names.at(first), names.at(second)};
+}
+
 int find_root(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
   return i;
@@ -53,18 +71,53 @@ int find_root(std::vector<int>& parent, int i) {
 
 std::vector<VerifiedPair> read_verified_pairs(const std::string& database_path) {
   const Database d(database_path);
-  std::map<long long, std::string> names;
-  d.each_row("SELECT image_id, name FROM images", [&](sqlite3_stmt* st) {
-    names[sqlite3_column_int64(st, 0)] = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
-  });
+  const auto names = image_names(d);
   std::vector<VerifiedPair> pairs;
   d.each_row("SELECT pair_id, rows FROM two_view_geometries WHERE rows > 0", [&](sqlite3_stmt* st) {
-    const long long pair_id = sqlite3_column_int64(st, 0);
-    const long long second = pair_id % kMaxImageId, first = pair_id / kMaxImageId;
-    if (!names.count(first) || !names.count(second))
-      throw FormatError(database_path + ": pair " + std::to_string(pair_id) +
-                        " names an image the database does not hold");
-    pairs.push_back({names[first], names[second], sqlite3_column_int(st, 1)});
+    auto [first, second] = pair_names(d, names, sqlite3_column_int64(st, 0));
+    pairs.push_back({std::move(first), std::move(second), sqlite3_column_int(st, 1)});
+  });
+  return pairs;
+}
+
+std::vector<ViewDescriptors> read_descriptors(const std::string& database_path) {
+  const Database d(database_path);
+  const auto names = image_names(d);
+  std::vector<ViewDescriptors> views;
+  d.each_row("SELECT image_id, rows, cols, data FROM descriptors ORDER BY image_id", [&](sqlite3_stmt* st) {
+    const long long id = sqlite3_column_int64(st, 0);
+    const long long rows = sqlite3_column_int64(st, 1), cols = sqlite3_column_int64(st, 2);
+    const std::string name = names.count(id) ? names.at(id) : "image_id " + std::to_string(id);
+    if (!names.count(id)) throw FormatError(database_path + ": descriptors of " + name + ", which is no image");
+    if (rows > 0 && cols != 128)
+      throw FormatError(database_path + ": " + name + "'s descriptors are " + std::to_string(cols) +
+                        " wide; SIFT's are 128");
+    const auto* blob = static_cast<const uint8_t*>(sqlite3_column_blob(st, 3));
+    const long long bytes = sqlite3_column_bytes(st, 3);
+    if (rows < 0 || rows > (1 << 24) || bytes != rows * std::max(cols, 0LL))
+      throw FormatError(database_path + ": " + name + "'s descriptor blob holds " + std::to_string(bytes) +
+                        " bytes for " + std::to_string(rows) + " x " + std::to_string(cols));
+    ViewDescriptors v{name, static_cast<int>(rows), {}};
+    if (bytes > 0) v.data.assign(blob, blob + bytes);
+    views.push_back(std::move(v));
+  });
+  return views;
+}
+
+std::vector<PairMatches> read_raw_matches(const std::string& database_path) {
+  const Database d(database_path);
+  const auto names = image_names(d);
+  std::vector<PairMatches> pairs;
+  d.each_row("SELECT pair_id, rows, cols, data FROM matches WHERE rows > 0 ORDER BY pair_id", [&](sqlite3_stmt* st) {
+    auto [first, second] = pair_names(d, names, sqlite3_column_int64(st, 0));
+    const long long rows = sqlite3_column_int64(st, 1), cols = sqlite3_column_int64(st, 2);
+    const long long bytes = sqlite3_column_bytes(st, 3);
+    if (cols != 2 || bytes != rows * 2 * static_cast<long long>(sizeof(uint32_t)))
+      throw FormatError(database_path + ": the matches of " + first + " and " + second + " hold " +
+                        std::to_string(bytes) + " bytes for " + std::to_string(rows) + " x " + std::to_string(cols));
+    PairMatches p{std::move(first), std::move(second), std::vector<std::array<uint32_t, 2>>(rows)};
+    std::memcpy(p.matches.data(), sqlite3_column_blob(st, 3), bytes);
+    pairs.push_back(std::move(p));
   });
   return pairs;
 }
@@ -82,6 +135,7 @@ std::vector<std::vector<std::string>> scene_groups(const std::vector<std::string
   std::map<int, std::vector<std::string>> by_root;
   for (const auto& [name, i] : index) by_root[find_root(parent, i)].push_back(name);  // names arrive sorted
   std::vector<std::vector<std::string>> groups;
+  groups.reserve(by_root.size());
   for (auto& [root, names] : by_root) groups.push_back(std::move(names));
   std::sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) {
     return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();

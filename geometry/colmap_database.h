@@ -1,8 +1,12 @@
 // Read-only access to what a COLMAP database says about a place's views: which pairs of views
-// share geometrically verified matches, and how many. The runner groups the views by it before
-// the mapper runs, so a folder that mixes places is reported as such (geometry/colmap_runner.h).
+// share geometrically verified matches, and how many (the runner groups the views by it before
+// the mapper runs, so a folder that mixes places is reported as such, geometry/colmap_runner.h);
+// each view's SIFT descriptors (matched by geometry/sift_matching.h); and the raw matches of
+// COLMAP's own matcher (what that matching is checked against).
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,6 +20,27 @@ struct VerifiedPair {
 // The database's verified pairs, by image name. Throws FormatError naming the file when it
 // cannot be opened as a COLMAP database.
 std::vector<VerifiedPair> read_verified_pairs(const std::string& database_path);
+
+// One view's SIFT descriptors as COLMAP stores them: `rows` x 128 bytes, row-major, each row
+// scaled so that its Euclidean length is about 512 (COLMAP's uint8 quantisation).
+struct ViewDescriptors {
+  std::string name;
+  int rows = 0;
+  std::vector<uint8_t> data;
+};
+
+// Every view's descriptors, in image_id order. Throws FormatError naming the file and the view
+// when a descriptor is not 128 bytes wide or its blob's size disagrees with its rows.
+std::vector<ViewDescriptors> read_descriptors(const std::string& database_path);
+
+// One pair's matches: feature indices into `first`'s and `second`'s keypoints.
+struct PairMatches {
+  std::string first, second;
+  std::vector<std::array<uint32_t, 2>> matches;
+};
+
+// The raw (not yet verified) matches COLMAP's matcher wrote, the lower image_id first.
+std::vector<PairMatches> read_raw_matches(const std::string& database_path);
 
 // Views joined by pairs of at least `min_inliers` verified matches (COLMAP's mapper ignores
 // pairs below its Mapper.min_num_matches, 15), as groups: the largest first, names sorted

@@ -1,5 +1,7 @@
 #include "geometry/colmap_runner.h"
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include "core/runtime/log.h"
 #include "core/runtime/stopwatch.h"
 #include "core/runtime/subprocess.h"
+#include "geometry/sift_matching.h"
 
 namespace fs = std::filesystem;
 
@@ -39,6 +42,58 @@ bool colmap_has_cuda(const std::string& exe) {
   fs::remove(log);
   return cache[exe] = cuda;
 }
+
+namespace {
+
+// COLMAP's --*.num_threads: the option's, or every core.
+std::string thread_count(const ColmapOptions& o) {
+  return std::to_string(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+// Whether COLMAP's raw match list can name the views: it reads "NAME1 NAME2" split at blanks.
+bool names_without_blanks(const std::vector<std::string>& images) {
+  return std::none_of(images.begin(), images.end(), [](const std::string& img) {
+    const std::string name = fs::path(img).filename().string();
+    return std::any_of(name.begin(), name.end(), [](unsigned char c) { return std::isspace(c) != 0; });
+  });
+}
+
+// The matching step: COLMAP's own matcher, or dul's (every pair of the features COLMAP
+// extracted, matched in LibTorch) followed by COLMAP's verification of those matches.
+template <class Step>
+std::string match(const std::vector<std::string>& images, const fs::path& work, const ColmapOptions& o, Step& step,
+                  ColmapResult& res) {
+  const std::string db = (work / "database.db").string();
+  const std::string gpu = colmap_has_cuda(o.executable) ? "1" : "0";
+  const std::string threads = thread_count(o);
+  bool own = o.matching == DescriptorMatching::Libtorch && o.matcher == Matcher::Exhaustive;
+  if (own && !names_without_blanks(images)) {
+    spdlog::info("colmap: a view's file name holds a blank, which COLMAP's match list cannot name; COLMAP matches");
+    own = false;
+  }
+  res.matching = own ? "libtorch" : "colmap";
+  if (!own) {
+    const std::string matcher = o.matcher == Matcher::Exhaustive ? "exhaustive_matcher" : "sequential_matcher";
+    return step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads},
+                "matching");
+  }
+  const auto t0 = SteadyClock::now();
+  std::vector<PairMatches> pairs;
+  try {
+    pairs = match_every_pair(read_descriptors(db));
+  } catch (const FormatError& e) {
+    return std::string("the features COLMAP extracted: ") + e.what();
+  }
+  const std::string list = (work / "raw_matches.txt").string();
+  write_match_list(list, pairs);
+  res.step_seconds["matching"] += seconds_since(t0);
+  return step("matches_importer",
+              {"--database_path", db, "--match_list_path", list, "--match_type", "raw", "--SiftMatching.use_gpu", gpu,
+               "--SiftMatching.num_threads", threads},
+              "verification");
+}
+
+}  // namespace
 
 ColmapResult run_colmap(const std::vector<std::string>& images, const std::string& work_dir, const ColmapOptions& o) {
   ColmapResult res;
@@ -69,13 +124,14 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
 
   const bool cuda = colmap_has_cuda(o.executable);
   const std::string gpu = cuda ? "1" : "0";
-  const std::string threads =
-      std::to_string(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+  const std::string threads = thread_count(o);
   const std::map<std::string, std::string> env = {{"QT_QPA_PLATFORM", "offscreen"}};
-  auto step = [&](const std::string& name, std::vector<std::string> args) -> std::string {
+  // Runs `colmap NAME ARGS`; its time adds to step_seconds[part].
+  auto step = [&](const std::string& name, std::vector<std::string> args, const std::string& part) -> std::string {
     args.insert(args.begin(), {o.executable, name});
     const std::string log = (work / "logs" / (name + ".log")).string();
     const SubprocessResult r = run_subprocess(args, env, log, o.timeout_s);
+    res.step_seconds[part] += r.seconds;
     spdlog::debug("colmap {}: exit {} in {:.1f} s", name, r.exit_code, r.seconds);
     if (r.timed_out)
       return "colmap " + name + " timed out after " + std::to_string(static_cast<int>(o.timeout_s)) +
@@ -85,25 +141,23 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     return "";
   };
   const std::string db = (work / "database.db").string();
-  if (auto e =
-          step("feature_extractor", {"--database_path", db, "--image_path", image_dir.string(), "--image_list_path",
-                                     (work / "image_list.txt").string(), "--ImageReader.camera_model", o.camera_model,
-                                     "--ImageReader.single_camera", o.single_camera ? "1" : "0",
-                                     "--SiftExtraction.use_gpu", gpu, "--SiftExtraction.max_image_size",
-                                     std::to_string(o.max_image_size), "--SiftExtraction.max_num_features",
-                                     std::to_string(o.max_num_features), "--SiftExtraction.num_threads", threads});
+  if (auto e = step(
+          "feature_extractor",
+          {"--database_path", db, "--image_path", image_dir.string(), "--image_list_path",
+           (work / "image_list.txt").string(), "--ImageReader.camera_model", o.camera_model,
+           "--ImageReader.single_camera", o.single_camera ? "1" : "0", "--SiftExtraction.use_gpu", gpu,
+           "--SiftExtraction.max_image_size", std::to_string(o.max_image_size), "--SiftExtraction.max_num_features",
+           std::to_string(o.max_num_features), "--SiftExtraction.num_threads", threads},
+          "features");
       !e.empty())
     return done(e);
-  const std::string matcher = o.matcher == Matcher::Exhaustive ? "exhaustive_matcher" : "sequential_matcher";
-  if (auto e =
-          step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads});
-      !e.empty())
-    return done(e);
+  if (auto e = match(images, work, o, step, res); !e.empty()) return done(e);
   // The views that verified matches join: the mapper can register no more than the largest
   // group, so the retries aim at that group, and a folder of several places says so.
   size_t reachable = images.size();
   try {
     std::vector<std::string> names;
+    names.reserve(images.size());
     for (const auto& img : images) names.push_back(fs::path(img).filename().string());
     res.scene_groups = scene_groups(names, read_verified_pairs(db), o.min_pair_inliers);
     reachable = res.scene_groups.front().size();
@@ -134,10 +188,12 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     fs::remove_all(attempt_dir);
     fs::create_directories(attempt_dir);
     ++res.mapper_runs;
-    mapper_error = step(
-        "mapper", {"--random_seed", std::to_string(seed), "--database_path", db, "--image_path", image_dir.string(),
-                   "--output_path", attempt_dir.string(), "--Mapper.num_threads", threads, "--Mapper.min_model_size",
-                   std::to_string(o.min_registered), "--Mapper.min_num_matches", std::to_string(o.min_pair_inliers)});
+    mapper_error =
+        step("mapper",
+             {"--random_seed", std::to_string(seed), "--database_path", db, "--image_path", image_dir.string(),
+              "--output_path", attempt_dir.string(), "--Mapper.num_threads", threads, "--Mapper.min_model_size",
+              std::to_string(o.min_registered), "--Mapper.min_num_matches", std::to_string(o.min_pair_inliers)},
+             "mapper");
     if (!mapper_error.empty()) {
       spdlog::info("{} (attempt {} of {}, seed {})", mapper_error, attempt + 1, o.mapper_attempts, seed);
       continue;
@@ -181,16 +237,18 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
   const bool dense = o.dense == DenseMode::On || (o.dense == DenseMode::Auto && cuda);
   if (dense) {
     const std::string dense_dir = (work / "dense").string();
-    if (auto e = step("image_undistorter", {"--image_path", image_dir.string(), "--input_path", res.model_dir,
-                                            "--output_path", dense_dir, "--output_type", "COLMAP"});
+    if (auto e = step("image_undistorter",
+                      {"--image_path", image_dir.string(), "--input_path", res.model_dir, "--output_path", dense_dir,
+                       "--output_type", "COLMAP"},
+                      "dense");
         !e.empty())
       spdlog::warn("{}; continuing with the sparse model", e);
     else if (auto e2 = step("patch_match_stereo",
-                            {"--workspace_path", dense_dir, "--PatchMatchStereo.geom_consistency", "true"});
+                            {"--workspace_path", dense_dir, "--PatchMatchStereo.geom_consistency", "true"}, "dense");
              !e2.empty())
       spdlog::warn("{}; continuing with the sparse model", e2);
-    else if (auto e3 =
-                 step("stereo_fusion", {"--workspace_path", dense_dir, "--output_path", dense_dir + "/fused.ply"});
+    else if (auto e3 = step("stereo_fusion", {"--workspace_path", dense_dir, "--output_path", dense_dir + "/fused.ply"},
+                            "dense");
              !e3.empty())
       spdlog::warn("{}; continuing with the sparse model", e3);
     else

@@ -1,9 +1,12 @@
 // COLMAP as a subprocess: feature extraction, exhaustive or sequential matching, mapping, and
 // (when the build has CUDA) undistortion, patch-match stereo and stereo fusion. Headless
 // (QT_QPA_PLATFORM=offscreen), CPU flags when COLMAP has no CUDA, a timeout per step, and every
-// step's log kept in the work folder.
+// step's log kept in the work folder. Exhaustive matching is by default dul's own LibTorch
+// matcher (geometry/sift_matching.h: COLMAP's rule, as matrix products), whose matches COLMAP's
+// matches_importer verifies; `matching: colmap` runs COLMAP's own matcher instead.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +21,12 @@ inline const EnumTable<Matcher>& enum_table(Matcher) {
   static const EnumTable<Matcher> t = {{"exhaustive", Matcher::Exhaustive}, {"sequential", Matcher::Sequential}};
   return t;
 }
+enum class DescriptorMatching { Libtorch, Colmap };
+inline const EnumTable<DescriptorMatching>& enum_table(DescriptorMatching) {
+  static const EnumTable<DescriptorMatching> t = {{"libtorch", DescriptorMatching::Libtorch},
+                                                  {"colmap", DescriptorMatching::Colmap}};
+  return t;
+}
 enum class DenseMode { Auto, Off, On };
 inline const EnumTable<DenseMode>& enum_table(DenseMode) {
   static const EnumTable<DenseMode> t = {{"auto", DenseMode::Auto}, {"off", DenseMode::Off}, {"on", DenseMode::On}};
@@ -27,6 +36,7 @@ inline const EnumTable<DenseMode>& enum_table(DenseMode) {
 struct ColmapOptions {
   std::string executable = "colmap";
   Matcher matcher = Matcher::Exhaustive;
+  DescriptorMatching matching = DescriptorMatching::Libtorch;
   DenseMode dense = DenseMode::Auto;  // auto: COLMAP's dense pipeline only when its build has CUDA
   std::string camera_model = "SIMPLE_RADIAL";
   bool single_camera = true;  // one camera for all views of a place (one UAV)
@@ -51,6 +61,9 @@ struct ColmapOptions {
   void visit(V& v) {
     v("executable", executable, "the colmap program (name on PATH or path)");
     v("matcher", matcher, "exhaustive (small sets, orbits) or sequential (video-like sequences)");
+    v("matching", matching,
+      "who matches the descriptors of every pair (exhaustive): libtorch (dul, COLMAP's rule as matrix products; "
+      "COLMAP verifies) or colmap (COLMAP's own matcher)");
     v("dense", dense, "auto: COLMAP's dense stereo when its build has CUDA; on; off");
     v("camera_model", camera_model, "COLMAP camera model of the images");
     v("single_camera", single_camera, "share one camera between all views of a place");
@@ -80,6 +93,8 @@ struct ColmapOptions {
     require(random_seed >= 0, "random_seed", "must be >= 0, got {}", random_seed);
     require(complete_fraction > 0 && complete_fraction <= 1, "complete_fraction", "must be in (0, 1], got {}",
             complete_fraction);
+    require(matcher == Matcher::Exhaustive || matching == DescriptorMatching::Colmap, "matching",
+            "libtorch matches every pair; with matcher: sequential set matching: colmap");
     require(min_pair_inliers >= 1, "min_pair_inliers", "must be >= 1, got {}", min_pair_inliers);
   }
 };
@@ -97,6 +112,10 @@ struct ColmapResult {
   // the database could not be read). More than one group: the folder mixes places, or some
   // views overlap too little; only the largest group can be reconstructed as one model.
   std::vector<std::vector<std::string>> scene_groups;
+  std::string matching;  // who matched: "libtorch" or "colmap"
+  // Seconds per step: features, matching, verification (libtorch matching only), mapper (all
+  // attempts), dense (when it ran).
+  std::map<std::string, double> step_seconds;
   double seconds = 0;
 };
 

@@ -176,11 +176,14 @@ OrthoGeometry ortho_geometry(const RenderInput& in, const OrthoOptions& o, nlohm
     const std::string work = in.work_dir.empty() ? (fs::temp_directory_path() / "dul-render").string() : in.work_dir;
     const ColmapResult cr = run_colmap(in.images, work + "/colmap", o.colmap);
     timings["colmap"] = cr.seconds;
+    // Where COLMAP's time went: features, matching, verification, mapper, dense.
+    for (const auto& [part, seconds] : cr.step_seconds) timings["colmap_" + part] = seconds;
     g.source = "colmap";
     g.colmap_info = {{"views", in.images.size()},
                      {"registered", cr.registered},
                      {"mapper_runs", cr.mapper_runs},
-                     {"mapper_seed", cr.mapper_seed}};
+                     {"mapper_seed", cr.mapper_seed},
+                     {"matching", cr.matching}};
     if (!cr.scene_groups.empty()) g.colmap_info["scene_groups"] = cr.scene_groups;
     if (!cr.ok) {
       failure = "reconstruction failed: " + cr.reason;

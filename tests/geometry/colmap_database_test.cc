@@ -1,6 +1,10 @@
 // The view groups that a COLMAP database's verified pairs make (geometry/colmap_database.h).
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include <sqlite3.h>
+
 #include "core/error.h"
 #include "geometry/colmap_database.h"
 #include "tests/geometry/colmap_db_fixture.h"
@@ -47,6 +51,35 @@ TEST(ColmapDatabase, GroupsAreTheLargestFirstAndWeakPairsJoinNothing) {
   EXPECT_EQ(scene_groups(views, pairs, 16), (Groups{{"01", "03", "06"}, {"00", "04"}, {"02"}, {"05"}}));
   EXPECT_EQ(scene_groups(views, pairs, 41), (Groups{{"00", "04"}, {"01", "03"}, {"02"}, {"05"}, {"06"}}));
   EXPECT_EQ(scene_groups({"x"}, {{"x", "unknown", 900}}, 15), (Groups{{"x"}}));  // a pair outside the views is ignored
+}
+
+TEST(ColmapDatabase, DescriptorsAreReadByViewAndABadBlobIsNamed) {
+  test::TempDir d;
+  std::mt19937 rng(1);
+  ViewDescriptors a{"a.jpg", 2, {}}, b{"b.jpg", 1, {}};
+  for (auto* v : {&a, &a, &b}) {
+    const auto desc = test::random_sift_descriptor(rng);
+    v->data.insert(v->data.end(), desc.begin(), desc.end());
+  }
+  test::write_colmap_database(d.file("db.db"), {"b.jpg", "a.jpg"}, {}, {a, b});
+  const auto views = read_descriptors(d.file("db.db"));
+  ASSERT_EQ(views.size(), 2u);
+  EXPECT_EQ(views[0].name, "b.jpg");  // image_id order
+  EXPECT_EQ(views[0].data, b.data);
+  EXPECT_EQ(views[1].rows, 2);
+  EXPECT_EQ(views[1].data, a.data);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(d.file("db.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE descriptors SET rows = 3 WHERE image_id = 2", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  try {
+    read_descriptors(d.file("db.db"));
+    FAIL() << "no error";
+  } catch (const FormatError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("a.jpg's descriptor blob holds 256 bytes for 3 x 128"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

@@ -2,11 +2,14 @@
 // prepared model per --random_seed: deterministic, and without COLMAP installed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include <sys/stat.h>
 
+#include "core/error.h"
 #include "core/formats/colmap_model.h"
 #include "geometry/colmap_runner.h"
 #include "tests/geometry/colmap_db_fixture.h"
@@ -45,13 +48,17 @@ struct FakeColmap {
       colmap::write_text_model(d.file(fmt::format("fix/{}", seed)), model_of(views));
     test::write_text(exe, fmt::format(R"sh(#!/bin/sh
 cmd=$1; shift
+all="$*"
 [ "$cmd" = -h ] && {{ echo "COLMAP (without CUDA)"; exit 0; }}
 while [ $# -gt 0 ]; do
   case $1 in --random_seed) seed=$2;; --output_path) out=$2;; --database_path) db=$2;; esac
   shift 2
 done
-# The matcher "matches": a prepared database, when the test wrote one.
-[ "$cmd" = exhaustive_matcher ] && [ -f {fix}/database.db ] && cp {fix}/database.db "$db"
+# The extractor "extracts": a prepared database of descriptors, when the test wrote one.
+[ "$cmd" = feature_extractor ] && [ -f {fix}/features.db ] && cp {fix}/features.db "$db"
+# The matcher "matches" (or verifies what it was given): a prepared database, when the test wrote one.
+[ "$cmd" = matches_importer ] && echo "$all" >> {log}.importer
+[ "$cmd" = exhaustive_matcher ] || [ "$cmd" = matches_importer ] && [ -f {fix}/database.db ] && cp {fix}/database.db "$db"
 [ "$cmd" = mapper ] || exit 0
 echo $seed >> {log}
 [ -d {fix}/$seed ] || exit 1
@@ -68,11 +75,34 @@ cp -r {fix}/$seed "$out/0"
     for (const auto& img : images) names.push_back(fs::path(img).filename().string());
     test::write_colmap_database(d.file("fix/database.db"), names, pairs);
   }
+  // The extractor's descriptors: views v01..v04 share 40 (with small noise), the others none.
+  void features() const {
+    std::mt19937 rng(5);
+    std::vector<std::vector<uint8_t>> shared;
+    for (int r = 0; r < 40; ++r) shared.push_back(test::random_sift_descriptor(rng));
+    std::vector<std::string> names;
+    std::vector<ViewDescriptors> views;
+    for (size_t k = 0; k < images.size(); ++k) {
+      ViewDescriptors v{fs::path(images[k]).filename().string(), 40, {}};
+      for (int r = 0; r < 40; ++r) {
+        auto desc = k < 4 ? shared[r] : test::random_sift_descriptor(rng);
+        desc[(r + k) % 128] = static_cast<uint8_t>(std::min(255, desc[(r + k) % 128] + 2));
+        v.data.insert(v.data.end(), desc.begin(), desc.end());
+      }
+      names.push_back(v.name);
+      views.push_back(std::move(v));
+    }
+    test::write_colmap_database(d.file("fix/features.db"), names, {}, views);
+  }
+  std::string importer_calls() const {
+    return fs::exists(seeds_log + ".importer") ? test::read_text(seeds_log + ".importer") : "";
+  }
 };
 
-ColmapOptions options_for(const FakeColmap& f) {
+ColmapOptions options_for(const FakeColmap& f, DescriptorMatching matching = DescriptorMatching::Colmap) {
   ColmapOptions o;
   o.executable = f.exe;
+  o.matching = matching;  // COLMAP's by default: most stand-ins extract no features for dul to match
   return o;
 }
 
@@ -150,6 +180,41 @@ TEST(ColmapRunner, ViewsThatShareNoMatchesFailBeforeTheMapper) {
   EXPECT_EQ(r.reason, "no 3 of the 10 views share verified matches (the largest group has 2)");
   EXPECT_EQ(r.mapper_runs, 0);
   EXPECT_EQ(f.seeds(), "");
+}
+
+// dul's own matching (the default): the descriptors COLMAP extracted are matched in LibTorch,
+// written as COLMAP's raw match list, and COLMAP's matches_importer verifies them.
+TEST(ColmapRunner, DulsMatchesOfTheExtractedFeaturesGoToColmapsVerification) {
+  FakeColmap f({{0, 4}});
+  f.features();
+  f.verified({{"v01.jpg", "v02.jpg", 40}, {"v02.jpg", "v03.jpg", 40}, {"v03.jpg", "v04.jpg", 40}});
+  const ColmapResult r = run_colmap(f.images, f.d.file("work"), options_for(f, DescriptorMatching::Libtorch));
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.matching, "libtorch");
+  EXPECT_EQ(r.registered, 4);
+  const std::string calls = f.importer_calls();
+  EXPECT_NE(calls.find("--match_type raw"), std::string::npos) << calls;
+  EXPECT_NE(calls.find(f.d.file("work/raw_matches.txt")), std::string::npos) << calls;
+  // The list holds the six pairs of the four views that share descriptors, 40 matches each.
+  const std::string list = test::read_text(f.d.file("work/raw_matches.txt"));
+  EXPECT_EQ(std::count(list.begin(), list.end(), '\n'), 6 * (1 + 40 + 1)) << list.substr(0, 200);
+  EXPECT_EQ(list.rfind("v01.jpg v02.jpg\n0 0\n1 1\n", 0), 0u) << list.substr(0, 200);
+  EXPECT_EQ(list.find("v05.jpg"), std::string::npos);
+  for (const char* part : {"features", "matching", "verification", "mapper"})
+    EXPECT_TRUE(r.step_seconds.count(part)) << part;
+}
+
+TEST(ColmapRunner, SequentialMatchingNeedsColmapsMatcher) {
+  ColmapOptions o;
+  o.matcher = Matcher::Sequential;
+  try {
+    o.validate();
+    FAIL() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("matching: colmap"), std::string::npos) << e.what();
+  }
+  o.matching = DescriptorMatching::Colmap;
+  EXPECT_NO_THROW(o.validate());
 }
 
 }  // namespace

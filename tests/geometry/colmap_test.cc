@@ -71,6 +71,10 @@ TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
   EXPECT_EQ(res.sidecar["geometry"], "colmap+depth_fusion");
   EXPECT_EQ(res.sidecar["fusion"]["fused_views"].get<int>(), 16);
   EXPECT_EQ(res.sidecar["colmap"]["registered"].get<int>(), 16) << res.sidecar["colmap"].dump();
+  // dul matched the features (the default), COLMAP verified; the sidecar says where time went.
+  EXPECT_EQ(res.sidecar["colmap"]["matching"], "libtorch");
+  for (const char* part : {"colmap_features", "colmap_matching", "colmap_verification", "colmap_mapper"})
+    EXPECT_TRUE(res.sidecar["timings_s"].contains(part)) << part << " " << res.sidecar["timings_s"].dump();
   EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.2);
 }
 

@@ -1,0 +1,39 @@
+// Every pair of a place's views matched by their SIFT descriptors with LibTorch, by the rule of
+// COLMAP's matcher: for each descriptor the largest dot product with the other view's, accepted
+// when its angle acos(dot / 512^2) is at most max_distance and below max_ratio times the second
+// largest's, and (cross_check) when the other view's descriptor picks it back by the same rule;
+// a pair of fewer than min_matches keeps none. COLMAP's CPU matcher finds the two neighbours in
+// a FLANN kd-tree, approximately; this computes them exactly, as blocks of one matrix product per
+// view. Descriptors are integers below 256, so every dot product is an integer below 2^24, exact
+// in float32. COLMAP then verifies the matches (`colmap matches_importer --match_type raw`,
+// geometry/colmap_runner.cc).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/colmap_database.h"
+
+namespace dul {
+
+struct SiftMatchRule {
+  float max_ratio = 0.8F;     // COLMAP's SiftMatching.max_ratio
+  float max_distance = 0.7F;  // SiftMatching.max_distance (radians)
+  bool cross_check = true;    // SiftMatching.cross_check
+  int min_matches = 15;       // COLMAP keeps no matches of a pair with fewer (SiftMatching.min_num_inliers)
+  // The dot products are computed in blocks of at most this many bytes, one buffer reused for
+  // every block: a fresh 64 MB product per pair would cost more in first-touch page faults than
+  // the product itself.
+  int64_t block_bytes = int64_t{32} << 20;
+};
+
+// The matches of every pair (i < j) of `views` with at least min_matches, `views[i]` first.
+// Views of no descriptors match nothing.
+std::vector<PairMatches> match_every_pair(const std::vector<ViewDescriptors>& views, const SiftMatchRule& rule = {});
+
+// COLMAP's raw match list (matches_importer --match_type raw): per pair a line "NAME1 NAME2",
+// one "IDX1 IDX2" line per match, and an empty line.
+void write_match_list(const std::string& path, const std::vector<PairMatches>& pairs);
+
+}  // namespace dul
