@@ -48,7 +48,9 @@ struct Database {
 std::map<long long, std::string> image_names(const Database& d) {
   std::map<long long, std::string> names;
   d.each_row("SELECT image_id, name FROM images", [&](sqlite3_stmt* st) {
-    names[sqlite3_column_int64(st, 0)] = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
+    const auto* name = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
+    if (!name) throw FormatError(d.path + ": image " + std::to_string(sqlite3_column_int64(st, 0)) + " has no name");
+    names[sqlite3_column_int64(st, 0)] = name;
   });
   return names;
 }
@@ -78,6 +80,14 @@ std::vector<VerifiedPair> read_verified_pairs(const std::string& database_path) 
     pairs.push_back({std::move(first), std::move(second), sqlite3_column_int(st, 1)});
   });
   return pairs;
+}
+
+size_t count_two_view_geometries(const std::string& database_path) {
+  const Database d(database_path);
+  size_t n = 0;
+  d.each_row("SELECT COUNT(*) FROM two_view_geometries",
+             [&](sqlite3_stmt* st) { n = static_cast<size_t>(sqlite3_column_int64(st, 0)); });
+  return n;
 }
 
 std::vector<ViewDescriptors> read_descriptors(const std::string& database_path) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,6 +21,9 @@ struct VerifiedPair {
 // The database's verified pairs, by image name. Throws FormatError naming the file when it
 // cannot be opened as a COLMAP database.
 std::vector<VerifiedPair> read_verified_pairs(const std::string& database_path);
+
+// The pairs COLMAP has geometry for, verified or not (two_view_geometries' rows, 0 included).
+size_t count_two_view_geometries(const std::string& database_path);
 
 // One view's SIFT descriptors as COLMAP stores them: `rows` x 128 bytes, row-major, each row
 // scaled so that its Euclidean length is about 512 (COLMAP's uint8 quantisation).

@@ -58,39 +58,63 @@ bool names_without_blanks(const std::vector<std::string>& images) {
   });
 }
 
-// The matching step: COLMAP's own matcher, or dul's (every pair of the features COLMAP
-// extracted, matched in LibTorch) followed by COLMAP's verification of those matches.
+// dul's matching: every pair of the features COLMAP extracted, matched in LibTorch, then
+// verified by COLMAP. "" when done, else why not; the database is then as the extractor left it.
+template <class Step>
+std::string match_with_libtorch(const fs::path& work, const std::string& gpu, const std::string& threads, Step& step,
+                                ColmapResult& res) {
+  const std::string db = (work / "database.db").string(), features = (work / "features.db").string();
+  const auto t0 = SteadyClock::now();
+  std::vector<PairMatches> pairs;
+  const std::string list = (work / "raw_matches.txt").string();
+  try {
+    pairs = match_every_pair(read_descriptors(db));
+    write_match_list(list, pairs);
+    fs::copy_file(db, features, fs::copy_options::overwrite_existing);  // to restore if the import fails
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  res.step_seconds["matching"] += seconds_since(t0);
+  std::string error = step("matches_importer",
+                           {"--database_path", db, "--match_list_path", list, "--match_type", "raw",
+                            "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads},
+                           "verification");
+  // COLMAP's importer skips a pair it cannot read and still exits 0: every pair must be there.
+  if (error.empty()) try {
+      if (const size_t n = count_two_view_geometries(db); n != pairs.size())
+        error = "colmap matches_importer verified " + std::to_string(n) + " of the " + std::to_string(pairs.size()) +
+                " pairs listed in " + list;
+    } catch (const FormatError& e) {
+      error = e.what();
+    }
+  if (!error.empty()) fs::copy_file(features, db, fs::copy_options::overwrite_existing);
+  fs::remove(features);
+  return error;
+}
+
+// The matching step: dul's (matching: libtorch, exhaustive), falling back to COLMAP's own
+// matcher when it cannot be done, or COLMAP's own matcher.
 template <class Step>
 std::string match(const std::vector<std::string>& images, const fs::path& work, const ColmapOptions& o, Step& step,
                   ColmapResult& res) {
-  const std::string db = (work / "database.db").string();
   const std::string gpu = colmap_has_cuda(o.executable) ? "1" : "0";
   const std::string threads = thread_count(o);
-  bool own = o.matching == DescriptorMatching::Libtorch && o.matcher == Matcher::Exhaustive;
-  if (own && !names_without_blanks(images)) {
-    spdlog::info("colmap: a view's file name holds a blank, which COLMAP's match list cannot name; COLMAP matches");
-    own = false;
+  if (o.matching == DescriptorMatching::Libtorch && o.matcher == Matcher::Exhaustive) {
+    const std::string why = names_without_blanks(images)
+                                ? match_with_libtorch(work, gpu, threads, step, res)
+                                : "a view's file name holds a blank, which COLMAP's match list cannot name";
+    if (why.empty()) {
+      res.matching = "libtorch";
+      return "";
+    }
+    spdlog::warn("colmap: dul's matching failed ({}); COLMAP's exhaustive matcher matches instead", why);
   }
-  res.matching = own ? "libtorch" : "colmap";
-  if (!own) {
-    const std::string matcher = o.matcher == Matcher::Exhaustive ? "exhaustive_matcher" : "sequential_matcher";
-    return step(matcher, {"--database_path", db, "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads},
-                "matching");
-  }
-  const auto t0 = SteadyClock::now();
-  std::vector<PairMatches> pairs;
-  try {
-    pairs = match_every_pair(read_descriptors(db));
-  } catch (const FormatError& e) {
-    return std::string("the features COLMAP extracted: ") + e.what();
-  }
-  const std::string list = (work / "raw_matches.txt").string();
-  write_match_list(list, pairs);
-  res.step_seconds["matching"] += seconds_since(t0);
-  return step("matches_importer",
-              {"--database_path", db, "--match_list_path", list, "--match_type", "raw", "--SiftMatching.use_gpu", gpu,
+  res.matching = "colmap";
+  const std::string matcher = o.matcher == Matcher::Exhaustive ? "exhaustive_matcher" : "sequential_matcher";
+  return step(matcher,
+              {"--database_path", (work / "database.db").string(), "--SiftMatching.use_gpu", gpu,
                "--SiftMatching.num_threads", threads},
-              "verification");
+              "matching");
 }
 
 }  // namespace

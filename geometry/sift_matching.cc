@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
 #include "core/io/atomic_file.h"
 
 namespace dul {
@@ -78,24 +79,35 @@ RowBest best_of_rows(const at::Tensor& a, const at::Tensor& b, ProductBuffer& bu
 
 std::vector<PairMatches> match_every_pair(const std::vector<ViewDescriptors>& views, const SiftMatchRule& rule) {
   torch::NoGradGuard no_grad;
+  // Every view's descriptors as float rows of one tensor, view k from row start[k].
+  std::vector<at::Tensor> parts;
+  std::vector<int64_t> start;
+  int64_t total = 0;
+  for (const auto& v : views) {
+    if (v.rows < 0 || v.data.size() != static_cast<size_t>(v.rows) * 128)
+      throw Error("match_every_pair: " + v.name + " has " + std::to_string(v.data.size()) + " descriptor bytes for " +
+                  std::to_string(v.rows) + " rows of 128");
+    // from_blob does not own the bytes; the float copy that cat makes does.
+    parts.push_back(torch::from_blob(const_cast<uint8_t*>(v.data.data()), {v.rows, 128}, torch::kUInt8));
+    start.push_back(total);
+    total += v.rows;
+  }
+  if (views.size() < 2) return {};
+  const at::Tensor all = torch::cat(parts, 0).to(torch::kFloat);
   std::vector<at::Tensor> desc;
   desc.reserve(views.size());
-  for (const auto& v : views) {
-    // from_blob does not own the bytes; the float copy does.
-    auto bytes = torch::from_blob(const_cast<uint8_t*>(v.data.data()), {v.rows, 128}, torch::kUInt8);
-    desc.push_back(v.rows > 0 ? bytes.to(torch::kFloat) : torch::empty({0, 128}));
-  }
+  for (size_t k = 0; k < views.size(); ++k) desc.push_back(all.narrow(0, start[k], views[k].rows));
   ProductBuffer buf(rule.block_bytes / static_cast<int64_t>(sizeof(float)));
   std::vector<PairMatches> out;
   for (size_t i = 0; i + 1 < views.size(); ++i) {
     if (views[i].rows == 0) continue;
-    // View i against all later views at once: one product per block of i's rows.
+    // View i against all later views at once (the rows after its own): one product per block
+    // of i's rows.
     std::vector<size_t> later;
-    std::vector<at::Tensor> parts;
     for (size_t j = i + 1; j < views.size(); ++j)
-      if (views[j].rows > 0) later.push_back(j), parts.push_back(desc[j]);
+      if (views[j].rows > 0) later.push_back(j);
     if (later.empty()) continue;
-    const at::Tensor others = torch::cat(parts, 0);
+    const at::Tensor others = all.narrow(0, start[i + 1], total - start[i + 1]);
     const int64_t n = desc[i].size(0), step = std::min(n, buf.rows_per_block(others.size(0)));
     std::vector<RowBest> rows(later.size(), RowBest(n));
     for (int64_t r0 = 0; r0 < n; r0 += step) {

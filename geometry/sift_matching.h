@@ -2,9 +2,10 @@
 // COLMAP's matcher: for each descriptor the largest dot product with the other view's, accepted
 // when its angle acos(dot / 512^2) is at most max_distance and below max_ratio times the second
 // largest's, and (cross_check) when the other view's descriptor picks it back by the same rule;
-// a pair of fewer than min_matches keeps none. COLMAP's CPU matcher finds the two neighbours in
-// a FLANN kd-tree, approximately; this computes them exactly, as blocks of one matrix product per
-// view. Descriptors are integers below 256, so every dot product is an integer below 2^24, exact
+// a pair of fewer than min_matches keeps none. COLMAP's CPU matcher finds two neighbours in a
+// FLANN kd-tree by L2 distance (approximately, and the quantised descriptors' lengths are not
+// exactly 512, so L2's order is not quite the dot product's) and then applies the rule to their
+// dot products; this computes the rule exactly, as blocks of one matrix product per view. Descriptors are integers below 256, so every dot product is an integer below 2^24, exact
 // in float32. COLMAP then verifies the matches (`colmap matches_importer --match_type raw`,
 // geometry/colmap_runner.cc).
 #pragma once
@@ -21,7 +22,9 @@ struct SiftMatchRule {
   float max_ratio = 0.8F;     // COLMAP's SiftMatching.max_ratio
   float max_distance = 0.7F;  // SiftMatching.max_distance (radians)
   bool cross_check = true;    // SiftMatching.cross_check
-  int min_matches = 15;       // COLMAP keeps no matches of a pair with fewer (SiftMatching.min_num_inliers)
+  // COLMAP keeps no matches of a pair with fewer (SiftMatching.min_num_inliers in COLMAP 3.8,
+  // TwoViewGeometry.min_num_inliers in 3.10).
+  int min_matches = 15;
   // The dot products are computed in blocks of at most this many bytes, one buffer reused for
   // every block: a fresh 64 MB product per pair would cost more in first-touch page faults than
   // the product itself.

@@ -187,7 +187,12 @@ TEST(ColmapRunner, ViewsThatShareNoMatchesFailBeforeTheMapper) {
 TEST(ColmapRunner, DulsMatchesOfTheExtractedFeaturesGoToColmapsVerification) {
   FakeColmap f({{0, 4}});
   f.features();
-  f.verified({{"v01.jpg", "v02.jpg", 40}, {"v02.jpg", "v03.jpg", 40}, {"v03.jpg", "v04.jpg", 40}});
+  f.verified({{"v01.jpg", "v02.jpg", 40},
+              {"v01.jpg", "v03.jpg", 40},
+              {"v01.jpg", "v04.jpg", 40},
+              {"v02.jpg", "v03.jpg", 40},
+              {"v02.jpg", "v04.jpg", 40},
+              {"v03.jpg", "v04.jpg", 40}});
   const ColmapResult r = run_colmap(f.images, f.d.file("work"), options_for(f, DescriptorMatching::Libtorch));
   ASSERT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(r.matching, "libtorch");
@@ -202,6 +207,20 @@ TEST(ColmapRunner, DulsMatchesOfTheExtractedFeaturesGoToColmapsVerification) {
   EXPECT_EQ(list.find("v05.jpg"), std::string::npos);
   for (const char* part : {"features", "matching", "verification", "mapper"})
     EXPECT_TRUE(r.step_seconds.count(part)) << part;
+}
+
+// COLMAP's importer skips a pair it cannot read and exits 0: a database that lacks a listed
+// pair afterwards is a failed import, and COLMAP's own matcher matches instead.
+TEST(ColmapRunner, AnImportThatLosesPairsFallsBackToColmapsMatcher) {
+  FakeColmap f({{0, 4}});
+  f.features();
+  f.verified({{"v01.jpg", "v02.jpg", 40}, {"v02.jpg", "v03.jpg", 40}, {"v03.jpg", "v04.jpg", 40}});  // 3 of 6
+  const ColmapResult r = run_colmap(f.images, f.d.file("work"), options_for(f, DescriptorMatching::Libtorch));
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.matching, "colmap");
+  EXPECT_NE(f.importer_calls(), "");  // dul's matches were tried first
+  EXPECT_EQ(r.registered, 4);
+  EXPECT_FALSE(fs::exists(f.d.file("work/features.db")));
 }
 
 TEST(ColmapRunner, SequentialMatchingNeedsColmapsMatcher) {

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/config/loader.h"
+#include "core/error.h"
 #include "core/runtime/subprocess.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/colmap_database.h"
@@ -101,6 +102,33 @@ TEST(SiftMatching, EveryPairMatchesAsColmapsLoopDoesInOneBlockOrMany) {
     EXPECT_GT(total, 6u * 30);
     EXPECT_LT(total, 6u * 90);
   }
+}
+
+// Exact twins tie (the ratio test rejects them, as COLMAP's >= does); a one-descriptor view has no
+// second best (COLMAP's 0, an angle of pi/2); without the cross-check every row that passes
+// one way is kept. min_matches 1 shows them all.
+TEST(SiftMatching, TiesOneDescriptorViewsAndNoCrossCheck) {
+  std::mt19937 rng(11);
+  const auto a0 = test::random_sift_descriptor(rng), a1 = test::random_sift_descriptor(rng);
+  auto join = [](std::initializer_list<std::vector<uint8_t>> ds) {
+    std::vector<uint8_t> out;
+    for (const auto& d : ds) out.insert(out.end(), d.begin(), d.end());
+    return out;
+  };
+  const ViewDescriptors a{"a.jpg", 2, join({a0, a1})}, twins{"twins.jpg", 2, join({a0, a0})},
+      one{"one.jpg", 1, join({a1})};
+  SiftMatchRule rule;
+  rule.min_matches = 1;
+  auto pairs = match_every_pair({a, twins, one}, rule);
+  ASSERT_EQ(pairs.size(), 1u);  // a-twins: a0's best is tied; twins-one: nothing alike
+  EXPECT_EQ(pairs[0].second, "one.jpg");
+  EXPECT_EQ(pairs[0].matches, (std::vector<Match>{{1, 0}}));
+  // One way only: each twin's best in a is a0, unambiguously (a1 is far), so both rows pass.
+  rule.cross_check = false;
+  pairs = match_every_pair({twins, a}, rule);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0].matches, (std::vector<Match>{{0, 0}, {1, 0}}));
+  EXPECT_THROW(match_every_pair({ViewDescriptors{"short.jpg", 2, a0}, a}), Error);  // 128 bytes for 2 rows
 }
 
 TEST(SiftMatching, ViewsWithoutDescriptorsAndTheMatchList) {
