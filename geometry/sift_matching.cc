@@ -62,15 +62,22 @@ class ProductBuffer {
   at::Tensor data_;
 };
 
-// Each row of `a` against `b` (both [n, 128] float): the rows' two largest products.
-RowBest best_of_rows(const at::Tensor& a, const at::Tensor& b, ProductBuffer& buf) {
-  RowBest out(a.size(0));
+// Each row of `a` against `b` (both [n, 128] float), whose rows are consecutive views of
+// `widths` rows each: per view, the rows' two largest products. One product per block of a's
+// rows against all of b.
+std::vector<RowBest> best_per_view(const at::Tensor& a, const at::Tensor& b, const std::vector<int64_t>& widths,
+                                   ProductBuffer& buf) {
+  std::vector<RowBest> out(widths.size(), RowBest(a.size(0)));
   const int64_t step = std::min(a.size(0), buf.rows_per_block(b.size(0)));
   for (int64_t r0 = 0; r0 < a.size(0); r0 += step) {
     const int64_t rows = std::min(step, a.size(0) - r0);
     at::Tensor products = buf.block(rows, b.size(0));
     at::mm_out(products, a.narrow(0, r0, rows), b.t());
-    top_two(products, r0, out);
+    int64_t offset = 0;
+    for (size_t k = 0; k < widths.size(); ++k) {
+      top_two(products.narrow(1, offset, widths[k]), r0, out[k]);
+      offset += widths[k];
+    }
   }
   return out;
 }
@@ -101,26 +108,15 @@ std::vector<PairMatches> match_every_pair(const std::vector<ViewDescriptors>& vi
   std::vector<PairMatches> out;
   for (size_t i = 0; i + 1 < views.size(); ++i) {
     if (views[i].rows == 0) continue;
-    // View i against all later views at once (the rows after its own): one product per block
-    // of i's rows.
+    // View i against all later views at once (the rows after its own).
     std::vector<size_t> later;
+    std::vector<int64_t> widths;
     for (size_t j = i + 1; j < views.size(); ++j)
-      if (views[j].rows > 0) later.push_back(j);
+      if (views[j].rows > 0) later.push_back(j), widths.push_back(views[j].rows);
     if (later.empty()) continue;
-    const at::Tensor others = all.narrow(0, start[i + 1], total - start[i + 1]);
-    const int64_t n = desc[i].size(0), step = std::min(n, buf.rows_per_block(others.size(0)));
-    std::vector<RowBest> rows(later.size(), RowBest(n));
-    for (int64_t r0 = 0; r0 < n; r0 += step) {
-      const int64_t count = std::min(step, n - r0);
-      at::Tensor products = buf.block(count, others.size(0));
-      at::mm_out(products, desc[i].narrow(0, r0, count), others.t());
-      int64_t offset = 0;
-      for (size_t k = 0; k < later.size(); ++k) {
-        const int64_t width = views[later[k]].rows;
-        top_two(products.narrow(1, offset, width), r0, rows[k]);
-        offset += width;
-      }
-    }
+    const int64_t n = desc[i].size(0);
+    const std::vector<RowBest> rows =
+        best_per_view(desc[i], all.narrow(0, start[i + 1], total - start[i + 1]), widths, buf);
     for (size_t k = 0; k < later.size(); ++k) {
       const size_t j = later[k];
       PairMatches pm{views[i].name, views[j].name, {}};
@@ -138,7 +134,7 @@ std::vector<PairMatches> match_every_pair(const std::vector<ViewDescriptors>& vi
         std::sort(picked.begin(), picked.end());
         picked.erase(std::unique(picked.begin(), picked.end()), picked.end());
         const at::Tensor index = torch::from_blob(picked.data(), {static_cast<int64_t>(picked.size())}, torch::kLong);
-        const RowBest back = best_of_rows(desc[j].index_select(0, index), desc[i], buf);
+        const RowBest back = best_per_view(desc[j].index_select(0, index), desc[i], {n}, buf)[0];
         for (const int64_t r : from) {
           const int64_t c = rows[k].column[r];
           const size_t p = std::lower_bound(picked.begin(), picked.end(), c) - picked.begin();

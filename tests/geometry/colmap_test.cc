@@ -5,12 +5,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "core/config/loader.h"
 #include "core/io/image_io.h"
 #include "core/runtime/subprocess.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/colmap_runner.h"
 #include "geometry/ortho_pipeline.h"
+#include "tests/geometry/colmap_world_fixture.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
@@ -40,18 +40,7 @@ void write_relative_prior(const std::string& depth_cm_png, const std::string& ou
 TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
   if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap not installed";
   test::TempDir d;
-  auto w = parse_options<synth::SynthOptions>(load_config("builtin:configs/synth/tiny.yaml"), "");
-  w.train_places = 1;
-  w.test_places = 1;
-  w.distractor_places = 0;
-  w.drone_size = 256;
-  w.azimuth_steps = 16;
-  w.altitudes_m = {100};
-  w.pitches_deg = {50};
-  w.supersample = 2;
-  w.scene.cell_m = 0.25;
-  w.jpeg_quality = 97;
-  synth::write_world(w, d.path());
+  const auto w = test::write_colmap_world(d.path(), 16);
   const std::string id = synth::world_ids(w).train[0];
   const fs::path r(d.path());
   RenderInput in;

@@ -7,13 +7,13 @@
 #include <random>
 #include <set>
 
-#include "core/config/loader.h"
 #include "core/error.h"
 #include "core/runtime/subprocess.h"
 #include "datasets/synthetic/world.h"
 #include "geometry/colmap_database.h"
 #include "geometry/sift_matching.h"
 #include "tests/geometry/colmap_db_fixture.h"
+#include "tests/geometry/colmap_world_fixture.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
@@ -148,18 +148,7 @@ TEST(SiftMatching, ViewsWithoutDescriptorsAndTheMatchList) {
 TEST(SiftMatching, TheMatchesAreColmapsOwnOnTheSameFeatures) {
   if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap not installed";
   test::TempDir d;
-  auto w = parse_options<synth::SynthOptions>(load_config("builtin:configs/synth/tiny.yaml"), "");
-  w.train_places = 1;
-  w.test_places = 1;
-  w.distractor_places = 0;
-  w.drone_size = 256;
-  w.azimuth_steps = 8;
-  w.altitudes_m = {100};
-  w.pitches_deg = {50};
-  w.supersample = 2;
-  w.scene.cell_m = 0.25;
-  w.jpeg_quality = 97;
-  synth::write_world(w, d.path());
+  const auto w = test::write_colmap_world(d.path(), 8);
   const fs::path views = fs::path(d.path()) / "train/drone" / synth::world_ids(w).train[0];
   const std::string db = d.file("database.db");
   const std::map<std::string, std::string> env = {{"QT_QPA_PLATFORM", "offscreen"}};
