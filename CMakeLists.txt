@@ -49,7 +49,7 @@ add_custom_target(dul_version
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.cc)
 add_dependencies(dul_core dul_version)
 dul_add_folder(datasets)
-dul_add_folder(geometry LIBS pcl_common pcl_sample_consensus pcl_segmentation SQLite::SQLite3)
+dul_add_folder(geometry LIBS pcl_common pcl_sample_consensus SQLite::SQLite3)
 dul_add_folder(priors)
 dul_add_folder(modules)
 dul_add_folder(losses)

@@ -110,7 +110,8 @@ else()
   message(STATUS "gloo headers not found: distributed training will be unavailable")
 endif()
 
-# PCL (RANSAC ground plane). Its config drags in VTK and Boost; only geometry/ uses it.
+# PCL (RANSAC ground plane). Its config drags in VTK and Boost; only geometry/ uses it. The tests
+# also link segmentation: its SACSegmentation is what geometry/ground_plane.cc's RANSAC is checked against.
 find_package(PCL 1.12 REQUIRED COMPONENTS common sample_consensus segmentation)
 # COLMAP keeps its matches in SQLite: stage 1 reads which views they join (geometry/colmap_database.h).
 find_package(SQLite3 REQUIRED)

@@ -2,18 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/sample_consensus/ransac.h>
 #include <Eigen/Eigenvalues>
 
 #include "core/error.h"
 #include "core/runtime/rng.h"
+#include "geometry/plane_inlier_count.h"
 #include "geometry/robust_stats.h"
 
 namespace dul {
@@ -94,16 +94,22 @@ GroundPlane fit_ground_plane(const PointCloud& cloud, const PlaneFitOptions& o,
       sample->push_back((*low)[lo + static_cast<size_t>(rng.next() % std::max<size_t>(1, hi - lo))]);
     }
   }
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(o.distance_threshold_m);
-  seg.setMaxIterations(o.max_iterations);
-  seg.setInputCloud(sample);
+  // PCL's RANSAC as pcl::SACSegmentation runs it (plane model, fixed seed, PCL's default
+  // probability 0.99, then the coefficients refined on the inliers and the inliers selected
+  // again), with the plane model's inlier count in columns (geometry/plane_inlier_count.h).
+  const auto model = std::make_shared<ColumnarPlaneModel>(sample);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, o.distance_threshold_m);
+  ransac.setMaxIterations(o.max_iterations);
   pcl::ModelCoefficients coeff;
   pcl::PointIndices sample_inliers;
-  seg.segment(sample_inliers, coeff);
+  if (ransac.computeModel()) {
+    ransac.getInliers(sample_inliers.indices);
+    Eigen::VectorXf found(4), refined(4);
+    ransac.getModelCoefficients(found);
+    model->optimizeModelCoefficients(sample_inliers.indices, found, refined);
+    coeff.values.assign(refined.data(), refined.data() + refined.size());
+    model->selectWithinDistance(refined, o.distance_threshold_m, sample_inliers.indices);
+  }
 
   GroundPlane g;
   g.fitted = low->size();

@@ -15,6 +15,7 @@ endfunction()
 dul_folder_tests(core)
 dul_folder_tests(datasets)
 dul_folder_tests(geometry TIMEOUT 600)
+target_link_libraries(geometry_tests PRIVATE pcl_segmentation)  # the reference RANSAC of plane_inlier_count_test
 dul_folder_tests(priors)
 dul_folder_tests(modules)
 dul_folder_tests(losses)
