@@ -92,7 +92,15 @@ int main(int argc, char** argv) {
                 fmt::format("{} verified pairs", verified_pairs(dul_db)));
   const auto matching = bench::measure([&] { match_every_pair(views); }, 0, 3, false);
   bench::report("  of which dul's matching", matching, &base);
-  // The floor: each view's products with every later view, in the matcher's blocks.
+  // The block of products each step writes and both ways read (SiftMatchRule::block_bytes).
+  for (const int64_t mb : {2, 8, 128}) {
+    SiftMatchRule rule;
+    rule.block_bytes = mb << 20;
+    const auto m = bench::measure([&] { match_every_pair(views, rule); }, 0, 3, false);
+    bench::report(fmt::format("    in blocks of {} MB", mb), m, &matching);
+  }
+  // The floor: every pair's products, in the matcher's blocks (rows of the later view against
+  // all of the earlier one's).
   std::vector<at::Tensor> desc;
   desc.reserve(views.size());
   for (const auto& v : views)
@@ -102,15 +110,15 @@ int main(int argc, char** argv) {
   at::Tensor buf = torch::empty({block});
   const auto floor = bench::measure(
       [&] {
-        for (size_t i = 0; i + 1 < desc.size(); ++i) {
-          const at::Tensor later = torch::cat(std::vector<at::Tensor>(desc.begin() + i + 1, desc.end()), 0);
-          const int64_t step = std::max<int64_t>(1, block / later.size(0));
-          for (int64_t r0 = 0; r0 < desc[i].size(0); r0 += step) {
-            const int64_t rows = std::min(step, desc[i].size(0) - r0);
-            at::Tensor out = buf.narrow(0, 0, rows * later.size(0)).view({rows, later.size(0)});
-            at::mm_out(out, desc[i].narrow(0, r0, rows), later.t());
+        for (size_t i = 0; i + 1 < desc.size(); ++i)
+          for (size_t j = i + 1; j < desc.size(); ++j) {
+            const int64_t step = std::max<int64_t>(1, block / desc[i].size(0));
+            for (int64_t r0 = 0; r0 < desc[j].size(0); r0 += step) {
+              const int64_t rows = std::min(step, desc[j].size(0) - r0);
+              at::Tensor out = buf.narrow(0, 0, rows * desc[i].size(0)).view({rows, desc[i].size(0)});
+              at::mm_out(out, desc[j].narrow(0, r0, rows), desc[i].t());
+            }
           }
-        }
       },
       0, 3, false);
   bench::report("  the matrix products alone", floor, &base);

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include "core/error.h"
 
@@ -18,8 +19,8 @@ constexpr long long kMaxImageId = 2147483647LL;
 struct Database {
   sqlite3* db = nullptr;
   std::string path;
-  explicit Database(const std::string& p) : path(p) {
-    if (sqlite3_open_v2(p.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+  explicit Database(const std::string& p, int flags = SQLITE_OPEN_READONLY) : path(p) {
+    if (sqlite3_open_v2(p.c_str(), &db, flags, nullptr) != SQLITE_OK) {
       const std::string why = db ? sqlite3_errmsg(db) : "out of memory";
       sqlite3_close(db);
       throw FormatError(p + ": not readable as a COLMAP database (" + why + ")");
@@ -43,7 +44,24 @@ struct Database {
     sqlite3_finalize(st);
     if (rc != SQLITE_DONE) throw FormatError(path + ": reading failed (" + std::string(sqlite3_errstr(rc)) + ")");
   }
+
+  // Runs statements that return no rows; `what` names the step in the error.
+  void exec(const std::string& sql, const std::string& what) const {
+    char* message = nullptr;
+    if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message) != SQLITE_OK) {
+      const std::string why = message ? message : sqlite3_errmsg(db);
+      sqlite3_free(message);
+      throw FormatError(path + ": " + what + " failed (" + why + ")");
+    }
+  }
 };
+
+// SQL's single-quoted string literal of `text`.
+std::string sql_quoted(const std::string& text) {
+  std::string q = "'";
+  for (const char c : text) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
 
 std::map<long long, std::string> image_names(const Database& d) {
   std::map<long long, std::string> names;
@@ -70,6 +88,21 @@ int find_root(std::vector<int>& parent, int i) {
 }
 
 }  // namespace
+
+void merge_verified_parts(const std::string& into, const std::vector<std::string>& parts) {
+  const Database d(into, SQLITE_OPEN_READWRITE);
+  for (const auto& part : parts) {
+    if (::access(part.c_str(), R_OK) != 0)
+      throw FormatError(part + ": no such database to merge");  // ATTACH would create it
+    // One part at a time: SQLite attaches at most 10 databases, and detaches none within a transaction.
+    d.exec("ATTACH DATABASE " + sql_quoted(part) + " AS part", "attaching " + part);
+    d.exec(
+        "BEGIN; INSERT INTO matches SELECT * FROM part.matches; "
+        "INSERT INTO two_view_geometries SELECT * FROM part.two_view_geometries; COMMIT",
+        "merging the pairs verified in " + part);
+    d.exec("DETACH DATABASE part", "detaching " + part);
+  }
+}
 
 std::vector<VerifiedPair> read_verified_pairs(const std::string& database_path) {
   const Database d(database_path);

@@ -1,8 +1,9 @@
-// Read-only access to what a COLMAP database says about a place's views: which pairs of views
-// share geometrically verified matches, and how many (the runner groups the views by it before
-// the mapper runs, so a folder that mixes places is reported as such, geometry/colmap_runner.h);
-// each view's SIFT descriptors (matched by geometry/sift_matching.h); and the raw matches of
-// COLMAP's own matcher (what that matching is checked against).
+// What a COLMAP database says about a place's views: which pairs of views share geometrically
+// verified matches, and how many (the runner groups the views by it before the mapper runs, so a
+// folder that mixes places is reported as such, geometry/colmap_runner.h); each view's SIFT
+// descriptors (matched by geometry/sift_matching.h); and the raw matches of COLMAP's own matcher
+// (what that matching is checked against). One write: the pairs verified in copies of a database
+// merged back into it.
 #pragma once
 
 #include <array>
@@ -36,6 +37,14 @@ struct ViewDescriptors {
 // Every view's descriptors, in image_id order. Throws FormatError naming the file and the view
 // when a descriptor is not 128 bytes wide or its blob's size disagrees with its rows.
 std::vector<ViewDescriptors> read_descriptors(const std::string& database_path);
+
+// Adds the raw matches and two-view geometries of each of `parts` to `into`, a part at a time.
+// Each part is a copy of `into` (as the feature extractor left it) in which COLMAP's
+// matches_importer verified a share of the pairs: COLMAP verifies an imported list on one
+// thread, so the runner splits the list over the cores (geometry/colmap_runner.cc). Throws
+// FormatError naming the file when one cannot be read or a pair is in two of them; that part
+// adds nothing, the ones before it stay.
+void merge_verified_parts(const std::string& into, const std::vector<std::string>& parts);
 
 // One pair's matches: feature indices into `first`'s and `second`'s keypoints.
 struct PairMatches {

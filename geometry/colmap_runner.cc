@@ -46,8 +46,19 @@ bool colmap_has_cuda(const std::string& exe) {
 namespace {
 
 // COLMAP's --*.num_threads: the option's, or every core.
-std::string thread_count(const ColmapOptions& o) {
-  return std::to_string(o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+int thread_number(const ColmapOptions& o) {
+  return o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+std::string thread_count(const ColmapOptions& o) { return std::to_string(thread_number(o)); }
+
+// Why a COLMAP step failed, or "" when it did not.
+std::string step_failure(const std::string& name, const SubprocessResult& r, const std::string& log, double timeout_s) {
+  if (r.timed_out)
+    return "colmap " + name + " timed out after " + std::to_string(static_cast<int>(timeout_s)) + " s (log: " + log +
+           ")";
+  if (r.exit_code != 0)
+    return "colmap " + name + " failed with exit code " + std::to_string(r.exit_code) + " (log: " + log + ")";
+  return "";
 }
 
 // Whether COLMAP's raw match list can name the views: it reads "NAME1 NAME2" split at blanks.
@@ -58,50 +69,80 @@ bool names_without_blanks(const std::vector<std::string>& images) {
   });
 }
 
+// The pairs split into at most `parts` lists of about equal matches (RANSAC's work), for COLMAP's
+// verification on that many cores; a list of at least kPairsPerImporter pairs, as each importer
+// is a process that loads the database (about 0.1 s).
+constexpr size_t kPairsPerImporter = 8;
+std::vector<std::vector<PairMatches>> split_by_matches(std::vector<PairMatches> pairs, size_t parts) {
+  std::sort(pairs.begin(), pairs.end(),
+            [](const PairMatches& a, const PairMatches& b) { return a.matches.size() > b.matches.size(); });
+  const size_t most = (pairs.size() + kPairsPerImporter - 1) / kPairsPerImporter;
+  std::vector<std::vector<PairMatches>> out(std::max<size_t>(1, std::min(parts, most)));
+  std::vector<size_t> load(out.size(), 0);
+  for (auto& p : pairs) {
+    const size_t k = std::min_element(load.begin(), load.end()) - load.begin();
+    load[k] += p.matches.size();
+    out[k].push_back(std::move(p));
+  }
+  return out;
+}
+
 // dul's matching: every pair of the features COLMAP extracted, matched in LibTorch, then
-// verified by COLMAP. "" when done, else why not; the database is then as the extractor left it.
-template <class Step>
-std::string match_with_libtorch(const fs::path& work, const std::string& gpu, const std::string& threads, Step& step,
+// verified by COLMAP: its matches_importer verifies a list on one thread, so each of `threads`
+// importers verifies a share of the pairs in a copy of the database, merged back after. "" when
+// done, else why not; the database is then as the extractor left it.
+template <class Steps>
+std::string match_with_libtorch(const fs::path& work, const std::string& gpu, int threads, Steps& steps,
                                 ColmapResult& res) {
   const std::string db = (work / "database.db").string(), features = (work / "features.db").string();
   const auto t0 = SteadyClock::now();
-  std::vector<PairMatches> pairs;
-  const std::string list = (work / "raw_matches.txt").string();
+  size_t listed = 0;
+  std::vector<std::string> lists, copies;
+  std::vector<std::vector<std::string>> importers;
   try {
-    pairs = match_every_pair(read_descriptors(db));
-    write_match_list(list, pairs);
+    const auto parts = split_by_matches(match_every_pair(read_descriptors(db)), static_cast<size_t>(threads));
     fs::copy_file(db, features, fs::copy_options::overwrite_existing);  // to restore if the import fails
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const std::string n = parts.size() > 1 ? "-" + std::to_string(k + 1) : "";
+      lists.push_back((work / ("raw_matches" + n + ".txt")).string());
+      copies.push_back(parts.size() > 1 ? (work / ("verify" + n + ".db")).string() : db);
+      write_match_list(lists.back(), parts[k]);
+      if (parts.size() > 1) fs::copy_file(db, copies.back(), fs::copy_options::overwrite_existing);
+      importers.push_back({"--database_path", copies.back(), "--match_list_path", lists.back(), "--match_type", "raw",
+                           "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", "1"});
+      listed += parts[k].size();
+    }
   } catch (const std::exception& e) {
     return e.what();
   }
   res.step_seconds["matching"] += seconds_since(t0);
-  std::string error = step("matches_importer",
-                           {"--database_path", db, "--match_list_path", list, "--match_type", "raw",
-                            "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", threads},
-                           "verification");
+  std::string error = steps("matches_importer", importers, "verification");
   // COLMAP's importer skips a pair it cannot read and still exits 0: every pair must be there.
   if (error.empty()) try {
-      if (const size_t n = count_two_view_geometries(db); n != pairs.size())
-        error = "colmap matches_importer verified " + std::to_string(n) + " of the " + std::to_string(pairs.size()) +
-                " pairs listed in " + list;
+      if (copies.size() > 1) merge_verified_parts(db, copies);
+      if (const size_t n = count_two_view_geometries(db); n != listed)
+        error = "colmap matches_importer verified " + std::to_string(n) + " of the " + std::to_string(listed) +
+                " pairs listed in " + (work / "raw_matches*.txt").string();
     } catch (const FormatError& e) {
       error = e.what();
     }
   if (!error.empty()) fs::copy_file(features, db, fs::copy_options::overwrite_existing);
   fs::remove(features);
+  if (copies.size() > 1)
+    for (const auto& c : copies) fs::remove(c);
   return error;
 }
 
 // The matching step: dul's (matching: libtorch, exhaustive), falling back to COLMAP's own
 // matcher when it cannot be done, or COLMAP's own matcher.
-template <class Step>
+template <class Step, class Steps>
 std::string match(const std::vector<std::string>& images, const fs::path& work, const ColmapOptions& o, Step& step,
-                  ColmapResult& res) {
+                  Steps& steps, ColmapResult& res) {
   const std::string gpu = colmap_has_cuda(o.executable) ? "1" : "0";
   const std::string threads = thread_count(o);
   if (o.matching == DescriptorMatching::Libtorch && o.matcher == Matcher::Exhaustive) {
     const std::string why = names_without_blanks(images)
-                                ? match_with_libtorch(work, gpu, threads, step, res)
+                                ? match_with_libtorch(work, gpu, thread_number(o), steps, res)
                                 : "a view's file name holds a blank, which COLMAP's match list cannot name";
     if (why.empty()) {
       res.matching = "libtorch";
@@ -157,11 +198,38 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     const SubprocessResult r = run_subprocess(args, env, log, o.timeout_s);
     res.step_seconds[part] += r.seconds;
     spdlog::debug("colmap {}: exit {} in {:.1f} s", name, r.exit_code, r.seconds);
-    if (r.timed_out)
-      return "colmap " + name + " timed out after " + std::to_string(static_cast<int>(o.timeout_s)) +
-             " s (log: " + log + ")";
-    if (r.exit_code != 0)
-      return "colmap " + name + " failed with exit code " + std::to_string(r.exit_code) + " (log: " + log + ")";
+    return step_failure(name, r, log, o.timeout_s);
+  };
+  // Runs `colmap NAME ARGS` once for each ARGS, all at once; their wall time adds to
+  // step_seconds[part]. The first failure is reported.
+  auto steps = [&](const std::string& name, const std::vector<std::vector<std::string>>& each,
+                   const std::string& part) -> std::string {
+    if (each.size() == 1) return step(name, each.front(), part);
+    const auto t_steps = SteadyClock::now();
+    std::vector<SubprocessResult> runs(each.size());
+    std::vector<std::string> logs(each.size());
+    std::vector<std::thread> workers;
+    std::vector<std::string> failures(each.size());
+    for (size_t k = 0; k < each.size(); ++k) {
+      logs[k] = (work / "logs" / (name + "-" + std::to_string(k + 1) + ".log")).string();
+      workers.emplace_back([&, k] {
+        std::vector<std::string> args = each[k];
+        args.insert(args.begin(), {o.executable, name});
+        try {
+          runs[k] = run_subprocess(args, env, logs[k], o.timeout_s);
+        } catch (const Error& e) {
+          failures[k] = e.what();
+        }
+      });
+    }
+    for (auto& w : workers) w.join();
+    res.step_seconds[part] += seconds_since(t_steps);
+    for (size_t k = 0; k < each.size(); ++k) {
+      spdlog::debug("colmap {} ({} of {}): exit {} in {:.1f} s", name, k + 1, each.size(), runs[k].exit_code,
+                    runs[k].seconds);
+      if (!failures[k].empty()) return failures[k];
+      if (auto e = step_failure(name, runs[k], logs[k], o.timeout_s); !e.empty()) return e;
+    }
     return "";
   };
   const std::string db = (work / "database.db").string();
@@ -175,7 +243,7 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
           "features");
       !e.empty())
     return done(e);
-  if (auto e = match(images, work, o, step, res); !e.empty()) return done(e);
+  if (auto e = match(images, work, o, step, steps, res); !e.empty()) return done(e);
   // The views that verified matches join: the mapper can register no more than the largest
   // group, so the retries aim at that group, and a folder of several places says so.
   size_t reachable = images.size();

@@ -3,7 +3,8 @@
 // (QT_QPA_PLATFORM=offscreen), CPU flags when COLMAP has no CUDA, a timeout per step, and every
 // step's log kept in the work folder. Exhaustive matching is by default dul's own LibTorch
 // matcher (geometry/sift_matching.h: COLMAP's rule, as matrix products), whose matches COLMAP's
-// matches_importer verifies; `matching: colmap` runs COLMAP's own matcher instead.
+// matches_importer verifies (one importer per thread, each on a share of the pairs, in a copy of
+// the database merged back after); `matching: colmap` runs COLMAP's own matcher instead.
 #pragma once
 
 #include <map>
@@ -70,7 +71,8 @@ struct ColmapOptions {
     v("max_image_size", max_image_size, "SIFT extraction downscales larger images");
     v("max_num_features", max_num_features, "SIFT features per image");
     v("timeout_s", timeout_s, "time limit of each COLMAP step (s)");
-    v("threads", threads, "threads for COLMAP (0: every core)");
+    v("threads", threads,
+      "threads for COLMAP, and the matches_importer processes that verify dul's matches at once (0: every core)");
     v("min_registered", min_registered, "fewer registered views count as a failed reconstruction");
     v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
     v("mapper_attempts", mapper_attempts,

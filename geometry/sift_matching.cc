@@ -1,9 +1,12 @@
 #include "geometry/sift_matching.h"
 
+#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
@@ -22,26 +25,75 @@ bool passes(float best, float second, const SiftMatchRule& rule) {
   return d1 < rule.max_ratio * d2;  // a tie (best == second) fails, as in COLMAP
 }
 
-// Each row's largest and second largest entries and the largest's column.
-struct RowBest {
+// For each item (a row or a column of the products), its largest and second largest entries
+// and the largest's index (the column of a row's, the row of a column's).
+struct Best {
   std::vector<float> best, second;
-  std::vector<int64_t> column;
-  explicit RowBest(int64_t rows) : best(rows, 0), second(rows, 0), column(rows, -1) {}
+  std::vector<int32_t> index;
+  explicit Best(int64_t n)
+      : best(n, -std::numeric_limits<float>::infinity()),
+        second(n, -std::numeric_limits<float>::infinity()),
+        index(n, -1) {}
 };
 
-// Writes the two largest entries of each row of `block` ([rows, n]) into `out` from row `row0`.
-// (Every row needs them: a descriptor's largest product nearly always passes the distance test,
-// so only the ratio test, which needs the second, rejects.)
-void top_two(const at::Tensor& block, int64_t row0, RowBest& out) {
-  const int64_t k = std::min<int64_t>(2, block.size(1));
-  auto [values, columns] = block.topk(k, 1, /*largest=*/true, /*sorted=*/true);
-  const auto v = values.accessor<float, 2>();
-  const auto c = columns.accessor<int64_t, 2>();
-  for (int64_t r = 0; r < block.size(0); ++r) {
-    out.best[row0 + r] = v[r][0];
-    out.second[row0 + r] = k > 1 ? v[r][1] : 0.0F;
-    out.column[row0 + r] = c[r][0];
-  }
+// The running update of one item's two largest by entry v at index i. Branch-free, so that the
+// loops below vectorise. On a tie for the largest the index stays the first's, which does not
+// matter: a tie fails the ratio test.
+inline void take(float v, int32_t i, float& best, float& second, int32_t& index) {
+  index = v > best ? i : index;
+  second = std::max(second, std::min(v, best));
+  best = std::max(best, v);
+}
+
+// The two largest entries of each row of `block` ([rows, n], rows contiguous) and their column,
+// into `out` from row `row0`. One pass over each row, in kLanes lanes merged at the row's end
+// (torch's topk took 1.2 s of a real place's 3 s of matching for this). Every row needs them:
+// a descriptor's largest product nearly always passes the distance test, so only the ratio
+// test, which needs the second, rejects.
+void rows_top_two(const at::Tensor& block, int64_t row0, Best& out) {
+  const int64_t rows = block.size(0), cols = block.size(1), stride = block.stride(0);
+  const float* base = block.data_ptr<float>();
+  at::parallel_for(0, rows, 8, [&](int64_t begin, int64_t end) {
+    constexpr int kLanes = 8;
+    constexpr float kNone = -std::numeric_limits<float>::infinity();
+    for (int64_t r = begin; r < end; ++r) {
+      const float* row = base + r * stride;
+      float best[kLanes], second[kLanes];
+      int32_t index[kLanes];
+      for (int l = 0; l < kLanes; ++l) best[l] = second[l] = kNone, index[l] = -1;
+      int64_t j = 0;
+      for (; j + kLanes <= cols; j += kLanes)
+        for (int l = 0; l < kLanes; ++l) take(row[j + l], static_cast<int32_t>(j + l), best[l], second[l], index[l]);
+      for (int l = 0; j < cols; ++j, ++l) take(row[j], static_cast<int32_t>(j), best[l], second[l], index[l]);
+      int w = 0;
+      for (int l = 1; l < kLanes; ++l)
+        if (best[l] > best[w]) w = l;
+      float runner_up = second[w];
+      for (int l = 0; l < kLanes; ++l)
+        if (l != w) runner_up = std::max({runner_up, best[l], second[l]});
+      out.best[row0 + r] = best[w];
+      out.second[row0 + r] = runner_up;
+      out.index[row0 + r] = index[w];
+    }
+  });
+}
+
+// Folds the rows of `block` (rows row0.. of the products) into each column's running two largest
+// and their row. Threads split the columns; each walks every row of its columns, a loop the
+// compiler vectorises across them.
+void columns_top_two(const at::Tensor& block, int64_t row0, Best& out) {
+  const int64_t rows = block.size(0), cols = block.size(1), stride = block.stride(0);
+  const float* base = block.data_ptr<float>();
+  at::parallel_for(0, cols, 1024, [&](int64_t begin, int64_t end) {
+    float* __restrict best = out.best.data();
+    float* __restrict second = out.second.data();
+    int32_t* __restrict index = out.index.data();
+    for (int64_t r = 0; r < rows; ++r) {
+      const float* __restrict row = base + r * stride;
+      const auto i = static_cast<int32_t>(row0 + r);
+      for (int64_t c = begin; c < end; ++c) take(row[c], i, best[c], second[c], index[c]);
+    }
+  });
 }
 
 // The buffer every block of dot products is written into, grown but never freed between
@@ -62,22 +114,23 @@ class ProductBuffer {
   at::Tensor data_;
 };
 
-// Each row of `a` against `b` (both [n, 128] float), whose rows are consecutive views of
-// `widths` rows each: per view, the rows' two largest products. One product per block of a's
-// rows against all of b.
-std::vector<RowBest> best_per_view(const at::Tensor& a, const at::Tensor& b, const std::vector<int64_t>& widths,
-                                   ProductBuffer& buf) {
-  std::vector<RowBest> out(widths.size(), RowBest(a.size(0)));
-  const int64_t step = std::min(a.size(0), buf.rows_per_block(b.size(0)));
-  for (int64_t r0 = 0; r0 < a.size(0); r0 += step) {
-    const int64_t rows = std::min(step, a.size(0) - r0);
-    at::Tensor products = buf.block(rows, b.size(0));
-    at::mm_out(products, a.narrow(0, r0, rows), b.t());
-    int64_t offset = 0;
-    for (size_t k = 0; k < widths.size(); ++k) {
-      top_two(products.narrow(1, offset, widths[k]), r0, out[k]);
-      offset += widths[k];
-    }
+// Both ways of one pair of views from one product: for each of i's descriptors its two largest
+// products with j's (one way: the columns), and for each of j's its two largest with i's (the
+// way back: the rows). The product is computed in blocks of j's rows against all of i's
+// ([rows of j, n_i]), so each block holds whole rows, and the columns accumulate over the blocks.
+struct PairBest {
+  Best one_way;  // indexed by i's row; index: j's row
+  Best back;     // indexed by j's row; index: i's row
+};
+PairBest pair_best(const at::Tensor& di, const at::Tensor& dj, ProductBuffer& buf) {
+  PairBest out{Best(di.size(0)), Best(dj.size(0))};
+  const int64_t step = std::min(dj.size(0), buf.rows_per_block(di.size(0)));
+  for (int64_t r0 = 0; r0 < dj.size(0); r0 += step) {
+    const int64_t rows = std::min(step, dj.size(0) - r0);
+    at::Tensor products = buf.block(rows, di.size(0));
+    at::mm_out(products, dj.narrow(0, r0, rows), di.t());
+    rows_top_two(products, r0, out.back);
+    columns_top_two(products, r0, out.one_way);
   }
   return out;
 }
@@ -107,42 +160,19 @@ std::vector<PairMatches> match_every_pair(const std::vector<ViewDescriptors>& vi
   ProductBuffer buf(rule.block_bytes / static_cast<int64_t>(sizeof(float)));
   std::vector<PairMatches> out;
   for (size_t i = 0; i + 1 < views.size(); ++i) {
-    if (views[i].rows == 0) continue;
-    // View i against all later views at once (the rows after its own).
-    std::vector<size_t> later;
-    std::vector<int64_t> widths;
-    for (size_t j = i + 1; j < views.size(); ++j)
-      if (views[j].rows > 0) later.push_back(j), widths.push_back(views[j].rows);
-    if (later.empty()) continue;
-    const int64_t n = desc[i].size(0);
-    const std::vector<RowBest> rows =
-        best_per_view(desc[i], all.narrow(0, start[i + 1], total - start[i + 1]), widths, buf);
-    for (size_t k = 0; k < later.size(); ++k) {
-      const size_t j = later[k];
+    for (size_t j = i + 1; j < views.size(); ++j) {
+      if (views[i].rows == 0 || views[j].rows == 0) continue;
+      const PairBest best = pair_best(desc[i], desc[j], buf);
       PairMatches pm{views[i].name, views[j].name, {}};
-      std::vector<int64_t> from;  // rows of i that pass one way, in order
-      for (int64_t r = 0; r < n; ++r)
-        if (passes(rows[k].best[r], rows[k].second[r], rule)) from.push_back(r);
-      if (!rule.cross_check) {
-        for (const int64_t r : from)
-          pm.matches.push_back({static_cast<uint32_t>(r), static_cast<uint32_t>(rows[k].column[r])});
-      } else if (!from.empty()) {
-        // The way back, for the columns picked: j's descriptor against every one of i's.
-        std::vector<int64_t> picked;
-        picked.reserve(from.size());
-        for (const int64_t r : from) picked.push_back(rows[k].column[r]);
-        std::sort(picked.begin(), picked.end());
-        picked.erase(std::unique(picked.begin(), picked.end()), picked.end());
-        const at::Tensor index = torch::from_blob(picked.data(), {static_cast<int64_t>(picked.size())}, torch::kLong);
-        const RowBest back = best_per_view(desc[j].index_select(0, index), desc[i], {n}, buf)[0];
-        for (const int64_t r : from) {
-          const int64_t c = rows[k].column[r];
-          const size_t p = std::lower_bound(picked.begin(), picked.end(), c) - picked.begin();
-          if (back.column[p] == r && passes(back.best[p], back.second[p], rule))
-            pm.matches.push_back({static_cast<uint32_t>(r), static_cast<uint32_t>(c)});
-        }
+      for (int64_t r = 0; r < desc[i].size(0); ++r) {
+        if (!passes(best.one_way.best[r], best.one_way.second[r], rule)) continue;
+        const int32_t c = best.one_way.index[r];
+        // The way back: j's descriptor c picks i's descriptor r by the same rule.
+        if (rule.cross_check && (best.back.index[c] != r || !passes(best.back.best[c], best.back.second[c], rule)))
+          continue;
+        pm.matches.push_back({static_cast<uint32_t>(r), static_cast<uint32_t>(c)});
       }
-      if (!pm.matches.empty() && static_cast<int>(pm.matches.size()) >= rule.min_matches) out.push_back(std::move(pm));
+      if (static_cast<int>(pm.matches.size()) >= std::max(rule.min_matches, 1)) out.push_back(std::move(pm));
     }
   }
   return out;

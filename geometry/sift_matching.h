@@ -5,9 +5,10 @@
 // a pair of fewer than min_matches keeps none. COLMAP's CPU matcher finds two neighbours in a
 // FLANN kd-tree by L2 distance (approximately, and the quantised descriptors' lengths are not
 // exactly 512, so L2's order is not quite the dot product's) and then applies the rule to their
-// dot products; this computes the rule exactly, as blocks of one matrix product per view. Descriptors are integers below 256, so every dot product is an integer below 2^24, exact
-// in float32. COLMAP then verifies the matches (`colmap matches_importer --match_type raw`,
-// geometry/colmap_runner.cc).
+// dot products; this computes the rule exactly, from one matrix product per pair of views
+// (in blocks), read both ways. Descriptors are integers below 256, so every dot product is an
+// integer below 2^24, exact in float32. COLMAP then verifies the matches (`colmap
+// matches_importer --match_type raw`, geometry/colmap_runner.cc).
 #pragma once
 
 #include <cstdint>
@@ -25,9 +26,10 @@ struct SiftMatchRule {
   // COLMAP keeps no matches of a pair with fewer (SiftMatching.min_num_inliers in COLMAP 3.8,
   // TwoViewGeometry.min_num_inliers in 3.10).
   int min_matches = 15;
-  // The dot products are computed in blocks of at most this many bytes, one buffer reused for
-  // every block: a fresh 64 MB product per pair would cost more in first-touch page faults than
-  // the product itself.
+  // The dot products are computed in blocks of at most this many bytes (rows of the later view
+  // against all of the earlier one's), one buffer reused for every block: a fresh 64 MB product
+  // per pair would cost more in first-touch page faults than the product itself. Smaller blocks
+  // are slower (bench/sift_match_bench: 2 MB 1.4x, 8 MB 1.2x the time of 32 MB on real place 00).
   int64_t block_bytes = int64_t{32} << 20;
 };
 

@@ -1,6 +1,7 @@
 // The view groups that a COLMAP database's verified pairs make (geometry/colmap_database.h).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <random>
 
 #include <sqlite3.h>
@@ -9,6 +10,8 @@
 #include "geometry/colmap_database.h"
 #include "tests/geometry/colmap_db_fixture.h"
 #include "tests/test_util.h"
+
+namespace fs = std::filesystem;
 
 namespace dul {
 namespace {
@@ -28,6 +31,33 @@ TEST(ColmapDatabase, VerifiedPairsAreReadByNameEitherWayRound) {
   EXPECT_EQ(pairs[1].first, "b.jpg");
   EXPECT_EQ(pairs[1].second, "c.jpg");
   EXPECT_EQ(pairs[1].inliers, 30);
+}
+
+// The pairs COLMAP verified in copies of a database (a share of the list each) join the
+// original; a pair in two copies, or a copy that is not there, fails the merge and leaves the
+// original as it was.
+TEST(ColmapDatabase, PartsVerifiedInCopiesAreMergedIntoTheOriginal) {
+  test::TempDir d;
+  const std::vector<std::string> names = {"a.jpg", "b.jpg", "c.jpg", "d.jpg"};
+  test::write_colmap_database(d.file("db.db"), names, {});
+  test::write_colmap_database(d.file("part1.db"), names, {{"a.jpg", "b.jpg", 50}, {"c.jpg", "d.jpg", 0}});
+  test::write_colmap_database(d.file("part2.db"), names, {{"a.jpg", "c.jpg", 20}});
+  merge_verified_parts(d.file("db.db"), {d.file("part1.db"), d.file("part2.db")});
+  EXPECT_EQ(count_two_view_geometries(d.file("db.db")), 3u);
+  const auto pairs = read_verified_pairs(d.file("db.db"));
+  ASSERT_EQ(pairs.size(), 2u);
+  EXPECT_EQ(pairs[0].second + pairs[1].second, "b.jpgc.jpg");
+
+  test::write_colmap_database(d.file("again.db"), names, {{"b.jpg", "d.jpg", 30}, {"a.jpg", "b.jpg", 50}});
+  try {
+    merge_verified_parts(d.file("db.db"), {d.file("again.db")});
+    FAIL() << "a pair merged twice";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(d.file("again.db")), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(merge_verified_parts(d.file("db.db"), {d.file("absent.db")}), FormatError);
+  EXPECT_FALSE(fs::exists(d.file("absent.db")));
+  EXPECT_EQ(count_two_view_geometries(d.file("db.db")), 3u);  // b-d of the failed merge is not in
 }
 
 TEST(ColmapDatabase, AFileThatIsNoDatabaseIsNamed) {

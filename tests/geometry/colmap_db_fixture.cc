@@ -26,6 +26,7 @@ void write_colmap_database(const std::string& path, const std::vector<std::strin
   exec(
       "CREATE TABLE two_view_geometries (pair_id INTEGER PRIMARY KEY, rows INTEGER, cols INTEGER, data BLOB, config "
       "INTEGER)");
+  exec("CREATE TABLE matches (pair_id INTEGER PRIMARY KEY, rows INTEGER, cols INTEGER, data BLOB)");
   std::map<std::string, long long> id;
   for (const auto& n : names) {
     id[n] = static_cast<long long>(id.size()) + 1;
@@ -35,6 +36,7 @@ void write_colmap_database(const std::string& path, const std::vector<std::strin
     const long long a = std::min(id.at(p.first), id.at(p.second)), b = std::max(id.at(p.first), id.at(p.second));
     exec("INSERT INTO two_view_geometries VALUES (" + std::to_string(a * 2147483647LL + b) + ", " +
          std::to_string(p.inliers) + ", 2, NULL, 2)");
+    exec("INSERT INTO matches VALUES (" + std::to_string(a * 2147483647LL + b) + ", 0, 2, NULL)");
   }
   exec("CREATE TABLE descriptors (image_id INTEGER PRIMARY KEY, rows INTEGER, cols INTEGER, data BLOB)");
   for (const auto& v : descriptors) {

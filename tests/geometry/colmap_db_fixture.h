@@ -1,5 +1,6 @@
-// A COLMAP database holding only what the runner reads (images, two_view_geometries,
-// descriptors), written through SQLite as COLMAP writes it: for tests without COLMAP.
+// A COLMAP database holding only what the runner reads and merges (images, matches,
+// two_view_geometries, descriptors), written through SQLite as COLMAP writes it: for tests
+// without COLMAP.
 #pragma once
 
 #include <cstdint>
@@ -11,7 +12,8 @@
 
 namespace dul::test {
 
-// Image ids follow `names` from 1; each pair's inliers become its two_view_geometries rows;
+// Image ids follow `names` from 1; each pair's inliers become its two_view_geometries rows (and
+// each pair a matches row of no matches);
 // each view of `descriptors` (named as in `names`) its descriptors row.
 void write_colmap_database(const std::string& path, const std::vector<std::string>& names,
                            const std::vector<VerifiedPair>& pairs,

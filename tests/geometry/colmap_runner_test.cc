@@ -103,6 +103,9 @@ ColmapOptions options_for(const FakeColmap& f, DescriptorMatching matching = Des
   ColmapOptions o;
   o.executable = f.exe;
   o.matching = matching;  // COLMAP's by default: most stand-ins extract no features for dul to match
+  // One importer: the stand-in's copies its one prepared database whatever share of the list it
+  // is given (the split over importers runs with real COLMAP: colmap_test.cc).
+  o.threads = 1;
   return o;
 }
 

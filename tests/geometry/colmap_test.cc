@@ -55,6 +55,7 @@ TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
   // COLMAP 3.10's matches vary from run to run, and with some of them mapper seed 0 ends at 2
   // views (about 1 run in 4 here): the runner retries with the next seeds (ColmapRunner.*).
   OrthoOptions o;
+  o.colmap.threads = 2;  // so that two importers verify halves of dul's match list, merged after
   const RenderResult res = render_ortho(in, o);
   ASSERT_EQ(res.sidecar["path"], "ortho_layered") << res.sidecar.dump(1);
   EXPECT_EQ(res.sidecar["geometry"], "colmap+depth_fusion");
@@ -62,6 +63,8 @@ TEST(Colmap, SyntheticViewsRegisterAndDepthPriorsAlignToThem) {
   EXPECT_EQ(res.sidecar["colmap"]["registered"].get<int>(), 16) << res.sidecar["colmap"].dump();
   // dul matched the features (the default), COLMAP verified; the sidecar says where time went.
   EXPECT_EQ(res.sidecar["colmap"]["matching"], "libtorch");
+  for (const char* log : {"matches_importer-1.log", "matches_importer-2.log"})
+    EXPECT_TRUE(fs::exists(d.file("work/colmap/logs/") + log)) << log;
   for (const char* part : {"colmap_features", "colmap_matching", "colmap_verification", "colmap_mapper"})
     EXPECT_TRUE(res.sidecar["timings_s"].contains(part)) << part << " " << res.sidecar["timings_s"].dump();
   EXPECT_LT(res.sidecar["hole_fraction_cropped"].get<double>(), 0.2);
