@@ -50,6 +50,10 @@ add_custom_target(dul_version
 add_dependencies(dul_core dul_version)
 dul_add_folder(datasets)
 dul_add_folder(geometry LIBS pcl_common pcl_sample_consensus SQLite::SQLite3)
+# PCL's inlier count bit for bit: no FMA contraction (GCC contracts across statements by default
+# where the target has FMA); a file of its own, outside the unity batches and the precompiled header.
+set_source_files_properties(geometry/plane_inlier_count.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off
+                            SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON)
 dul_add_folder(priors)
 dul_add_folder(modules)
 dul_add_folder(losses)

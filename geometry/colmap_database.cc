@@ -96,10 +96,15 @@ void merge_verified_parts(const std::string& into, const std::vector<std::string
       throw FormatError(part + ": no such database to merge");  // ATTACH would create it
     // One part at a time: SQLite attaches at most 10 databases, and detaches none within a transaction.
     d.exec("ATTACH DATABASE " + sql_quoted(part) + " AS part", "attaching " + part);
-    d.exec(
-        "BEGIN; INSERT INTO matches SELECT * FROM part.matches; "
-        "INSERT INTO two_view_geometries SELECT * FROM part.two_view_geometries; COMMIT",
-        "merging the pairs verified in " + part);
+    try {
+      d.exec(
+          "BEGIN; INSERT INTO main.matches SELECT * FROM part.matches; "
+          "INSERT INTO main.two_view_geometries SELECT * FROM part.two_view_geometries; COMMIT",
+          "merging the pairs verified in " + part);
+    } catch (const FormatError&) {
+      sqlite3_exec(d.db, "ROLLBACK", nullptr, nullptr, nullptr);  // this part adds nothing
+      throw;
+    }
     d.exec("DETACH DATABASE part", "detaching " + part);
   }
 }

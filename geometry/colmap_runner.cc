@@ -70,14 +70,13 @@ bool names_without_blanks(const std::vector<std::string>& images) {
 }
 
 // The pairs split into at most `parts` lists of about equal matches (RANSAC's work), for COLMAP's
-// verification on that many cores; a list of at least kPairsPerImporter pairs, as each importer
-// is a process that loads the database (about 0.1 s).
+// verification on that many cores; no more lists than one per kPairsPerImporter pairs, as each
+// importer is a process that loads the database (about 0.1 s).
 constexpr size_t kPairsPerImporter = 8;
 std::vector<std::vector<PairMatches>> split_by_matches(std::vector<PairMatches> pairs, size_t parts) {
   std::sort(pairs.begin(), pairs.end(),
             [](const PairMatches& a, const PairMatches& b) { return a.matches.size() > b.matches.size(); });
-  const size_t most = (pairs.size() + kPairsPerImporter - 1) / kPairsPerImporter;
-  std::vector<std::vector<PairMatches>> out(std::max<size_t>(1, std::min(parts, most)));
+  std::vector<std::vector<PairMatches>> out(std::max<size_t>(1, std::min(parts, pairs.size() / kPairsPerImporter)));
   std::vector<size_t> load(out.size(), 0);
   for (auto& p : pairs) {
     const size_t k = std::min_element(load.begin(), load.end()) - load.begin();
@@ -92,45 +91,59 @@ std::vector<std::vector<PairMatches>> split_by_matches(std::vector<PairMatches> 
 // importers verifies a share of the pairs in a copy of the database, merged back after. "" when
 // done, else why not; the database is then as the extractor left it.
 template <class Steps>
-std::string match_with_libtorch(const fs::path& work, const std::string& gpu, int threads, Steps& steps,
-                                ColmapResult& res) {
+std::string match_with_libtorch(const fs::path& work, int threads, Steps& steps, ColmapResult& res) {
   const std::string db = (work / "database.db").string(), features = (work / "features.db").string();
+  std::vector<std::string> copies;  // the importers' databases, when there are several
+  bool saved = false;               // features.db holds the extractor's database
+  // Whatever happens, the copies go, and a failure leaves the extractor's database.
+  auto finish = [&](std::string error) {
+    try {
+      if (!error.empty() && saved) fs::copy_file(features, db, fs::copy_options::overwrite_existing);
+    } catch (const std::exception& e) {
+      error += "; restoring the database failed: " + std::string(e.what());
+    }
+    std::error_code ignored;
+    fs::remove(features, ignored);
+    for (const auto& c : copies) fs::remove(c, ignored);
+    return error;
+  };
   const auto t0 = SteadyClock::now();
   size_t listed = 0;
-  std::vector<std::string> lists, copies;
   std::vector<std::vector<std::string>> importers;
   try {
     const auto parts = split_by_matches(match_every_pair(read_descriptors(db)), static_cast<size_t>(threads));
     fs::copy_file(db, features, fs::copy_options::overwrite_existing);  // to restore if the import fails
+    saved = true;
     for (size_t k = 0; k < parts.size(); ++k) {
       const std::string n = parts.size() > 1 ? "-" + std::to_string(k + 1) : "";
-      lists.push_back((work / ("raw_matches" + n + ".txt")).string());
-      copies.push_back(parts.size() > 1 ? (work / ("verify" + n + ".db")).string() : db);
-      write_match_list(lists.back(), parts[k]);
-      if (parts.size() > 1) fs::copy_file(db, copies.back(), fs::copy_options::overwrite_existing);
-      importers.push_back({"--database_path", copies.back(), "--match_list_path", lists.back(), "--match_type", "raw",
-                           "--SiftMatching.use_gpu", gpu, "--SiftMatching.num_threads", "1"});
+      const std::string list = (work / ("raw_matches" + n + ".txt")).string();
+      std::string target = db;
+      if (parts.size() > 1) {
+        target = (work / ("verify" + n + ".db")).string();
+        copies.push_back(target);
+        fs::copy_file(db, target, fs::copy_options::overwrite_existing);
+      }
+      write_match_list(list, parts[k]);
+      // Raw matches are verified, not matched: no GPU, one thread each.
+      importers.push_back({"--database_path", target, "--match_list_path", list, "--match_type", "raw",
+                           "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", "1"});
       listed += parts[k].size();
     }
   } catch (const std::exception& e) {
-    return e.what();
+    return finish(e.what());
   }
   res.step_seconds["matching"] += seconds_since(t0);
   std::string error = steps("matches_importer", importers, "verification");
   // COLMAP's importer skips a pair it cannot read and still exits 0: every pair must be there.
   if (error.empty()) try {
-      if (copies.size() > 1) merge_verified_parts(db, copies);
+      if (!copies.empty()) merge_verified_parts(db, copies);
       if (const size_t n = count_two_view_geometries(db); n != listed)
         error = "colmap matches_importer verified " + std::to_string(n) + " of the " + std::to_string(listed) +
                 " pairs listed in " + (work / "raw_matches*.txt").string();
     } catch (const FormatError& e) {
       error = e.what();
     }
-  if (!error.empty()) fs::copy_file(features, db, fs::copy_options::overwrite_existing);
-  fs::remove(features);
-  if (copies.size() > 1)
-    for (const auto& c : copies) fs::remove(c);
-  return error;
+  return finish(error);
 }
 
 // The matching step: dul's (matching: libtorch, exhaustive), falling back to COLMAP's own
@@ -142,7 +155,7 @@ std::string match(const std::vector<std::string>& images, const fs::path& work, 
   const std::string threads = thread_count(o);
   if (o.matching == DescriptorMatching::Libtorch && o.matcher == Matcher::Exhaustive) {
     const std::string why = names_without_blanks(images)
-                                ? match_with_libtorch(work, gpu, thread_number(o), steps, res)
+                                ? match_with_libtorch(work, thread_number(o), steps, res)
                                 : "a view's file name holds a blank, which COLMAP's match list cannot name";
     if (why.empty()) {
       res.matching = "libtorch";
@@ -208,19 +221,24 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     const auto t_steps = SteadyClock::now();
     std::vector<SubprocessResult> runs(each.size());
     std::vector<std::string> logs(each.size());
-    std::vector<std::thread> workers;
     std::vector<std::string> failures(each.size());
-    for (size_t k = 0; k < each.size(); ++k) {
-      logs[k] = (work / "logs" / (name + "-" + std::to_string(k + 1) + ".log")).string();
-      workers.emplace_back([&, k] {
-        std::vector<std::string> args = each[k];
-        args.insert(args.begin(), {o.executable, name});
-        try {
-          runs[k] = run_subprocess(args, env, logs[k], o.timeout_s);
-        } catch (const Error& e) {
-          failures[k] = e.what();
-        }
-      });
+    std::vector<std::thread> workers;
+    try {
+      for (size_t k = 0; k < each.size(); ++k) {
+        logs[k] = (work / "logs" / (name + "-" + std::to_string(k + 1) + ".log")).string();
+        workers.emplace_back([&, k] {
+          std::vector<std::string> args = each[k];
+          args.insert(args.begin(), {o.executable, name});
+          try {
+            runs[k] = run_subprocess(args, env, logs[k], o.timeout_s);
+          } catch (const std::exception& e) {
+            failures[k] = e.what();
+          }
+        });
+      }
+    } catch (const std::exception& e) {  // a thread that cannot start: the started ones finish first
+      for (auto& w : workers) w.join();
+      return "colmap " + name + ": cannot run " + std::to_string(each.size()) + " at once (" + e.what() + ")";
     }
     for (auto& w : workers) w.join();
     res.step_seconds[part] += seconds_since(t_steps);

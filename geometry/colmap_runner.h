@@ -72,7 +72,8 @@ struct ColmapOptions {
     v("max_num_features", max_num_features, "SIFT features per image");
     v("timeout_s", timeout_s, "time limit of each COLMAP step (s)");
     v("threads", threads,
-      "threads for COLMAP, and the matches_importer processes that verify dul's matches at once (0: every core)");
+      "threads for COLMAP, and the matches_importer processes that verify dul's matches at once (0: every core); "
+      "COLMAP's RANSAC draws, and so the model, differ with it");
     v("min_registered", min_registered, "fewer registered views count as a failed reconstruction");
     v("min_points", min_points, "fewer sparse points count as a failed reconstruction");
     v("mapper_attempts", mapper_attempts,

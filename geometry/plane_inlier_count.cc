@@ -21,12 +21,14 @@ ColumnarPlaneModel::ColumnarPlaneModel(const pcl::PointCloud<pcl::PointXYZ>::Con
     y_.push_back((*input_)[i].y);
     z_.push_back((*input_)[i].z);
   }
+  columns_of_cloud_ = input_.get();
+  columns_of_indices_ = indices_.get();
 }
 
-std::size_t ColumnarPlaneModel::countWithinDistance(const Eigen::VectorXf& model_coefficients,
-                                                    double threshold) const {
-  // The columns follow the indices this model was built with; anything else is PCL's business.
-  if (x_.size() != indices_->size() || !isModelValid(model_coefficients))
+std::size_t ColumnarPlaneModel::countWithinDistance(const Eigen::VectorXf& model_coefficients, double threshold) const {
+  // The columns hold the cloud and indices this model was built with; given others, PCL counts.
+  if (input_.get() != columns_of_cloud_ || indices_.get() != columns_of_indices_ || x_.size() != indices_->size() ||
+      !isModelValid(model_coefficients))
     return pcl::SampleConsensusModelPlane<pcl::PointXYZ>::countWithinDistance(model_coefficients, threshold);
   const float a = model_coefficients[0], b = model_coefficients[1], c = model_coefficients[2],
               d = model_coefficients[3];

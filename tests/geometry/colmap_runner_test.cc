@@ -58,6 +58,7 @@ done
 [ "$cmd" = feature_extractor ] && [ -f {fix}/features.db ] && cp {fix}/features.db "$db"
 # The matcher "matches" (or verifies what it was given): a prepared database, when the test wrote one.
 [ "$cmd" = matches_importer ] && echo "$all" >> {log}.importer
+[ "$cmd" = matches_importer ] && [ -f {fix}/fail-second-importer ] && case "$all" in *raw_matches-2.txt*) exit 1;; esac
 [ "$cmd" = exhaustive_matcher ] || [ "$cmd" = matches_importer ] && [ -f {fix}/database.db ] && cp {fix}/database.db "$db"
 [ "$cmd" = mapper ] || exit 0
 echo $seed >> {log}
@@ -75,8 +76,8 @@ cp -r {fix}/$seed "$out/0"
     for (const auto& img : images) names.push_back(fs::path(img).filename().string());
     test::write_colmap_database(d.file("fix/database.db"), names, pairs);
   }
-  // The extractor's descriptors: views v01..v04 share 40 (with small noise), the others none.
-  void features() const {
+  // The extractor's descriptors: views v01..v<shared> share 40 (with small noise), the others none.
+  void features(size_t shared_views = 4) const {
     std::mt19937 rng(5);
     std::vector<std::vector<uint8_t>> shared;
     for (int r = 0; r < 40; ++r) shared.push_back(test::random_sift_descriptor(rng));
@@ -85,7 +86,7 @@ cp -r {fix}/$seed "$out/0"
     for (size_t k = 0; k < images.size(); ++k) {
       ViewDescriptors v{fs::path(images[k]).filename().string(), 40, {}};
       for (int r = 0; r < 40; ++r) {
-        auto desc = k < 4 ? shared[r] : test::random_sift_descriptor(rng);
+        auto desc = k < shared_views ? shared[r] : test::random_sift_descriptor(rng);
         desc[(r + k) % 128] = static_cast<uint8_t>(std::min(255, desc[(r + k) % 128] + 2));
         v.data.insert(v.data.end(), desc.begin(), desc.end());
       }
@@ -224,6 +225,30 @@ TEST(ColmapRunner, AnImportThatLosesPairsFallsBackToColmapsMatcher) {
   EXPECT_NE(f.importer_calls(), "");  // dul's matches were tried first
   EXPECT_EQ(r.registered, 4);
   EXPECT_FALSE(fs::exists(f.d.file("work/features.db")));
+}
+
+// With several importers (seven views share features: 21 pairs, two lists), one that fails
+// fails dul's matching: the database is restored, no copy is left, and COLMAP's matcher matches.
+TEST(ColmapRunner, AFailedImporterOfSeveralFallsBackAndLeavesNoCopies) {
+  FakeColmap f({{0, 7}});
+  f.features(7);
+  std::vector<VerifiedPair> all;
+  for (int a = 1; a <= 7; ++a)
+    for (int b = a + 1; b <= 7; ++b) all.push_back({fmt::format("v{:02d}.jpg", a), fmt::format("v{:02d}.jpg", b), 40});
+  f.verified(all);
+  test::write_text(f.d.file("fix/fail-second-importer"), "");
+  ColmapOptions o = options_for(f, DescriptorMatching::Libtorch);
+  o.threads = 2;
+  const ColmapResult r = run_colmap(f.images, f.d.file("work"), o);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.matching, "colmap");
+  const std::string calls = f.importer_calls();
+  EXPECT_NE(calls.find("raw_matches-1.txt"), std::string::npos) << calls;
+  EXPECT_NE(calls.find("raw_matches-2.txt"), std::string::npos) << calls;
+  EXPECT_TRUE(fs::exists(f.d.file("work/logs/matches_importer-2.log")));
+  for (const char* left : {"work/features.db", "work/verify-1.db", "work/verify-2.db"})
+    EXPECT_FALSE(fs::exists(f.d.file(left))) << left;
+  EXPECT_EQ(r.registered, 7);
 }
 
 TEST(ColmapRunner, SequentialMatchingNeedsColmapsMatcher) {

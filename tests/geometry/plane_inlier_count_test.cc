@@ -20,7 +20,7 @@ namespace dul {
 namespace {
 
 // A ground of `n` points with noise of the threshold's size and, above it, as many again of
-// "buildings": many points lie within a rounding of any threshold near 0.3.
+// "buildings": half the points lie near the thresholds below.
 pcl::PointCloud<pcl::PointXYZ>::Ptr noisy_ground(int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> uv(-40.0F, 40.0F), noise(-0.4F, 0.4F), height(0.5F, 12.0F);
@@ -79,7 +79,7 @@ TEST(PlaneInlierCount, CountsAsPclsPlaneModelForEveryHypothesis) {
     n.normalize();
     Eigen::VectorXf coeff(4);
     coeff << n[0], n[1], n[2], offset(rng);
-    for (const double threshold : {0.3, 0.05, 1.0})
+    for (const double threshold : {0.3, 0.05, 1.0, 0.7})  // as floats 0.3 rounds up, 0.7 down, 1.0 is exact
       ASSERT_EQ(ours.countWithinDistance(coeff, threshold), pcl_model.countWithinDistance(coeff, threshold))
           << "hypothesis " << k << ", threshold " << threshold;
   }
