@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
       [&] {
         for (size_t i = 0; i + 1 < desc.size(); ++i)
           for (size_t j = i + 1; j < desc.size(); ++j) {
+            if (desc[i].size(0) == 0 || desc[j].size(0) == 0) continue;  // a view of no features
             const int64_t step = std::max<int64_t>(1, block / desc[i].size(0));
             for (int64_t r0 = 0; r0 < desc[j].size(0); r0 += step) {
               const int64_t rows = std::min(step, desc[j].size(0) - r0);
