@@ -9,13 +9,13 @@
 #include <map>
 #include <mutex>
 #include <set>
-#include <thread>
 
 #include <unistd.h>
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/runtime/log.h"
+#include "core/runtime/parallel.h"
 #include "core/runtime/stopwatch.h"
 #include "core/runtime/subprocess.h"
 #include "geometry/sift_matching.h"
@@ -46,9 +46,7 @@ bool colmap_has_cuda(const std::string& exe) {
 namespace {
 
 // COLMAP's --*.num_threads: the option's, or every core.
-int thread_number(const ColmapOptions& o) {
-  return o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
+int thread_number(const ColmapOptions& o) { return resolve_jobs(o.threads); }
 std::string thread_count(const ColmapOptions& o) { return std::to_string(thread_number(o)); }
 
 // Why a COLMAP step failed, or "" when it did not.
@@ -222,25 +220,17 @@ ColmapResult run_colmap(const std::vector<std::string>& images, const std::strin
     std::vector<SubprocessResult> runs(each.size());
     std::vector<std::string> logs(each.size());
     std::vector<std::string> failures(each.size());
-    std::vector<std::thread> workers;
-    try {
-      for (size_t k = 0; k < each.size(); ++k) {
-        logs[k] = (work / "logs" / (name + "-" + std::to_string(k + 1) + ".log")).string();
-        workers.emplace_back([&, k] {
-          std::vector<std::string> args = each[k];
-          args.insert(args.begin(), {o.executable, name});
-          try {
-            runs[k] = run_subprocess(args, env, logs[k], o.timeout_s);
-          } catch (const std::exception& e) {
-            failures[k] = e.what();
-          }
-        });
+    for (size_t k = 0; k < each.size(); ++k)
+      logs[k] = (work / "logs" / (name + "-" + std::to_string(k + 1) + ".log")).string();
+    parallel_for(static_cast<int64_t>(each.size()), static_cast<int>(each.size()), [&](int64_t k) {
+      std::vector<std::string> args = each[k];
+      args.insert(args.begin(), {o.executable, name});
+      try {
+        runs[k] = run_subprocess(args, env, logs[k], o.timeout_s);
+      } catch (const std::exception& e) {  // every importer runs; the first failure is reported
+        failures[k] = e.what();
       }
-    } catch (const std::exception& e) {  // a thread that cannot start: the started ones finish first
-      for (auto& w : workers) w.join();
-      return "colmap " + name + ": cannot run " + std::to_string(each.size()) + " at once (" + e.what() + ")";
-    }
-    for (auto& w : workers) w.join();
+    });
     res.step_seconds[part] += seconds_since(t_steps);
     for (size_t k = 0; k < each.size(); ++k) {
       spdlog::debug("colmap {} ({} of {}): exit {} in {:.1f} s", name, k + 1, each.size(), runs[k].exit_code,
